@@ -1,0 +1,508 @@
+"""`Network`: a running ABBA behaviour network (the engine API of DESIGN.md).
+
+A network holds competence modules (CMs, behaviours) and the conditions delivered by
+feature detectors (FDs). Each `step()` takes new confidences and applies, in the order
+of spec section 4: goal retirement, the six spreading rules (abba.rules), clamping and
+normalisation, then selection (abba.selection), persistence, reflexes and correlation
+samples when the active CM changes (abba.correlations). Modules, conditions and goals
+may be added and removed while it runs; derived links follow the learned correlations.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import rules
+from .correlations import CorrelationStore
+from .errors import NetworkError
+from .links import Links, PreconditionIndex, derive_links
+from .literals import Literal, literal_index
+from .network_file import load_network_spec, spec_from_mapping, spec_to_mapping
+from .selection import select
+from .spec import GoalKind, GoalSpec, ModuleSpec, NetworkSpec, Params
+
+RULE_NAMES = ("situation", "goals", "protection", "successors", "predecessors", "conflictors")
+
+
+class Activations(Mapping[str, float]):
+    """Read-only name -> activation view of one step's activations (no copying per step)."""
+
+    __slots__ = ("_index", "_values")
+
+    def __init__(self, index: Mapping[str, int], values: np.ndarray) -> None:
+        self._index, self._values = index, values
+
+    def __getitem__(self, name: str) -> float:
+        return float(self._values[self._index[name]])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._index)
+
+    def __len__(self) -> int:
+        return len(self._index)
+
+    def __repr__(self) -> str:
+        return repr(dict(self))
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class StepResult:
+    active: str | None
+    activations: Activations
+    threshold: float
+    step: int
+    selected: bool      # a CM was chosen this step (by threshold or reflex)
+
+
+class Network:
+    """An ABBA network built from a `NetworkSpec` (see `from_yaml`, `from_dict`)."""
+
+    def __init__(self, spec: NetworkSpec) -> None:
+        self.params: Params = spec.params
+        self._conditions: list[str] = list(spec.conditions)
+        self._cond_index = {c: i for i, c in enumerate(self._conditions)}
+        self._modules: list[ModuleSpec] = []
+        self._cm_index: dict[str, int] = {}
+        self._goals: list[GoalSpec] = []
+        self._retired = np.zeros(0, dtype=bool)
+        self._confidence = np.zeros(len(self._conditions))
+        self._activation = np.zeros(0)
+        self._refractory_until = np.zeros(0, dtype=np.int64)
+        self._corr = CorrelationStore()
+        self.threshold = float(self.params.theta)
+        self._active = -1
+        self._record: np.ndarray | None = None
+        self._steps = 0
+        self._links: Links | None = None
+        self._links_version = -1
+        self._goal_pairs_key: tuple[int, int] | None = None
+        self._goals_version = 0
+        self._explained = np.zeros((len(RULE_NAMES), 0))
+        for module in spec.modules:
+            self._append_module(module)
+        for goal in spec.goals:
+            self._append_goal(goal)
+        self._rebuild()
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> Network:
+        """Load a network file; raises NetworkError naming file, line and key on bad input."""
+        return cls(load_network_spec(path))
+
+    @classmethod
+    def from_dict(cls, mapping: Mapping[str, Any]) -> Network:
+        """Build from a mapping in the network-file format; raises NetworkError."""
+        return cls(spec_from_mapping(mapping))
+
+    @property
+    def spec(self) -> NetworkSpec:
+        """The network as data now (modules and goals added at run time included)."""
+        return NetworkSpec(self.params, tuple(self._conditions), tuple(self._modules),
+                           tuple(self._goals))
+
+    def to_dict(self) -> dict[str, Any]:
+        return spec_to_mapping(self.spec)
+
+    def _lit(self, literal: Literal) -> int:
+        return literal_index(self._cond_index[literal.condition], literal.negated)
+
+    def _append_module(self, module: ModuleSpec) -> None:
+        known = self._cond_index
+        for lit in (*module.preconditions, *([module.reflex] if module.reflex else [])):
+            if lit.condition not in known:
+                raise NetworkError(("modules", module.name), f"unknown condition {lit.condition!r}")
+        for cond in (*module.initial_correlations, *module.fixed, *(module.track or ()),
+                     *module.add, *module.delete):
+            if cond not in known:
+                raise NetworkError(("modules", module.name), f"unknown condition {cond!r}")
+        if module.name in self._cm_index:
+            raise NetworkError(("modules", module.name), f"duplicate module {module.name!r}")
+        i = len(self._modules)
+        self._modules.append(module)
+        self._cm_index[module.name] = i
+        self._activation = np.append(self._activation, 0.0)
+        self._refractory_until = np.append(self._refractory_until, -1)
+        conds, initial, fixed = self._pairs_for(module, range(len(self._conditions)))
+        self._corr.add(np.full(len(conds), i), conds, initial, fixed, self.params.prior_strength)
+
+    def _pairs_for(self, module: ModuleSpec, conditions: range | list[int]
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The (condition, initial, fixed) pairs a module tracks among `conditions`."""
+        names = self._conditions
+        if self.params.rules == "maes1989":
+            sign = {c: 1.0 for c in module.add} | {c: -1.0 for c in module.delete}
+            chosen = [c for c in conditions if names[c] in sign]
+            return (np.array(chosen, dtype=np.int64), np.array([sign[names[c]] for c in chosen]),
+                    np.ones(len(chosen), dtype=bool))
+        init = module.initial_correlations
+        if module.track is None:
+            chosen = list(conditions)
+        else:
+            wanted = set(module.track) | set(init) | set(module.fixed)
+            chosen = [c for c in conditions if names[c] in wanted]
+        initial = np.array([init.get(names[c], np.nan) for c in chosen], dtype=float)
+        fixed = np.array([names[c] in module.fixed for c in chosen], dtype=bool)
+        # a fixed pair without a value is fixed at 0
+        initial[fixed & np.isnan(initial)] = 0.0
+        return np.array(chosen, dtype=np.int64), initial, fixed
+
+    def _append_goal(self, goal: GoalSpec) -> None:
+        if goal.literal.condition not in self._cond_index:
+            raise NetworkError(("goals",), f"unknown condition {goal.literal.condition!r}")
+        self._goals.append(goal)
+        self._retired = np.append(self._retired, False)
+        self._goals_version += 1
+
+    def _rebuild(self) -> None:
+        """Recompute the precondition index and per-CM constants after a structural change."""
+        m, n_lit = len(self._modules), 2 * len(self._conditions)
+        pre_cm = [i for i, mod in enumerate(self._modules) for _ in mod.preconditions]
+        pre_lit = [self._lit(lit) for mod in self._modules for lit in mod.preconditions]
+        self._pre = PreconditionIndex.build(m, n_lit, np.array(pre_cm, dtype=np.int64),
+                                            np.array(pre_lit, dtype=np.int64))
+        self._n_pre = np.array([len(mod.preconditions) for mod in self._modules], dtype=float)
+        n_l = np.bincount(self._pre.pre_lit, minlength=n_lit)
+        self._entry_scale = 1.0 / n_l[self._pre.pre_lit] / self._n_pre[self._pre.pre_cm]
+        self._reflex_lit = np.array([self._lit(mod.reflex) if mod.reflex else -1
+                                     for mod in self._modules], dtype=np.int64)
+        self._has_reflex = bool((self._reflex_lit >= 0).any())
+        self._add_size = np.array([len(mod.add) for mod in self._modules], dtype=float)
+        self._delete_size = np.array([len(mod.delete) for mod in self._modules], dtype=float)
+        self._goal_lit = np.array([self._lit(g.literal) for g in self._goals], dtype=np.int64)
+        self._goal_permanent = np.array([g.kind == "permanent" for g in self._goals], dtype=bool)
+        self._cm_index = {mod.name: i for i, mod in enumerate(self._modules)}
+        self._cond_index = {c: i for i, c in enumerate(self._conditions)}
+        self._links_version = -1
+        self._goal_pairs_key = None
+        self._explained = np.zeros((len(RULE_NAMES), m))
+
+    # ------------------------------------------------------------------ run-time changes
+    def add_condition(self, name: str) -> None:
+        """A new FD condition (confidence 0); modules tracking everything track it too."""
+        if name in self._cond_index:
+            raise ValueError(f"condition {name!r} already exists")
+        c = len(self._conditions)
+        self._conditions.append(name)
+        self._cond_index = {**self._cond_index, name: c}
+        self._confidence = np.append(self._confidence, 0.0)
+        if self._record is not None:
+            self._record = np.append(self._record, False)
+        learners = [i for i, mod in enumerate(self._modules) if mod.track is None]
+        if self.params.rules == "abba" and learners:
+            self._corr.add(np.array(learners), np.full(len(learners), c),
+                           np.full(len(learners), np.nan), np.zeros(len(learners), bool),
+                           self.params.prior_strength)
+        self._rebuild()
+
+    def remove_condition(self, name: str) -> None:
+        """Remove a condition no precondition, reflex or goal uses any more."""
+        c = self._condition(name)
+        for mod in self._modules:
+            used = {lit.condition for lit in mod.preconditions} | set(mod.add) | set(mod.delete)
+            if name in used:
+                raise ValueError(f"condition {name!r} is still used by module {mod.name!r}")
+        if any(g.literal.condition == name for g in self._goals):
+            raise ValueError(f"condition {name!r} is still a goal")
+        self._modules = [dataclasses.replace(
+            mod, correlations=tuple((k, v) for k, v in mod.correlations if k != name),
+            fixed=mod.fixed - {name},
+            track=None if mod.track is None else tuple(t for t in mod.track if t != name))
+            for mod in self._modules]
+        self._corr.keep(self._corr.cond != c)
+        cond_map = np.arange(len(self._conditions)) - (np.arange(len(self._conditions)) > c)
+        self._corr.renumber(cond_map=cond_map)
+        del self._conditions[c]
+        self._confidence = np.delete(self._confidence, c)
+        if self._record is not None:
+            self._record = np.delete(self._record, c)
+        self._rebuild()
+
+    def add_module(self, module: ModuleSpec | Mapping[str, Any]) -> None:
+        """Add a CM while running (e.g. a Forward CM created by map learning)."""
+        if not isinstance(module, ModuleSpec):
+            spec = spec_from_mapping({"params": spec_to_mapping(self.spec)["params"],
+                                      "conditions": self._conditions, "modules": [module]})
+            module = spec.modules[0]
+        self._append_module(module)
+        self._rebuild()
+
+    def remove_module(self, name: str) -> None:
+        """Remove a CM (e.g. an instance correlated with no FD any more); no sample is taken."""
+        i = self._module(name)
+        if self._active == i:
+            self._active, self._record = -1, None
+        elif self._active > i:
+            self._active -= 1
+        del self._modules[i]
+        self._activation = np.delete(self._activation, i)
+        self._refractory_until = np.delete(self._refractory_until, i)
+        self._corr.keep(self._corr.cm != i)
+        n = len(self._modules) + 1
+        self._corr.renumber(cm_map=np.arange(n) - (np.arange(n) > i))
+        self._rebuild()
+
+    def add_goal(self, literal: str | Literal, kind: GoalKind = "once") -> None:
+        """Set a goal at run time (the job planner, a rendezvous request)."""
+        lit = literal if isinstance(literal, Literal) else Literal.parse(literal)
+        if kind not in ("once", "permanent"):
+            raise ValueError(f"goal kind must be once or permanent, not {kind!r}")
+        self._append_goal(GoalSpec(lit, kind))
+        self._rebuild()
+
+    def remove_goal(self, literal: str | Literal) -> None:
+        lit = literal if isinstance(literal, Literal) else Literal.parse(literal)
+        keep = [i for i, g in enumerate(self._goals) if g.literal != lit]
+        if len(keep) == len(self._goals):
+            raise ValueError(f"no goal on {str(lit)!r}")
+        self._goals = [self._goals[i] for i in keep]
+        self._retired = self._retired[keep]
+        self._goals_version += 1
+        self._rebuild()
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def modules(self) -> list[str]:
+        return [mod.name for mod in self._modules]
+
+    @property
+    def conditions(self) -> list[str]:
+        return list(self._conditions)
+
+    @property
+    def goals(self) -> list[tuple[GoalSpec, bool]]:
+        """Each goal with whether it has been retired (once-only goals, when achieved)."""
+        return list(zip(self._goals, self._retired.tolist(), strict=True))
+
+    @property
+    def active(self) -> str | None:
+        return self._modules[self._active].name if self._active >= 0 else None
+
+    @property
+    def steps(self) -> int:
+        return self._steps
+
+    def module(self, name: str) -> ModuleSpec:
+        return self._modules[self._module(name)]
+
+    def activation_array(self) -> np.ndarray:
+        """Activations in module order (a copy): cheap for logging."""
+        return self._activation.copy()
+
+    def confidence(self, condition: str) -> float:
+        return float(self._confidence[self._condition(condition)])
+
+    def is_true(self, literal: str | Literal) -> bool:
+        lit = literal if isinstance(literal, Literal) else Literal.parse(literal)
+        true = bool(self._confidence[self._condition(lit.condition)] > self.params.confidence_threshold)
+        return true != lit.negated
+
+    def ready(self) -> list[str]:
+        """The CMs whose preconditions are all true now."""
+        return [self._modules[i].name for i in np.flatnonzero(self._ready_mask(self._literal_truth()))]
+
+    def correlation(self, module: str, condition: str) -> float:
+        """Current corr(module, condition) in [-1, 1]; 0 for an untracked pair."""
+        return self._corr.lookup(self._module(module), self._condition(condition))
+
+    def correlations_of(self, module: str) -> dict[str, float]:
+        """Every tracked or fixed correlation of a module."""
+        sl = self._corr.pairs_of(self._module(module))
+        values = self._corr.values()[sl]
+        return {self._conditions[c]: float(v) for c, v in zip(self._corr.cond[sl], values, strict=True)}
+
+    def links(self) -> list[tuple[str, str, str, str, float]]:
+        """Derived links as (kind, source, target, literal, weight)."""
+        lk = self._current_links()
+        names, lit = self.modules, self._literal_text
+        out = []
+        for p, s, l, w in zip(lk.succ_src, lk.succ_dst, lk.succ_lit, lk.succ_w, strict=True):
+            out.append(("successor", names[p], names[s], lit(l), float(w)))
+            out.append(("predecessor", names[s], names[p], lit(l), float(w)))
+        for x, y, l, w in zip(lk.conf_src, lk.conf_dst, lk.conf_lit, lk.conf_w, strict=True):
+            out.append(("conflictor", names[x], names[y], lit(l), float(w)))
+        return out
+
+    def explain(self) -> dict[str, dict[str, float]]:
+        """Each CM's input in the last step, split by rule (signed: inhibition is negative)."""
+        return {mod.name: {rule: float(self._explained[r, i]) for r, rule in enumerate(RULE_NAMES)}
+                for i, mod in enumerate(self._modules)}
+
+    def _literal_text(self, code: int) -> str:
+        return str(Literal(self._conditions[code // 2], bool(code % 2)))
+
+    def _module(self, name: str) -> int:
+        try:
+            return self._cm_index[name]
+        except KeyError:
+            raise ValueError(f"unknown module {name!r}") from None
+
+    def _condition(self, name: str) -> int:
+        try:
+            return self._cond_index[name]
+        except KeyError:
+            raise ValueError(f"unknown condition {name!r}") from None
+
+    # ------------------------------------------------------------------ one step
+    def set_confidences(self, confidences: Mapping[str, float]) -> None:
+        """Take new FD confidences; raises ValueError naming an unknown condition or a value
+        outside [0, 1]. Conditions not given keep their last value."""
+        if not confidences:
+            return
+        index = self._cond_index
+        try:
+            idx = [index[name] for name in confidences]
+        except KeyError as exc:
+            raise ValueError(f"step(): unknown condition {exc.args[0]!r}") from None
+        try:
+            values = np.fromiter(confidences.values(), dtype=float, count=len(idx))
+        except (TypeError, ValueError):
+            bad = next(k for k, v in confidences.items() if not isinstance(v, int | float))
+            raise ValueError(f"step(): confidence of {bad!r} is not a number") from None
+        if not ((values >= 0.0) & (values <= 1.0)).all():   # NaN fails too
+            bad = next(k for k, v in confidences.items() if not 0.0 <= v <= 1.0)
+            raise ValueError(f"step(): confidence of {bad!r} is {confidences[bad]!r}, "
+                             "outside [0, 1]")
+        self._confidence[idx] = values
+
+    def step(self, confidences: Mapping[str, float] | None = None) -> StepResult:
+        """One spreading-and-selection step (spec sections 4 and 5)."""
+        if confidences:
+            self.set_confidences(confidences)
+        self._steps += 1
+        p = self.params
+        if p.reset_on_select and self._active >= 0:
+            self._switch_to(-1, None)   # Maes' discrete actions last one step
+        truth, lit_true, lit_conf = self._literal_state()
+        if len(self._goals):
+            # once-only goals retire when their literal is true
+            self._retired |= ~self._goal_permanent & lit_true[self._goal_lit]
+        ready = self._ready_mask(lit_true)
+        state = rules.StepState(self._activation, lit_true, lit_conf, ready, self._active)
+        inputs = self._inputs(state)
+        activation = np.maximum(self._activation + inputs.sum(axis=0), 0.0)
+        activation = self._normalise(activation)
+        self._explained = inputs
+
+        selectable = self._refractory_until < self._steps
+        reflex_fires = np.zeros(len(ready), dtype=bool)
+        if self._has_reflex:
+            has = self._reflex_lit >= 0
+            reflex_fires[has] = ready[has] & lit_true[self._reflex_lit[has]]
+        choice = select(activation, ready, selectable, reflex_fires, self.threshold, p.theta,
+                        self._active)
+        self.threshold = choice.threshold
+        if choice.selected and p.reset_on_select:
+            activation[choice.active] = 0.0
+        self._activation = activation
+        if choice.active != self._active:
+            self._switch_to(choice.active, truth)
+        name = self._modules[self._active].name if self._active >= 0 else None
+        return StepResult(name, Activations(self._cm_index, activation), self.threshold,
+                          self._steps, choice.selected)
+
+    def finish(self, module: str, success: bool = True) -> None:
+        """A behaviour reports that it finished (success or failure): it is deactivated (a
+        correlation sample) and not selectable for `refractory_s` of simulated time."""
+        i = self._module(module)
+        if self._active == i:
+            self._switch_to(-1, None)
+        self._refractory_until[i] = self._steps + self.params.refractory_steps
+
+    def _literal_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        conf = self._confidence
+        truth = conf > self.params.confidence_threshold
+        lit_true = np.empty(2 * len(conf), dtype=bool)
+        lit_true[0::2], lit_true[1::2] = truth, ~truth
+        lit_conf = np.empty(2 * len(conf))
+        lit_conf[0::2], lit_conf[1::2] = conf, 1.0 - conf
+        return truth, lit_true, lit_conf
+
+    def _literal_truth(self) -> np.ndarray:
+        return self._literal_state()[1]
+
+    def _ready_mask(self, lit_true: np.ndarray) -> np.ndarray:
+        unmet = ~lit_true[self._pre.pre_lit]
+        return np.bincount(self._pre.pre_cm[unmet], minlength=len(self._modules)) == 0
+
+    def _current_links(self) -> Links:
+        if self._links_version != self._corr.version or self._links is None:
+            self._links = derive_links(self._pre, self._corr.cm, self._corr.cond,
+                                       self._corr.values(), self.params.correlation_threshold)
+            self._links_version = self._corr.version
+        return self._links
+
+    def _goal_pairs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For each goal, the correlation pairs on its condition: (goal, pair, sign)."""
+        key = (self._corr.structure_version, self._goals_version)
+        if self._goal_pairs_key != key:
+            goal_ix, pair_ix = [], []
+            for g, goal in enumerate(self._goals):
+                pairs = np.flatnonzero(self._corr.cond == self._cond_index[goal.literal.condition])
+                goal_ix.append(np.full(len(pairs), g))
+                pair_ix.append(pairs)
+            goal_arr = np.concatenate(goal_ix) if goal_ix else np.zeros(0, np.int64)
+            pair_arr = np.concatenate(pair_ix) if pair_ix else np.zeros(0, np.int64)
+            sign = np.where(self._goal_lit[goal_arr] % 2 == 1, -1.0, 1.0)
+            self._goal_pairs_cache = (goal_arr.astype(np.int64), pair_arr.astype(np.int64), sign)
+            self._goal_pairs_key = key
+        return self._goal_pairs_cache
+
+    def _inputs(self, state: rules.StepState) -> np.ndarray:
+        """The six rules' inputs, one row per rule (RULE_NAMES order)."""
+        p, m = self.params, len(self._modules)
+        n_lit = 2 * len(self._conditions)
+        links = self._current_links()
+        out = np.zeros((len(RULE_NAMES), m))
+        out[0] = rules.situation(self._pre, self._entry_scale, state, p.phi)
+        if len(self._goals):
+            goal_of_pair, pair, sign = self._goal_pairs()
+            signed = self._corr.values()[pair] * sign
+            lit_true_goal = state.literal_true[self._goal_lit]
+            activating = rules.goal_actions(goal_of_pair, self._corr.cm[pair], signed, self._goal_lit,
+                                            ~self._retired & ~lit_true_goal, False,
+                                            p.correlation_threshold)
+            inhibiting = rules.goal_actions(goal_of_pair, self._corr.cm[pair], signed, self._goal_lit,
+                                            self._goal_permanent & lit_true_goal, True,
+                                            p.correlation_threshold)
+        else:
+            empty = np.zeros(0, np.int64)
+            activating = inhibiting = rules.GoalActions(empty, empty, empty, np.zeros(0), empty)
+        if p.rules == "maes1989":
+            d, e, s = self._add_size, self._delete_size, self._n_pre
+        else:
+            d = rules.union_count(links.d_keys, links.d_struct, activating, n_lit)
+            e = rules.union_count(links.e_keys, links.e_struct, inhibiting, n_lit)
+            s = links.s_struct
+        out[1] = rules.goals(activating, d, p.gamma, m)
+        out[2] = rules.protection(inhibiting, e, p.delta, m)
+        if len(links.succ_src):
+            out[3] = rules.successors(links, state, s, p.phi / p.gamma, m)
+            out[4] = rules.predecessors(links, state, d, m)
+        if len(links.conf_src):
+            out[5] = rules.conflictors(links, state, e, p.delta / p.gamma, m)
+        return out
+
+    def _normalise(self, activation: np.ndarray) -> np.ndarray:
+        """Scale so the mean is pi ("always"), or only scale down above pi ("above")."""
+        total = activation.sum()
+        if total <= 0:
+            return activation
+        target = self.params.pi * len(activation)
+        if self.params.normalise == "above" and total <= target:
+            return activation
+        return activation * (target / total)
+
+    def _switch_to(self, new: int, truth: np.ndarray | None) -> None:
+        """Change the active CM: a correlation sample for the old one, a record for the new."""
+        if truth is None:
+            truth = self._confidence > self.params.confidence_threshold
+        if self._active >= 0 and self._record is not None:
+            self._corr.sample(self._active, self._record, truth)
+        self._active = new
+        self._record = truth.copy() if new >= 0 else None
