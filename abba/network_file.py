@@ -57,7 +57,8 @@ def spec_from_mapping(data: Any) -> NetworkSpec:
     raw_goals = data.get("goals") or []
     if not isinstance(raw_goals, list):
         raise NetworkError(("goals",), "must be a list of {condition, kind}")
-    goals = tuple(_goal(g, ("goals", i), known) for i, g in enumerate(raw_goals))
+    maes = params.rules == "maes1989"
+    goals = tuple(_goal(g, ("goals", i), known, maes) for i, g in enumerate(raw_goals))
     return NetworkSpec(params, conditions, tuple(modules), goals)
 
 
@@ -177,6 +178,12 @@ def _module(raw: Any, path: KeyPath, known: set[str], params: Params) -> ModuleS
     add = _condition_list(raw.get("add"), path + ("add",), known)
     delete = _condition_list(raw.get("delete"), path + ("delete",), known)
     if params.rules == "maes1989":
+        # Maes' propositions have no negation; a negated precondition would make links
+        # whose denominators (add or delete list sizes) can be zero
+        for j, lit in enumerate(pre):
+            if lit.negated:
+                raise NetworkError(path + ("preconditions", j), "rules: maes1989 takes no "
+                                   "negated preconditions (Maes' propositions are positive)")
         for key in ("correlations", "fixed", "track"):
             if raw.get(key):
                 raise NetworkError(path + (key,), "rules: maes1989 modules give add and delete lists, "
@@ -192,13 +199,15 @@ def _module(raw: Any, path: KeyPath, known: set[str], params: Params) -> ModuleS
                       fixed=frozenset(fixed), track=track, add=add, delete=delete)
 
 
-def _goal(raw: Any, path: KeyPath, known: set[str]) -> GoalSpec:
+def _goal(raw: Any, path: KeyPath, known: set[str], maes: bool) -> GoalSpec:
     if not isinstance(raw, Mapping):
         raise NetworkError(path, "a goal must be a mapping {condition, kind}")
     _no_unknown_keys(raw, GOAL_KEYS, path)
     if "condition" not in raw:
         raise NetworkError(path + ("condition",), "a goal needs a condition")
     literal = _literal(raw["condition"], path + ("condition",), known)
+    if maes and literal.negated:
+        raise NetworkError(path + ("condition",), "rules: maes1989 takes no negated goals")
     kind = raw.get("kind", "once")
     if kind not in ("once", "permanent"):
         raise NetworkError(path + ("kind",), f"must be once or permanent, not {kind!r}")
