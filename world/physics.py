@@ -8,6 +8,9 @@ packages agree on who collides with whom without importing each other's internal
 
 from __future__ import annotations
 
+import math
+import sys
+
 import pymunk
 
 TICK_S = 0.01
@@ -49,3 +52,25 @@ def obstacle_filter(own_group: int = 0) -> pymunk.ShapeFilter:
 def shape_filter(category: int, mask: int = ALL_CATEGORIES, group: int = 0) -> pymunk.ShapeFilter:
     """Filter for a shape of the given category that collides with `mask`."""
     return pymunk.ShapeFilter(group=group, categories=category, mask=mask)
+
+
+def first_tick_at(time_s: float, tick_s: float = TICK_S) -> int:
+    """The first tick whose start time `tick * tick_s` is at or after `time_s`.
+
+    Scheduled events (doors) fire on this tick; the small tolerance keeps 2.0 s at
+    tick 200 despite 2.0 / 0.01 being 199.99999999999997 in floating point.
+    """
+    if math.isinf(time_s):
+        return sys.maxsize
+    return max(0, math.ceil(time_s / tick_s - 1e-9))
+
+
+def undamped_velocity(body: pymunk.Body, gravity: tuple[float, float], damping: float,
+                      dt: float) -> None:
+    """A `Body.velocity_func` that ignores the space's damping.
+
+    The world models floor friction of litter as the space's damping (it costs nothing
+    per particle); a robot whose drive sets its own velocity or force should opt out with
+    `body.velocity_func = undamped_velocity`, or it loses that fraction every tick.
+    """
+    pymunk.Body.update_velocity(body, gravity, 1.0, dt)
