@@ -1,0 +1,239 @@
+"""Differential drive: a robot's body in the pymunk space, its wheels, and odometry.
+
+The robot is a dynamic circular body. Each tick the drive turns the two commanded wheel
+speeds into the body's linear and angular velocity (`before_physics`), so pymunk's solver
+lets it push litter and stops it at walls; after the physics step it reads how the body
+actually moved and integrates *odometry* from simulated wheel encoders (`after_physics`).
+
+Noise model (`DriveNoise`, both relative standard deviations, drawn per wheel per tick):
+
+- *wheel slip*: the actual wheel speed is the commanded one times (1 + N(0, slip_std^2)),
+  so the robot does not quite do what it is told and controllers must close the loop;
+- *encoder noise*: each encoder increment is the actual wheel travel times
+  (1 + N(0, encoder_std^2)), so odometry drifts: the heading error is a random walk with
+  variance 2 encoder_std^2 ds^2 / B^2 per tick (ds wheel travel, B wheel base).
+
+The encoders see the wheels' true ground travel, derived from the body's motion over the
+tick; motion the wheels cannot see (being shoved sideways) is lost to odometry. With zero
+noise odometry reproduces the true pose exactly, because pymunk moves the body along the
+heading it had at the start of the tick and odometry integrates the same way.
+
+Space damping (which the world may use as floor friction for litter) is compensated so
+robots move at their wheel speeds regardless of it.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+
+from robots.contacts import ContactCounter, unwatch_contacts, watch_contacts
+from robots.noise import GaussianStream
+from robots.pose import Pose
+from world.physics import ALL_CATEGORIES, CAT_ROBOT, CT_ROBOT, shape_filter
+
+
+@dataclass(frozen=True)
+class DriveNoise:
+    """Relative noise of the wheels: slip on actual speeds, noise on encoder increments."""
+
+    slip_std: float = 0.05
+    encoder_std: float = 0.02
+
+    def __post_init__(self) -> None:
+        if self.slip_std < 0.0 or self.encoder_std < 0.0:
+            raise ValueError(f"noise stds must be >= 0, got {self}")
+
+
+NO_NOISE = DriveNoise(slip_std=0.0, encoder_std=0.0)
+"""Perfect wheels and encoders: odometry equals the true pose."""
+
+_FIRST_GROUP = 100
+_next_group: weakref.WeakKeyDictionary[pymunk.Space, int] = weakref.WeakKeyDictionary()
+
+
+def allocate_group(space: pymunk.Space) -> int:
+    """A fresh non-zero shape-filter group for one robot in `space` (100, 101, ...)."""
+    g = _next_group.get(space, _FIRST_GROUP)
+    _next_group[space] = g + 1
+    return g
+
+
+class DifferentialDrive:
+    """A circular robot body driven by two wheels, with noisy slip and encoders.
+
+    Units: metres, seconds, radians; wheel speeds in m/s (positive = forward).
+    Call `command` any time, then every tick `before_physics(dt)`, step the space,
+    `after_physics(dt)`.
+    """
+
+    def __init__(
+        self,
+        space: pymunk.Space,
+        pose: Pose | tuple[float, float, float],
+        *,
+        radius: float,
+        mass: float,
+        wheel_base: float,
+        max_speed: float,
+        rng: np.random.Generator | None = None,
+        noise: DriveNoise = NO_NOISE,
+        group: int | None = None,
+        friction: float = 0.3,
+        stall_ratio: float = 0.3,
+    ) -> None:
+        pose = Pose(*pose)
+        self.space = space
+        self.radius = float(radius)
+        self.wheel_base = float(wheel_base)
+        self.max_speed = float(max_speed)
+        self.noise = noise
+        self.group = allocate_group(space) if group is None else int(group)
+        if self.group == 0:
+            raise ValueError("a robot needs a non-zero shape-filter group")
+        self.body = pymunk.Body(mass, pymunk.moment_for_circle(mass, 0.0, radius))
+        self.body.position = (pose.x, pose.y)
+        self.body.angle = pose.theta
+        self.shape = pymunk.Circle(self.body, radius)
+        self.shape.collision_type = CT_ROBOT
+        self.shape.filter = shape_filter(CAT_ROBOT, ALL_CATEGORIES, self.group)
+        self.shape.friction = friction
+        self.shape.elasticity = 0.0
+        space.add(self.body, self.shape)
+        self.contacts: ContactCounter = watch_contacts(space, self.shape)
+        self._slip = GaussianStream(rng, noise.slip_std)
+        self._enc = GaussianStream(rng, noise.encoder_std)
+        self._stall_ratio = float(stall_ratio)
+        self._cmd = (0.0, 0.0)
+        self._actual = (0.0, 0.0)
+        self._start = (pose.x, pose.y, pose.theta)
+        self._odo = [pose.x, pose.y, pose.theta]
+        self.odometry_increment: tuple[float, float] = (0.0, 0.0)
+        """Last tick's odometry (ds forward in m, dtheta in rad), as the encoders saw it."""
+        self.distance_m = 0.0
+        """True distance travelled by the robot's centre (m)."""
+        self._motion = 1.0  # smoothed ratio of actual to commanded wheel travel
+
+    # --- commands -----------------------------------------------------------------
+    def command(self, v_left: float, v_right: float) -> None:
+        """Set the wheel speeds (m/s), each clamped to +-max_speed."""
+        m = self.max_speed
+        self._cmd = (min(m, max(-m, v_left)), min(m, max(-m, v_right)))
+
+    def command_unicycle(self, v: float, omega: float) -> None:
+        """Set forward speed v (m/s) and turn rate omega (rad/s, + = left) via wheel speeds."""
+        half = 0.5 * omega * self.wheel_base
+        self.command(v - half, v + half)
+
+    def stop(self) -> None:
+        """Command zero wheel speeds."""
+        self._cmd = (0.0, 0.0)
+
+    @property
+    def commanded(self) -> tuple[float, float]:
+        """Commanded (left, right) wheel speeds after clamping (m/s)."""
+        return self._cmd
+
+    # --- the tick -----------------------------------------------------------------
+    def before_physics(self, dt: float) -> None:
+        """Apply slip to the commanded wheel speeds and set the body's velocity."""
+        vl, vr = self._cmd
+        if vl != 0.0 or vr != 0.0:
+            vl *= 1.0 + self._slip.draw()
+            vr *= 1.0 + self._slip.draw()
+        self._actual = (vl, vr)
+        body = self.body
+        x, y = body.position
+        th = body.angle
+        self._start = (x, y, th)
+        v = 0.5 * (vl + vr)
+        w = (vr - vl) / self.wheel_base
+        damping = self.space.damping
+        if damping != 1.0:  # pymunk multiplies velocities by damping**dt before moving
+            k = damping**-dt
+            v *= k
+            w *= k
+        body.velocity = (v * math.cos(th), v * math.sin(th))
+        body.angular_velocity = w
+
+    def after_physics(self, dt: float) -> None:
+        """Read the body's actual motion, simulate the encoders and integrate odometry."""
+        x0, y0, th0 = self._start
+        x, y = self.body.position
+        th = self.body.angle
+        dx = x - x0
+        dy = y - y0
+        ds = math.cos(th0) * dx + math.sin(th0) * dy
+        dth = th - th0
+        half = 0.5 * self.wheel_base * dth
+        left = ds - half
+        right = ds + half
+        if left != 0.0 or right != 0.0:
+            left *= 1.0 + self._enc.draw()
+            right *= 1.0 + self._enc.draw()
+        ds_o = 0.5 * (left + right)
+        dth_o = (right - left) / self.wheel_base
+        odo = self._odo
+        odo[0] += ds_o * math.cos(odo[2])
+        odo[1] += ds_o * math.sin(odo[2])
+        odo[2] += dth_o
+        self.odometry_increment = (ds_o, dth_o)
+        self.distance_m += math.hypot(dx, dy)
+        self.contacts.advance(dt)
+        self._update_stall(abs(ds - half) + abs(ds + half), dt)
+
+    def _update_stall(self, travelled: float, dt: float) -> None:
+        vl, vr = self._cmd
+        wanted = (abs(vl) + abs(vr)) * dt
+        if wanted <= 1e-9:
+            self._motion = 1.0
+            return
+        ratio = min(1.0, travelled / wanted)
+        k = min(1.0, dt / 0.2)  # 0.2 s smoothing: one blocked tick is not a stall
+        self._motion += k * (ratio - self._motion)
+
+    # --- readings -----------------------------------------------------------------
+    @property
+    def true_pose(self) -> Pose:
+        """Ground-truth pose from the physics body (heading not wrapped)."""
+        x, y = self.body.position
+        return Pose(x, y, self.body.angle)
+
+    @property
+    def odometry_pose(self) -> Pose:
+        """Pose integrated from the encoders since the start or the last reset."""
+        return Pose(self._odo[0], self._odo[1], self._odo[2])
+
+    def reset_odometry(self, pose: Pose | tuple[float, float, float] | None = None) -> None:
+        """Re-anchor odometry at `pose` (default: the true pose)."""
+        p = self.true_pose if pose is None else Pose(*pose)
+        self._odo = [p.x, p.y, p.theta]
+
+    @property
+    def actual_wheel_speeds(self) -> tuple[float, float]:
+        """(left, right) wheel speeds after slip for the current tick (m/s)."""
+        return self._actual
+
+    @property
+    def collisions(self) -> int:
+        """Contact episodes with walls, furniture, doors, people or other robots."""
+        return self.contacts.count
+
+    @property
+    def in_contact(self) -> bool:
+        """True while the body touches an obstacle."""
+        return self.contacts.in_contact
+
+    @property
+    def stalled(self) -> bool:
+        """True when the wheels are commanded but the body has barely moved for ~0.2 s."""
+        return self._motion < self._stall_ratio
+
+    def remove(self) -> None:
+        """Take the robot out of the space."""
+        unwatch_contacts(self.space, self.shape)
+        self.space.remove(self.body, *self.body.shapes)
