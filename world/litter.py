@@ -28,6 +28,7 @@ GAP = 0.002
 contact."""
 ROBOT_MARGIN = 0.05
 """Extra metres kept free around each robot's start disc (for its whiskers and tools)."""
+_FIELDS = batch.BodyFields.BODY_ID | batch.BodyFields.POSITION
 
 
 # -- placement -------------------------------------------------------------------------
@@ -179,6 +180,9 @@ class LitterBodies:
         order = np.argsort(body_ids)
         self._sorted_body_ids, self._sorted_litter_ids = body_ids[order], order
         self.alive = np.ones(n, dtype=bool)
+        self._alive_ids = np.arange(n)
+        self._rows_key: np.ndarray | None = None
+        self._rows = np.zeros(0, dtype=np.intp)
         self._buffer = batch.Buffer()
         self._cache: tuple[np.ndarray, np.ndarray] | None = None
 
@@ -203,19 +207,30 @@ class LitterBodies:
     def _read(self) -> tuple[np.ndarray, np.ndarray]:
         buf = self._buffer
         buf.clear()
-        batch.get_space_bodies(self.space, batch.BodyFields.BODY_ID | batch.BodyFields.POSITION,
-                               buf)
+        batch.get_space_bodies(self.space, _FIELDS, buf)
         body_ids = np.frombuffer(buf.int_buf(), dtype=np.uintp)
         pos = np.frombuffer(buf.float_buf(), dtype=np.float64).reshape(-1, 2)
-        k = np.searchsorted(self._sorted_body_ids, body_ids)
-        k[k >= len(self._sorted_body_ids)] = 0
-        match = self._sorted_body_ids[k] == body_ids if len(k) else np.zeros(0, bool)
-        everything = np.full((len(self.bodies), 2), np.nan)
-        everything[self._sorted_litter_ids[k[match]]] = pos[match]
-        ids = np.flatnonzero(self.alive)
-        out = everything[ids]
+        # pymunk's body order only changes when bodies sleep, wake, come or go, so the
+        # row of each particle is worked out again only when the id column changed.
+        if self._rows_key is None or not np.array_equal(body_ids, self._rows_key):
+            self._rows = self._rows_for(body_ids)
+            self._rows_key = body_ids.copy()
+        ids = self._alive_ids
+        out = np.take(pos, self._rows, axis=0)  # (take is several times faster here)
         ids.flags.writeable = out.flags.writeable = False
         return ids, out
+
+    def _rows_for(self, body_ids: np.ndarray) -> np.ndarray:
+        """Row in the batch read of each particle still in the world, in id order."""
+        k = np.searchsorted(self._sorted_body_ids, body_ids)
+        k[k >= len(self._sorted_body_ids)] = 0
+        match = self._sorted_body_ids[k] == body_ids
+        row_of = np.full(len(self.bodies), -1, dtype=np.intp)
+        row_of[self._sorted_litter_ids[k[match]]] = np.flatnonzero(match)
+        rows = row_of[self._alive_ids]
+        if len(rows) and rows.min() < 0:
+            raise RuntimeError("a litter particle that was not collected left the space")
+        return rows
 
     def collect(self, ids: Iterable[int]) -> np.ndarray:
         """Remove the given particles from the world (Joh's vacuum); returns the ids that
@@ -228,5 +243,7 @@ class LitterBodies:
         for i in removed.tolist():
             self.space.remove(self.bodies[i], self.shapes[i])
         self.alive[removed] = False
+        self._alive_ids = np.flatnonzero(self.alive)
+        self._rows_key = None
         self._cache = None
         return removed
