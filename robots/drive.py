@@ -15,11 +15,16 @@ Noise model (`DriveNoise`, both relative standard deviations, drawn per wheel pe
 
 The encoders see the wheels' true ground travel, derived from the body's motion over the
 tick; motion the wheels cannot see (being shoved sideways) is lost to odometry. With zero
-noise odometry reproduces the true pose exactly, because pymunk moves the body along the
-heading it had at the start of the tick and odometry integrates the same way.
+noise odometry reproduces the true pose exactly: the body moves along the heading it has
+at the start of the tick, and odometry integrates the same way.
 
-Space damping (which the world may use as floor friction for litter) is compensated so
-robots move at their wheel speeds regardless of it.
+How the wheels move the body: pymunk's step first moves bodies with their current
+velocity, then integrates velocities and solves contacts. The drive therefore sets the
+body's velocity in its `velocity_func` (during velocity integration, ignoring the space's
+damping, which the world may use as floor friction for litter): the solver then removes
+any component into a wall before the next position update, so a robot pushing a wall
+stays at the wall instead of sinking into it. The price is one tick of latency: a
+command given before tick k moves the body during tick k + 1.
 """
 
 from __future__ import annotations
@@ -83,7 +88,7 @@ class DifferentialDrive:
         rng: np.random.Generator | None = None,
         noise: DriveNoise = NO_NOISE,
         group: int | None = None,
-        friction: float = 0.3,
+        friction: float = 0.0,
         stall_ratio: float = 0.3,
     ) -> None:
         pose = Pose(*pose)
@@ -103,6 +108,9 @@ class DifferentialDrive:
         self.shape.filter = shape_filter(CAT_ROBOT, ALL_CATEGORIES, self.group)
         self.shape.friction = friction
         self.shape.elasticity = 0.0
+        self._v = 0.0
+        self._w = 0.0
+        self.body.velocity_func = self._velocity_func
         space.add(self.body, self.shape)
         self.contacts: ContactCounter = watch_contacts(space, self.shape)
         self._slip = GaussianStream(rng, noise.slip_std)
@@ -140,25 +148,24 @@ class DifferentialDrive:
 
     # --- the tick -----------------------------------------------------------------
     def before_physics(self, dt: float) -> None:
-        """Apply slip to the commanded wheel speeds and set the body's velocity."""
+        """Apply slip to the commanded wheel speeds; remember the pose at the tick's start."""
         vl, vr = self._cmd
         if vl != 0.0 or vr != 0.0:
             vl *= 1.0 + self._slip.draw()
             vr *= 1.0 + self._slip.draw()
         self._actual = (vl, vr)
-        body = self.body
-        x, y = body.position
+        self._v = 0.5 * (vl + vr)
+        self._w = (vr - vl) / self.wheel_base
+        x, y = self.body.position
+        self._start = (x, y, self.body.angle)
+
+    def _velocity_func(self, body: pymunk.Body, gravity: object, damping: float, dt: float) -> None:
+        """Pymunk velocity callback: the wheels set the velocity (along the heading, which
+        pymunk has just updated, so the next move follows the heading it starts from)."""
         th = body.angle
-        self._start = (x, y, th)
-        v = 0.5 * (vl + vr)
-        w = (vr - vl) / self.wheel_base
-        damping = self.space.damping
-        if damping != 1.0:  # pymunk multiplies velocities by damping**dt before moving
-            k = damping**-dt
-            v *= k
-            w *= k
+        v = self._v
         body.velocity = (v * math.cos(th), v * math.sin(th))
-        body.angular_velocity = w
+        body.angular_velocity = self._w
 
     def after_physics(self, dt: float) -> None:
         """Read the body's actual motion, simulate the encoders and integrate odometry."""
