@@ -59,6 +59,20 @@ class StepResult:
     selected: bool      # a CM was chosen this step (by threshold or reflex)
 
 
+_EMPTY = np.zeros(0, dtype=np.int64)
+_NO_GOAL_ACTIONS = rules.GoalActions(_EMPTY, _EMPTY, _EMPTY, np.zeros(0), _EMPTY)
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class _GoalPairs:
+    goal: np.ndarray           # goal index per entry
+    pair: np.ndarray           # correlation pair on the goal's condition
+    cm: np.ndarray             # the pair's CM
+    sign: np.ndarray           # -1 for a negated goal literal
+    in_d: np.ndarray | None    # goal literal already among the CM's predecessor-link literals
+    in_e: np.ndarray | None    # ... among its conflictor-link literals
+
+
 class Network:
     """An ABBA network built from a `NetworkSpec` (see `from_yaml`, `from_dict`)."""
 
@@ -437,19 +451,25 @@ class Network:
             self._links_version = self._corr.version
         return self._links
 
-    def _goal_pairs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """For each goal, the correlation pairs on its condition: (goal, pair, sign)."""
-        key = (self._corr.structure_version, self._goals_version)
+    def _goal_pairs(self, links: Links) -> _GoalPairs:
+        """For each goal, the correlation pairs on its condition, and whether the goal's
+        literal is already among the pair's CM's link literals (for D and E)."""
+        key = (self._corr.structure_version, self._goals_version, self._links_version)
         if self._goal_pairs_key != key:
-            goal_ix, pair_ix = [], []
+            goal_ix = [np.full(0, 0, dtype=np.int64)]
+            pair_ix = [np.zeros(0, dtype=np.int64)]
             for g, goal in enumerate(self._goals):
                 pairs = np.flatnonzero(self._corr.cond == self._cond_index[goal.literal.condition])
-                goal_ix.append(np.full(len(pairs), g))
+                goal_ix.append(np.full(len(pairs), g, dtype=np.int64))
                 pair_ix.append(pairs)
-            goal_arr = np.concatenate(goal_ix) if goal_ix else np.zeros(0, np.int64)
-            pair_arr = np.concatenate(pair_ix) if pair_ix else np.zeros(0, np.int64)
-            sign = np.where(self._goal_lit[goal_arr] % 2 == 1, -1.0, 1.0)
-            self._goal_pairs_cache = (goal_arr.astype(np.int64), pair_arr.astype(np.int64), sign)
+            goal_arr, pair_arr = np.concatenate(goal_ix), np.concatenate(pair_ix)
+            cm = self._corr.cm[pair_arr]
+            keys = cm * (2 * len(self._conditions)) + self._goal_lit[goal_arr]
+            distinct = len(np.unique(keys)) == len(keys)
+            self._goal_pairs_cache = _GoalPairs(
+                goal_arr, pair_arr, cm, np.where(self._goal_lit[goal_arr] % 2 == 1, -1.0, 1.0),
+                np.isin(keys, links.d_keys) if distinct else None,
+                np.isin(keys, links.e_keys) if distinct else None)
             self._goal_pairs_key = key
         return self._goal_pairs_cache
 
@@ -461,26 +481,28 @@ class Network:
         out = np.zeros((len(RULE_NAMES), m))
         out[0] = rules.situation(self._pre, self._entry_scale, state, p.phi)
         if len(self._goals):
-            goal_of_pair, pair, sign = self._goal_pairs()
-            signed = self._corr.values()[pair] * sign
-            lit_true_goal = state.literal_true[self._goal_lit]
-            activating = rules.goal_actions(goal_of_pair, self._corr.cm[pair], signed, self._goal_lit,
-                                            ~self._retired & ~lit_true_goal, False,
-                                            p.correlation_threshold)
-            inhibiting = rules.goal_actions(goal_of_pair, self._corr.cm[pair], signed, self._goal_lit,
-                                            self._goal_permanent & lit_true_goal, True,
-                                            p.correlation_threshold)
+            gp = self._goal_pairs(links)
+            signed = self._corr.values()[gp.pair] * gp.sign
+            goal_true = state.literal_true[self._goal_lit]
+            wants = (~self._retired & ~goal_true)[gp.goal] & (signed > p.correlation_threshold)
+            guards = (self._goal_permanent & goal_true)[gp.goal] & (signed < -p.correlation_threshold)
+            activating = rules.goal_actions(wants, gp.goal, gp.cm, signed, self._goal_lit)
+            inhibiting = rules.goal_actions(guards, gp.goal, gp.cm, signed, self._goal_lit)
+            in_d = None if gp.in_d is None else gp.in_d[wants]
+            in_e = None if gp.in_e is None else gp.in_e[guards]
         else:
-            empty = np.zeros(0, np.int64)
-            activating = inhibiting = rules.GoalActions(empty, empty, empty, np.zeros(0), empty)
+            activating = inhibiting = _NO_GOAL_ACTIONS
+            in_d = in_e = None
         if p.rules == "maes1989":
             d, e, s = self._add_size, self._delete_size, self._n_pre
         else:
-            d = rules.union_count(links.d_keys, links.d_struct, activating, n_lit)
-            e = rules.union_count(links.e_keys, links.e_struct, inhibiting, n_lit)
+            d = rules.union_count(links.d_keys, links.d_struct, activating, n_lit, in_d)
+            e = rules.union_count(links.e_keys, links.e_struct, inhibiting, n_lit, in_e)
             s = links.s_struct
-        out[1] = rules.goals(activating, d, p.gamma, m)
-        out[2] = rules.protection(inhibiting, e, p.delta, m)
+        if len(activating.cm):
+            out[1] = rules.goals(activating, d, p.gamma, m)
+        if len(inhibiting.cm):
+            out[2] = rules.protection(inhibiting, e, p.delta, m)
         if len(links.succ_src):
             out[3] = rules.successors(links, state, s, p.phi / p.gamma, m)
             out[4] = rules.predecessors(links, state, d, m)

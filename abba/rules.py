@@ -36,23 +36,27 @@ class GoalActions:
     per_goal: np.ndarray  # n_g: number of CMs each goal acts on
 
 
-def goal_actions(goal_of_pair: np.ndarray, pair_cm: np.ndarray, signed_corr: np.ndarray,
-                 goal_literal: np.ndarray, acting: np.ndarray, inhibiting: bool,
-                 threshold: float) -> GoalActions:
-    """Rule 2 (activating: corr > R while the goal literal is false) or rule 3
-    (inhibiting: corr < -R while a permanent goal's literal is true)."""
-    hit = acting[goal_of_pair] & ((signed_corr < -threshold) if inhibiting
-                                  else (signed_corr > threshold))
+def goal_actions(hit: np.ndarray, goal_of_pair: np.ndarray, pair_cm: np.ndarray,
+                 signed_corr: np.ndarray, goal_literal: np.ndarray) -> GoalActions:
+    """The goal actions selected by `hit` among the goal pairs: rule 2 (corr > R while
+    the goal literal is false) or rule 3 (corr < -R while a permanent goal's literal is
+    true)."""
     goal = goal_of_pair[hit]
     return GoalActions(goal, pair_cm[hit], goal_literal[goal], np.abs(signed_corr[hit]),
                        np.bincount(goal, minlength=len(goal_literal)))
 
 
 def union_count(struct_keys: np.ndarray, struct_count: np.ndarray, actions: GoalActions,
-                n_literals: int) -> np.ndarray:
-    """Distinct literals per CM among links (already counted) and acting goals, each once."""
+                n_literals: int, already_counted: np.ndarray | None = None) -> np.ndarray:
+    """Distinct literals per CM among links (already counted) and acting goals, each once.
+
+    `already_counted` (per action: its literal is among the CM's link literals), when the
+    caller knows it and no two goals share a literal, saves the set union."""
     if len(actions.cm) == 0:
         return struct_count
+    if already_counted is not None:
+        new_cms = actions.cm[~already_counted]
+        return struct_count + np.bincount(new_cms, minlength=len(struct_count))
     keys = np.unique(actions.cm * n_literals + actions.literal)
     pos = np.searchsorted(struct_keys, keys)
     pos[pos >= len(struct_keys)] = 0
@@ -117,9 +121,11 @@ def conflictors(links: Links, state: StepState, e: np.ndarray, delta_over_gamma:
         return np.zeros(n_cms)
     a = state.activation
     x, y = links.conf_src, links.conf_dst
-    reverse_true = np.bincount(links.conf_rev_owner, weights=true[links.conf_rev_index],
-                               minlength=len(x)) > 0
-    sends = true & ~(reverse_true & (a[y] > a[x]))
+    sends = true
+    if len(links.conf_rev_owner):
+        reverse_true = np.bincount(links.conf_rev_owner, weights=true[links.conf_rev_index],
+                                   minlength=len(x)) > 0
+        sends = true & ~(reverse_true & (a[y] > a[x]))
     amount = a[x[sends]] * delta_over_gamma * links.conf_w[sends] / links.conf_n_src_lit[sends] \
         / e[y[sends]]
     return -np.bincount(y[sends], weights=amount, minlength=n_cms)

@@ -68,6 +68,11 @@ class ReferenceNetwork:
                         self.counts[(mod.name, c)] = [0.0, -w * n0, (1 + w) * n0 / 2, (1 + w) * n0 / 2]
                 else:
                     self.counts[(mod.name, c)] = [0.0, 0.0, 0.0, 0.0]
+        self.by_name = {m.name: m for m in self.mods}
+        self.with_pre: dict[Lit, list[Mod]] = {}
+        for m in self.mods:
+            for l in m.pre:
+                self.with_pre.setdefault(l, []).append(m)
         self.goals = [(lit_of(g["condition"]), g.get("kind", "once")) for g in spec.get("goals") or []]
         self.retired: set[int] = set()
         self.C = {c: 0.0 for c in self.conds}
@@ -89,7 +94,7 @@ class ReferenceNetwork:
         return 1.0 - self.C[lit[0]] if lit[1] else self.C[lit[0]]
 
     def corr_cond(self, m: str, c: str) -> float:
-        mod = next(x for x in self.mods if x.name == m)
+        mod = self.by_name[m]
         if c in mod.fixed:
             return mod.fixed[c]
         if (m, c) not in self.counts:
@@ -106,18 +111,21 @@ class ReferenceNetwork:
         return all(self.true(l) for l in mod.pre)
 
     def links(self):
+        """Every link, found per correlated (CM, condition) pair and per precondition."""
         R = self.p["correlation_threshold"]
         succ, conf = [], []
-        for s in self.mods:
-            for l in s.pre:
-                for p in self.mods:
-                    if p is not s and self.corr(p.name, l) > R:
-                        succ.append((p.name, s.name, l, self.corr(p.name, l)))
-        for x in self.mods:
-            for l in x.pre:
-                for y in self.mods:
-                    if y is not x and self.corr(y.name, l) < -R:
-                        conf.append((x.name, y.name, l, -self.corr(y.name, l)))
+        for m in self.mods:
+            for c in sorted(set(m.fixed) | m.tracked):
+                for neg in (False, True):
+                    lit = (c, neg)
+                    v = self.corr(m.name, lit)
+                    for other in self.with_pre.get(lit, []):
+                        if other is m:
+                            continue
+                        if v > R:
+                            succ.append((m.name, other.name, lit, v))
+                        elif v < -R:
+                            conf.append((other.name, m.name, lit, -v))
         return succ, conf
 
     # ---- one step
@@ -133,7 +141,7 @@ class ReferenceNetwork:
                 self.retired.add(i)
         succ, conf = self.links()
         names = [m.name for m in self.mods]
-        mods = {m.name: m for m in self.mods}
+        mods = self.by_name
         A0 = dict(self.A)
         ready = {m.name: self.ready(m) for m in self.mods}
         rule = {n: {k: 0.0 for k in ("situation", "goals", "protection", "successors",
@@ -159,13 +167,32 @@ class ReferenceNetwork:
             E = {n: len(mods[n].delete) for n in names}
             S = {n: len(mods[n].pre) for n in names}
         else:
-            D = {n: len({l for (a, b, l, w) in succ if a == n} | act[n]) for n in names}
-            E = {n: len({l for (a, b, l, w) in conf if b == n} | inh[n]) for n in names}
-            S = {n: len({l for (a, b, l, w) in succ if b == n}) for n in names}
+            d_lits: dict[str, set] = {n: set(act[n]) for n in names}
+            e_lits: dict[str, set] = {n: set(inh[n]) for n in names}
+            s_lits: dict[str, set] = {n: set() for n in names}
+            for (a, b, l, w) in succ:
+                d_lits[a].add(l)
+                s_lits[b].add(l)
+            for (x, y, l, w) in conf:
+                e_lits[y].add(l)
+            D = {n: len(v) for n, v in d_lits.items()}
+            E = {n: len(v) for n, v in e_lits.items()}
+            S = {n: len(v) for n, v in s_lits.items()}
+        n_from: dict[tuple, int] = {}
+        n_into: dict[tuple, int] = {}
+        for (a, b, l, w) in succ:
+            n_from[(a, l)] = n_from.get((a, l), 0) + 1
+            n_into[(b, l)] = n_into.get((b, l), 0) + 1
+        n_conf: dict[tuple, int] = {}
+        true_conf: set[tuple[str, str]] = set()
+        for (x, y, l, w) in conf:
+            n_conf[(x, l)] = n_conf.get((x, l), 0) + 1
+            if self.true(l):
+                true_conf.add((x, y))
         for m in self.mods:
             for l in m.pre:
                 if self.true(l):
-                    n_l = sum(1 for mm in self.mods if l in mm.pre)
+                    n_l = len(self.with_pre[l])
                     rule[m.name]["situation"] += self.conf(l) * p["phi"] / n_l / len(m.pre)
         for lit, t in goal_act:
             for n in t:
@@ -175,19 +202,15 @@ class ReferenceNetwork:
                 rule[n]["protection"] -= -self.corr(n, lit) * p["delta"] / len(t) / E[n]
         for (a, b, l, w) in succ:
             if (ready[a] or a == self.active) and not self.true(l):
-                n_pl = sum(1 for (x, y, ll, ww) in succ if x == a and ll == l)
-                rule[b]["successors"] += A0[a] * (p["phi"] / p["gamma"]) * w / n_pl / S[b]
+                rule[b]["successors"] += A0[a] * (p["phi"] / p["gamma"]) * w / n_from[(a, l)] / S[b]
             if b != self.active and not self.true(l):
-                n_sl = sum(1 for (x, y, ll, ww) in succ if y == b and ll == l)
-                rule[a]["predecessors"] += A0[b] * w / n_sl / D[a]
+                rule[a]["predecessors"] += A0[b] * w / n_into[(b, l)] / D[a]
         for (x, y, l, w) in conf:
             if not self.true(l):
                 continue
-            mutual = any(a == y and b == x and self.true(ll) for (a, b, ll, ww) in conf)
-            if mutual and A0[y] > A0[x]:
+            if (y, x) in true_conf and A0[y] > A0[x]:
                 continue
-            n_xl = sum(1 for (a, b, ll, ww) in conf if a == x and ll == l)
-            rule[y]["conflictors"] -= A0[x] * (p["delta"] / p["gamma"]) * w / n_xl / E[y]
+            rule[y]["conflictors"] -= A0[x] * (p["delta"] / p["gamma"]) * w / n_conf[(x, l)] / E[y]
         self.last_inputs = rule
         A = {n: max(0.0, A0[n] + sum(rule[n].values())) for n in names}
         total = sum(A.values())
@@ -230,7 +253,7 @@ class ReferenceNetwork:
 
     def _sample(self, m: str) -> None:
         T = self.p["confidence_threshold"]
-        mod = next(x for x in self.mods if x.name == m)
+        mod = self.by_name[m]
         for c in mod.tracked:
             then, now = self.record[c], self.C[c] > T
             k = 0 if (not then and now) else 1 if (then and not now) else 2 if then else 3
