@@ -24,7 +24,9 @@ body's velocity in its `velocity_func` (during velocity integration, ignoring th
 damping, which the world may use as floor friction for litter): the solver then removes
 any component into a wall before the next position update, so a robot pushing a wall
 stays at the wall instead of sinking into it. The price is one tick of latency: a
-command given before tick k moves the body during tick k + 1.
+command given before tick k moves the body during tick k + 1. Setting the velocity every step
+keeps the body awake in a space with sleeping enabled (the world's is); should it be put
+to sleep anyway, a non-zero command wakes it.
 """
 
 from __future__ import annotations
@@ -153,6 +155,8 @@ class DifferentialDrive:
         if vl != 0.0 or vr != 0.0:
             vl *= 1.0 + self._slip.draw()
             vr *= 1.0 + self._slip.draw()
+            if self.body.is_sleeping:  # pymunk skips sleeping bodies' velocity_func
+                self.body.activate()
         self._actual = (vl, vr)
         self._v = 0.5 * (vl + vr)
         self._w = (vr - vl) / self.wheel_base

@@ -17,15 +17,25 @@ from world.physics import (
     shape_filter,
 )
 
-LITTER_RADIUS = 0.01
+LITTER_RADIUS = 0.012
+LITTER_MASS = 0.002
 
 
-def make_space(damping: float = 1.0) -> pymunk.Space:
-    """A top-down space in metres: no gravity, small collision slop."""
+def make_space(damping: float = 1e-4, sleeping: bool = True) -> pymunk.Space:
+    """A top-down space in metres set up like the world's defaults (`world.lab.make_space`).
+
+    No gravity; litter floor friction as the space damping (a free particle keeps 1e-4 of
+    its speed after 1 s); metre-scale slop and bias; bodies idle for 0.2 s fall asleep.
+    """
     space = pymunk.Space()
     space.gravity = (0.0, 0.0)
-    space.collision_slop = 0.001
+    space.iterations = 10
     space.damping = damping
+    space.collision_slop = 0.0005
+    space.collision_bias = 1e-10
+    if sleeping:
+        space.idle_speed_threshold = 0.01
+        space.sleep_time_threshold = 0.2
     return space
 
 
@@ -50,7 +60,7 @@ def add_litter(
     shape = pymunk.Circle(body, radius)
     shape.collision_type = CT_LITTER
     shape.filter = shape_filter(CAT_LITTER, ALL_CATEGORIES)
-    shape.friction = 0.3
+    shape.friction = 0.6
     space.add(body, shape)
     return shape
 
@@ -76,3 +86,13 @@ def run(robot, space: pymunk.Space, seconds: float, control=None, dt: float = TI
 def positions(shapes) -> np.ndarray:
     """World positions (N, 2) of the bodies of `shapes`."""
     return np.array([tuple(s.body.position) for s in shapes])
+
+
+def add_box_wall(space: pymunk.Space, x0: float, y0: float, x1: float, y1: float) -> pymunk.Poly:
+    """A thick static wall: the box [x0, x1] x [y0, y1] (CT_WALL / CAT_WALL), like the room's."""
+    box = pymunk.Poly(space.static_body, [(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+    box.collision_type = CT_WALL
+    box.filter = shape_filter(CAT_WALL, ALL_CATEGORIES)
+    box.friction = 0.5
+    space.add(box)
+    return box

@@ -163,3 +163,15 @@ def test_litter_and_other_robots():
     run(drive, space, 3.0)
     assert drive.collisions == 1  # pushed litter aside (no count), then met the other robot
     assert other.collisions == 1
+
+
+def test_a_robot_that_fell_asleep_wakes_on_command():
+    space = make_space(sleeping=True)
+    drive = make_drive(space)
+    run(drive, space, 1.0)  # idle for 1 s: the drive keeps setting its velocity, so awake
+    assert not drive.body.is_sleeping
+    drive.body.sleep()  # but if something puts it to sleep, a command must still wake it
+    drive.command(0.2, 0.2)
+    run(drive, space, 1.0)
+    assert drive.true_pose.x == pytest.approx(0.2 * 0.99, abs=1e-9)
+    assert drive.odometry_pose.x == pytest.approx(drive.true_pose.x, abs=1e-12)
