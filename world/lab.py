@@ -16,18 +16,28 @@ new time (so after a step, `door_states()` is the state at `time_s`); post-step 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
+from typing import Any
 
 import numpy as np
 import pymunk
+from numpy.typing import ArrayLike
 
 from world.doors import Doors, Event
 from world.litter import LitterBodies, place_litter
 from world.metrics import Pile, find_piles, litter_accounting, near_wall_ids
 from world.people import Walker
-from world.room import Room, rect_corners
+from world.room import ESCAPE_DEPTH, Room, rect_corners
 from world.scenario import PhysicsParams, Scenario
 
 Hook = Callable[["World"], None]
+
+
+def _scalar_if_point(points: ArrayLike, fn: Callable[[np.ndarray], np.ndarray],
+                     kind: type) -> Any:
+    """Apply a vectorised query; a single point in gives a single value out."""
+    arr = np.asarray(points, dtype=float)
+    out = fn(arr.reshape(-1, 2))
+    return kind(out[0]) if arr.ndim == 1 else out
 
 
 def make_space(params: PhysicsParams) -> pymunk.Space:
@@ -60,6 +70,8 @@ class World:
         self.tick_s = scenario.physics.tick_s
         self.substeps = scenario.physics.substeps
         self.tick = 0
+        rate = round(1.0 / self.tick_s)
+        self._ticks_per_s = rate if abs(rate * self.tick_s - 1.0) < 1e-12 else 0
         self.events: list[Event] = []
         self._pre_hooks: list[Hook] = []
         self._post_hooks: list[Hook] = []
@@ -78,8 +90,15 @@ class World:
 
     @property
     def time_s(self) -> float:
-        """Simulated seconds since the start (`tick * tick_s`, so it never drifts)."""
-        return self.tick * self.tick_s
+        """Simulated seconds since the start."""
+        return self._time_at(self.tick)
+
+    def _time_at(self, tick: int) -> float:
+        """Time of a tick, computed from the tick so it never drifts (`tick / 100` at
+        100 Hz, so tick 203 is 2.03 s exactly, as a schedule writes it)."""
+        if self._ticks_per_s:
+            return tick / self._ticks_per_s
+        return tick * self.tick_s
 
     def add_pre_step_hook(self, fn: Hook) -> None:
         """Call `fn(world)` at the start of every `step()` (e.g. a robot's drive update)."""
@@ -94,7 +113,7 @@ class World:
         for hook in self._pre_hooks:
             hook(self)
         dt = self.tick_s
-        t_next = (self.tick + 1) * dt
+        t_next = self._time_at(self.tick + 1)
         for person in self.people:
             person.drive(t_next, dt)
         if self.substeps == 1:
@@ -144,18 +163,21 @@ class World:
 
     # -- geometry ------------------------------------------------------------------------
 
-    def distance_to_walls(self, points: np.ndarray) -> np.ndarray:
+    # A single point (x, y) gives a plain float / bool; an (n, 2) array gives an array.
+
+    def distance_to_walls(self, points: ArrayLike) -> np.ndarray | float:
         """Signed distance (m) to the room's boundary walls: positive inside the room,
         negative beyond a wall face (a door recess); doorways count as wall."""
-        return self.room.distance_to_walls(points)
+        return _scalar_if_point(points, self.room.distance_to_walls, float)
 
-    def distance_to_obstacles(self, points: np.ndarray) -> np.ndarray:
+    def distance_to_obstacles(self, points: ArrayLike) -> np.ndarray | float:
         """Distance (m) to the nearest wall face or piece of furniture (negative inside)."""
-        return self.room.distance_to_obstacles(points)
+        return _scalar_if_point(points, self.room.distance_to_obstacles, float)
 
-    def inside_room(self, points: np.ndarray) -> np.ndarray:
-        """True where a point is on the floor of the room or in a door recess."""
-        return self.room.inside_room(points)
+    def inside_room(self, points: ArrayLike, margin: float = 0.0) -> np.ndarray | bool:
+        """True where a point is on the floor of the room or in a door recess (or at most
+        `margin` metres beyond their edges, into a wall)."""
+        return _scalar_if_point(points, lambda p: self.room.inside_room(p, margin), bool)
 
     def wall_boxes(self) -> list[np.ndarray]:
         """Corner arrays (4, 2) of all wall and recess boxes."""
@@ -190,15 +212,21 @@ class World:
     def piles(self) -> list[Pile]:
         """Piles among the particles in the room now (see `world.metrics`)."""
         ids, pos = self.litter.state()
-        inside = self.inside_room(pos)
+        inside = self.room.inside_room(pos)
         ids, pos = ids[inside], pos[inside]
         return find_piles(ids, pos, self.distance_to_obstacles(pos), self.scenario.piles)
 
     def accounting(self) -> dict[str, int]:
-        """`{initial, collected, in_piles, on_floor, lost}`; the first is the sum of the rest."""
+        """`{initial, collected, in_piles, on_floor, lost}`; the first is the sum of the rest.
+
+        `lost` counts particles that escaped: centre more than `room.ESCAPE_DEPTH`
+        (0.25 m) past a wall face. One pressed a centimetre into a wall by a robot is
+        still on the floor (it pops back out when released; `distance_to_walls` shows it
+        as negative meanwhile)."""
         _, pos = self.litter.state()
         n = len(self.litter)
-        return litter_accounting(n, n - len(pos), self.inside_room(pos), self.piles())
+        escaped = ~self.room.inside_room(pos, margin=ESCAPE_DEPTH)
+        return litter_accounting(n, n - len(pos), ~escaped, self.piles())
 
     def near_wall_ids(self, distance: float = 0.3) -> np.ndarray:
         """Ids of the particles that *started* within `distance` of the walls."""

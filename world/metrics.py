@@ -7,8 +7,10 @@ Every particle is in exactly one of four places, so
 - in_piles: in a pile, a single-linkage cluster of at least `min_particles` particles,
   each within `link_distance` of another member, with every member at least `clearance`
   from walls and furniture (a heap touching a wall is not a pile Joh can take);
-- on_floor: anywhere else in the room (door recesses included);
-- lost: outside the room, which the thick walls should make impossible.
+- on_floor: anywhere else in the room (door recesses included, and particles a robot
+  presses a little way into a wall face, which pop back out when released);
+- lost: escaped, its centre more than half a wall thickness past a wall face (from there
+  the solver would push it out of the far side), which the thick walls make impossible.
 
 All functions here are vectorised over particle arrays (a KD-tree for the neighbour
 pairs, sparse connected components for the clusters); none loops over pairs in Python.
@@ -62,8 +64,8 @@ def find_piles(ids: np.ndarray, positions: np.ndarray, clearance: np.ndarray,
 
 def litter_accounting(initial: int, collected: int, inside: np.ndarray,
                       piles: list[Pile]) -> dict[str, int]:
-    """The four-way split of the litter; `inside` flags each remaining particle that is
-    in the room. Raises if the invariant does not hold (a bookkeeping bug, not a user
+    """The four-way split of the litter; `inside` flags each remaining particle that has
+    not escaped the room. Raises if the invariant does not hold (a bookkeeping bug, not a user
     error)."""
     in_room = int(np.count_nonzero(inside))
     in_piles = sum(p.count for p in piles)

@@ -31,6 +31,10 @@ from world.scenario import Door, Scenario
 
 WALL_THICKNESS = 0.5
 """Metres; thick enough that no squeezed particle is ever pushed through a wall."""
+ESCAPE_DEPTH = WALL_THICKNESS / 2
+"""A particle whose centre is more than this far past a wall face has escaped: from there
+the solver pushes it out of the wall's far side. Less deep (a robot pressing litter into
+a wall) it pops back into the room once released, so it still counts as in the room."""
 DOOR_PANEL_THICKNESS = 0.05
 WALL_FRICTION = 0.4
 FURNITURE_FRICTION = 0.5
@@ -145,12 +149,15 @@ class Room:
         """Distance to the nearest wall face or piece of furniture (negative inside one)."""
         return np.minimum(self.distance_to_walls(points), self.distance_to_furniture(points))
 
-    def inside_room(self, points: np.ndarray) -> np.ndarray:
-        """True where a point is on the room's floor or in a door recess."""
+    def inside_room(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        """True where a point is on the room's floor or in a door recess, or at most
+        `margin` beyond their edges (into a wall)."""
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
-        inside = in_rect(pts, (0.0, 0.0), self.size)
+        w, h = self.size
+        inside = in_rect(pts, (-margin, -margin), (w + margin, h + margin))
         for door in self.doors:
-            inside |= in_rect(pts, *door.recess)
+            (x0, y0), (x1, y1) = door.recess
+            inside |= in_rect(pts, (x0 - margin, y0 - margin), (x1 + margin, y1 + margin))
         return inside
 
     def wall_boxes(self) -> list[np.ndarray]:

@@ -20,6 +20,6 @@ litter:
   near_wall_fraction: 0.6
   band: 0.3
 robots:
-  flo: {pose: [0.3, 2.0, 1.5708]}    # heading north along the west wall: wall on its left
+  flo: {pose: [0.25, 2.0, 1.5708]}   # heading north, 0.25 m from the west wall, on its left
   joh: {pose: [6.0, 3.2, 0.0]}       # parked in open floor, inside the first person's loop
 piles: {min_particles: 5, link_distance: 0.05, clearance: 0.3}

@@ -7,5 +7,5 @@ doors:
   - {wall: east, at: 1.5, width: 0.8, schedule: [[5, 15]]}
 litter: {count: 60, distribution: near_walls, near_wall_fraction: 0.7, band: 0.3}
 robots:
-  flo: {pose: [0.3, 1.0, 1.5708]}    # heading north along the west wall: wall on its left
+  flo: {pose: [0.25, 1.0, 1.5708]}   # heading north, 0.25 m from the west wall, on its left
   joh: {pose: [2.0, 2.4, 3.1416]}
