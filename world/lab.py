@@ -205,6 +205,7 @@ class World:
         return np.array([p.position for p in self.people], dtype=float).reshape(-1, 2)
 
     def people_radii(self) -> np.ndarray:
+        """Radii (k,) of the people, in `people_positions()` order."""
         return np.array([p.spec.radius for p in self.people], dtype=float)
 
     # -- metrics -------------------------------------------------------------------------

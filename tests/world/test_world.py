@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pymunk
 import pytest
 
 from tests.world.helpers import LAB, SMALL, room, world_of
@@ -41,8 +42,7 @@ def test_walls_are_thick_closed_boxes_and_furniture_is_static(lab):
     assert types.count(CT_WALL) == len(boxes)
     # Points just outside each wall face are inside a wall box.
     for p in [(5.0, -0.1), (5.0, 8.1), (-0.1, 4.0), (10.1, 4.0), (-0.1, -0.1), (10.1, 8.1)]:
-        assert lab.space.point_query_nearest(p, 0.0, __import__("pymunk").ShapeFilter()) \
-            is not None, p
+        assert lab.space.point_query_nearest(p, 0.0, pymunk.ShapeFilter()) is not None, p
 
 
 def test_furniture_boxes_are_rotated_corners(lab):
