@@ -19,6 +19,7 @@ import numpy as np
 import pymunk
 import pymunk.batch as batch
 
+from world.errors import ScenarioError
 from world.physics import CAT_LITTER, CT_LITTER, shape_filter
 from world.room import Room
 from world.scenario import LitterSpec, Scenario
@@ -101,8 +102,9 @@ def _fill(spacing: _Spacing, target: int, draw, scenario: Scenario, room: Room) 
         for x, y in cand.tolist():
             if spacing.offer(x, y) and len(spacing.points) == target:
                 return
-    raise ValueError(f"could not place {target} litter particles in scenario "
-                     f"'{scenario.name}': the floor (or the band near the walls) is too full")
+    raise ScenarioError(scenario.name, None, "litter.count",
+                        f"could not place {target} particles: the floor (or the band near "
+                        f"the walls, or a cluster) is too full")
 
 
 def place_litter(scenario: Scenario, room: Room, rng: np.random.Generator) -> np.ndarray:
@@ -146,7 +148,8 @@ def _cluster_centres(scenario: Scenario, room: Room, rng: np.random.Generator) -
                     & _keep_out_ok(cand, scenario, room)]
         if len(cand) >= spec.clusters:
             return cand[: spec.clusters]
-    raise ValueError(f"no room for {spec.clusters} litter clusters in '{scenario.name}'")
+    raise ScenarioError(scenario.name, None, "litter.clusters",
+                        f"no room on the open floor for {spec.clusters} clusters")
 
 
 # -- bodies ----------------------------------------------------------------------------

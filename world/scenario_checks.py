@@ -15,6 +15,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from world.geometry import box_corners, box_sdf, room_clearance, segment_samples, wall_length
+from world.litter import GAP
 from world.physics import first_tick_at
 from world.scenario import Furniture, Scenario
 
@@ -130,9 +131,38 @@ def _check_people(s: Scenario, fail: Fail) -> None:
                 fail(("people", i, "waypoints", 0), f"the person starts on top of {name}")
 
 
+PACKING = 0.35
+"""Fraction of an area that random placement is sure to fill with non-overlapping discs
+(random sequential adsorption jams near 0.55)."""
+
+
+def _check_litter_fits(s: Scenario, fail: Fail) -> None:
+    """Fail early, with the key's line, when the litter cannot fit where it should go."""
+    spec = s.litter
+    if spec.distribution == "clusters" or spec.count == 0:
+        return
+    w, h = s.size
+    furniture = sum(f.size[0] * f.size[1] for f in s.furniture)
+    per_particle = np.pi * (spec.radius + GAP / 2) ** 2
+    if spec.distribution == "uniform":
+        regions = [("the floor", spec.count, w * h - furniture)]
+    else:
+        near = int(round(spec.near_wall_fraction * spec.count))
+        inner = max(0.0, w - 2 * spec.band) * max(0.0, h - 2 * spec.band)
+        regions = [(f"the {spec.band:g} m band along the walls", near,
+                    2 * (w + h) * (spec.band - spec.radius - GAP)),
+                   ("the floor beyond that band", spec.count - near, inner - furniture)]
+    for where, n, area in regions:
+        capacity = int(PACKING * max(area, 0.0) / per_particle)
+        if n > capacity:
+            fail(("litter", "count"), f"{n} particles do not fit on {where} (room for "
+                 f"about {capacity})")
+
+
 def _check_litter(s: Scenario, fail: Fail) -> None:
     spec = s.litter
     if not spec.positions:
+        _check_litter_fits(s, fail)
         return
     pts = np.array(spec.positions, dtype=float)
     inside = room_clearance(pts, *s.size)

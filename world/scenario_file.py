@@ -17,6 +17,7 @@ from typing import Any, NoReturn
 
 import yaml
 
+from world.errors import KeyPath, ScenarioError, format_path
 from world.scenario import (
     DEFAULT_ROBOT_RADIUS,
     DISTRIBUTIONS,
@@ -34,25 +35,8 @@ from world.scenario import (
 )
 from world.scenario_checks import check_geometry
 
-KeyPath = tuple[str | int, ...]
-
-
-class ScenarioError(ValueError):
-    """A scenario file or mapping is wrong; `str()` is one line naming file, line, key."""
-
-    def __init__(self, source: str, line: int | None, path: str, problem: str) -> None:
-        self.source, self.line, self.path, self.problem = source, line, path, problem
-        where = f"{source}:{line}" if line is not None else source
-        text = f"{where}: {path}: {problem}" if path else f"{where}: {problem}"
-        super().__init__(" ".join(text.split()))
-
-
-def format_path(path: KeyPath) -> str:
-    """`("furniture", 2, "size")` -> `"furniture[2].size"`; the root is `"(top)"`."""
-    out = ""
-    for part in path:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else part)
-    return out or "(top)"
+__all__ = ["Doc", "ScenarioError", "load_scenario", "load_scenario_text", "parse_scenario",
+           "scenario_from_dict", "scenario_to_dict"]
 
 
 class Doc:
@@ -60,14 +44,16 @@ class Doc:
 
     def __init__(self, source: str, lines: dict[KeyPath, int] | None = None) -> None:
         self.source = source
+        self.from_text = lines is not None
         self.lines = lines or {}
 
     def line(self, path: KeyPath) -> int | None:
-        """Line of `path`, or of its nearest ancestor that has one."""
+        """Line of `path`, or of its nearest ancestor that has one (a file that is empty
+        gives line 1; a plain mapping has no lines)."""
         for n in range(len(path), -1, -1):
             if path[:n] in self.lines:
                 return self.lines[path[:n]]
-        return None
+        return 1 if self.from_text else None
 
     def fail(self, path: KeyPath, problem: str) -> NoReturn:
         raise ScenarioError(self.source, self.line(path), format_path(path), problem)
@@ -173,7 +159,9 @@ def _compose(text: str, source: str) -> tuple[Any, dict[KeyPath, int]]:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark is not None else None
         problem = exc.problem or exc.context or "invalid YAML"
-        raise ScenarioError(source, line, "", f"YAML syntax error: {problem}") from None
+        kind = "YAML error" if isinstance(exc, yaml.constructor.ConstructorError) \
+            else "YAML syntax error"
+        raise ScenarioError(source, line, "", f"{kind}: {problem}") from None
     except yaml.YAMLError as exc:
         raise ScenarioError(source, None, "", f"YAML error: {exc}") from None
     return value, lines

@@ -9,7 +9,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 from tests.world.helpers import LAB, SMALL, Pusher, room, world_of
-from world import World, load_scenario
+from world import ScenarioError, World, load_scenario
 
 
 @pytest.fixture(scope="module")
@@ -39,6 +39,13 @@ def test_other_distributions_fill_the_count(distribution):
     assert len(cKDTree(pos).query_pairs(0.024)) == 0
     if distribution == "clusters":
         assert len(w.piles()) >= 1  # heaps in open floor are piles from the start
+
+
+def test_litter_that_cannot_be_placed_is_a_scenario_error():
+    crowded = room(litter={"count": 3000, "distribution": "clusters", "clusters": 1,
+                           "cluster_spread": 0.02})
+    with pytest.raises(ScenarioError, match=r"^test: litter.count: could not place 3000"):
+        world_of(crowded)
 
 
 def test_same_seed_same_litter_after_many_ticks():

@@ -87,6 +87,7 @@ ERRORS = [
     (10, "litter: {count: -1}", "litter.count", "at least 0"),
     (10, "litter: {count: 3.5}", "litter.count", "expected an integer"),
     (10, "litter: {count: many}", "litter.count", "expected an integer"),
+    (10, "litter: {count: 100000}", "litter.count", "do not fit"),
     (10, "litter: {count: 5, distribution: everywhere}", "litter.distribution", "not one of"),
     (10, "litter: {count: 5, near_wall_fraction: 1.5}", "litter.near_wall_fraction",
      "at most 1"),
