@@ -193,6 +193,7 @@ class Network:
         self._cm_index = {mod.name: i for i, mod in enumerate(self._modules)}
         self._cond_index = {c: i for i, c in enumerate(self._conditions)}
         self._links_version = -1
+        self._coef_version = -2
         self._goal_pairs_key = None
         self._explained = np.zeros((len(RULE_NAMES), m))
 
@@ -369,6 +370,18 @@ class Network:
         if not confidences:
             return
         index = self._cond_index
+        if len(confidences) <= 32:      # a robot's few FDs: plain Python is quicker
+            target = self._confidence
+            for name, value in confidences.items():
+                i = index.get(name)
+                if i is None:
+                    raise ValueError(f"step(): unknown condition {name!r}")
+                if not isinstance(value, int | float) or not 0.0 <= value <= 1.0:
+                    what = "is not a number" if not isinstance(value, int | float) else \
+                        f"is {value!r}, outside [0, 1]"
+                    raise ValueError(f"step(): confidence of {name!r} {what}")
+                target[i] = value
+            return
         try:
             idx = [index[name] for name in confidences]
         except KeyError as exc:
@@ -404,10 +417,9 @@ class Network:
         self._explained = inputs
 
         selectable = self._refractory_until < self._steps
-        reflex_fires = np.zeros(len(ready), dtype=bool)
+        reflex_fires = None
         if self._has_reflex:
-            has = self._reflex_lit >= 0
-            reflex_fires[has] = ready[has] & lit_true[self._reflex_lit[has]]
+            reflex_fires = ready & lit_true[self._reflex_lit] & (self._reflex_lit >= 0)
         choice = select(activation, ready, selectable, reflex_fires, self.threshold, p.theta,
                         self._active)
         self.threshold = choice.threshold
@@ -503,12 +515,23 @@ class Network:
             out[1] = rules.goals(activating, d, p.gamma, m)
         if len(inhibiting.cm):
             out[2] = rules.protection(inhibiting, e, p.delta, m)
+        forward, backward, conflict = self._link_coefficients(links, s)
         if len(links.succ_src):
-            out[3] = rules.successors(links, state, s, p.phi / p.gamma, m)
-            out[4] = rules.predecessors(links, state, d, m)
+            out[3] = rules.successors(links, state, forward, p.phi / p.gamma, m)
+            out[4] = rules.predecessors(links, state, backward, d, m)
         if len(links.conf_src):
-            out[5] = rules.conflictors(links, state, e, p.delta / p.gamma, m)
+            out[5] = rules.conflictors(links, state, conflict, e, p.delta / p.gamma, m)
         return out
+
+    def _link_coefficients(self, links: Links, s: np.ndarray
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per-link constants of rules 4-6 (W / n / S), recomputed only with the links."""
+        if self._coef_version != self._links_version:
+            self._coef = (links.succ_w / links.succ_n_src_lit / s[links.succ_dst],
+                          links.succ_w / links.succ_n_dst_lit,
+                          links.conf_w / links.conf_n_src_lit)
+            self._coef_version = self._links_version
+        return self._coef
 
     def _normalise(self, activation: np.ndarray) -> np.ndarray:
         """Scale so the mean is pi ("always"), or only scale down above pi ("above")."""

@@ -89,36 +89,35 @@ def protection(actions: GoalActions, e: np.ndarray, delta: float, n_cms: int) ->
     return -np.bincount(actions.cm, weights=amount, minlength=n_cms)
 
 
-def successors(links: Links, state: StepState, s_count: np.ndarray, phi_over_gamma: float,
+def successors(links: Links, state: StepState, forward_coef: np.ndarray, phi_over_gamma: float,
                n_cms: int) -> np.ndarray:
     """Rule 4, activation of successors: a ready or active CM p sends along each successor
-    link p -> s whose literal l is false: s += A(p) * (phi/gamma) * W / n_pl / S(s)."""
+    link p -> s whose literal l is false: s += A(p) * (phi/gamma) * W / n_pl / S(s)
+    (`forward_coef` holds W / n_pl / S(s) per link)."""
     src = links.succ_src
     sends = (state.ready[src] | (src == state.active)) & ~state.literal_true[links.succ_lit]
-    dst = links.succ_dst[sends]
-    amount = (state.activation[src[sends]] * phi_over_gamma * links.succ_w[sends]
-              / links.succ_n_src_lit[sends] / s_count[dst])
-    return np.bincount(dst, weights=amount, minlength=n_cms)
+    amount = state.activation[src] * forward_coef * sends
+    return np.bincount(links.succ_dst, weights=amount, minlength=n_cms) * phi_over_gamma
 
 
-def predecessors(links: Links, state: StepState, d: np.ndarray, n_cms: int) -> np.ndarray:
+def predecessors(links: Links, state: StepState, backward_coef: np.ndarray, d: np.ndarray,
+                 n_cms: int) -> np.ndarray:
     """Rule 5, activation of predecessors: a CM s that is not active sends along each
-    predecessor link s -> p whose literal l is false: p += A(s) * W / n_sl / D(p)."""
-    s = links.succ_dst
+    predecessor link s -> p whose literal l is false: p += A(s) * W / n_sl / D(p)
+    (`backward_coef` holds W / n_sl per link)."""
+    s, p = links.succ_dst, links.succ_src
     sends = (s != state.active) & ~state.literal_true[links.succ_lit]
-    p = links.succ_src[sends]
-    amount = state.activation[s[sends]] * links.succ_w[sends] / links.succ_n_dst_lit[sends] / d[p]
+    amount = state.activation[s] * backward_coef * sends / d[p]
     return np.bincount(p, weights=amount, minlength=n_cms)
 
 
-def conflictors(links: Links, state: StepState, e: np.ndarray, delta_over_gamma: float,
-                n_cms: int) -> np.ndarray:
+def conflictors(links: Links, state: StepState, conflict_coef: np.ndarray, e: np.ndarray,
+                delta_over_gamma: float, n_cms: int) -> np.ndarray:
     """Rule 6, inhibition of conflictors: a CM x sends along each conflictor link x -> y
     whose literal l is true: y -= A(x) * (delta/gamma) * W / n_xl / E(y), unless y also
-    has a conflictor link to x through a true literal and A(y) > A(x)."""
+    has a conflictor link to x through a true literal and A(y) > A(x)
+    (`conflict_coef` holds W / n_xl per link)."""
     true = state.literal_true[links.conf_lit]
-    if not true.any():
-        return np.zeros(n_cms)
     a = state.activation
     x, y = links.conf_src, links.conf_dst
     sends = true
@@ -126,6 +125,5 @@ def conflictors(links: Links, state: StepState, e: np.ndarray, delta_over_gamma:
         reverse_true = np.bincount(links.conf_rev_owner, weights=true[links.conf_rev_index],
                                    minlength=len(x)) > 0
         sends = true & ~(reverse_true & (a[y] > a[x]))
-    amount = a[x[sends]] * delta_over_gamma * links.conf_w[sends] / links.conf_n_src_lit[sends] \
-        / e[y[sends]]
-    return -np.bincount(y[sends], weights=amount, minlength=n_cms)
+    amount = a[x] * conflict_coef * sends / e[y]
+    return np.bincount(y, weights=amount, minlength=n_cms) * -delta_over_gamma

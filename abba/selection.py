@@ -25,12 +25,14 @@ class Selection:
 
 
 def select(activation: np.ndarray, ready: np.ndarray, selectable: np.ndarray,
-           reflex_fires: np.ndarray, threshold: float, theta: float, active: int) -> Selection:
+           reflex_fires: np.ndarray | None, threshold: float, theta: float,
+           active: int) -> Selection:
     """Choose this step's active CM; `selectable` excludes CMs in their refractory period,
-    `reflex_fires` marks ready reflex CMs whose reflex literal is true."""
-    reflexes = np.flatnonzero(reflex_fires & selectable)
-    if len(reflexes):
-        return Selection(int(reflexes[0]), threshold, True, True)
+    `reflex_fires` (None: no reflex CMs) marks ready reflex CMs whose literal is true."""
+    if reflex_fires is not None:
+        reflexes = reflex_fires & selectable
+        if reflexes.any():
+            return Selection(int(np.argmax(reflexes)), threshold, True, True)   # first declared
     candidates = ready & selectable & (activation >= threshold)
     if candidates.any():
         best = int(np.argmax(np.where(candidates, activation, -np.inf)))  # first on ties

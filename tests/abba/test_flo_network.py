@@ -28,8 +28,10 @@ def test_reverseturn_is_a_predecessor_of_follow():
 def test_follow_inhibits_dumplitter_through_obstacle_on_left():
     net = Network.from_yaml(FLO)
     assert ("conflictor", "ObstacleOnLeft") in kinds(net, "Follow", "DumpLitter")
-    # and it is the only conflictor: nothing else undoes another module's precondition
-    assert [lk for lk in net.links() if lk[0] == "conflictor"] == [
+    # among the paper's four CMs it is the only conflictor (FindWall, added for the lab,
+    # inhibits those that bring a wall to the left, which undoes its `not ObstacleOnLeft`)
+    paper = {"Follow", "DumpLitter", "ReverseTurn", "Stop"}
+    assert [lk for lk in net.links() if lk[0] == "conflictor" and {lk[1], lk[2]} <= paper] == [
         ("conflictor", "Follow", "DumpLitter", "ObstacleOnLeft", 0.8)]
 
 
@@ -37,8 +39,8 @@ def test_stop_fires_as_a_reflex_on_fronthit():
     net = Network.from_yaml(FLO)
     r = net.step({"ObstacleOnLeft": 1.0, "FrontHit": 0.0})
     assert r.active != "Stop"
-    r = net.step({"FrontHit": 0.9})
-    assert r.active == "Stop"
+    r = net.step({"FrontHit": 0.9, "FrontBlocked": 1.0})
+    assert r.active == "Stop"          # declared before ReverseTurn, the other reflex
     assert r.activations["Stop"] < r.threshold or r.activations["Stop"] < net.params.theta
 
 

@@ -1,0 +1,169 @@
+"""One cleaning episode: a world, its robots and their networks, stepped tick by tick.
+
+As boring to call as Gymnasium: build it from (scenario, network parameters, seed),
+`run(duration_s)` or `step()` it, read `summary()` and `trace`. An episode is a pure
+function of those three (DESIGN.md "Determinism"): every random draw comes from
+generators spawned from the seed.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from abba.trace import EventTrace
+from robots.bodies import make_joh_body
+from robots.drive import DriveNoise
+from robots.flo import Flo
+from world import Scenario, World
+from world.scenario_file import scenario_to_dict
+
+from experiments.progress import StallMeter
+
+DEFAULT_NOISE = DriveNoise(slip_std=0.02, encoder_std=0.01)
+ROBOT_NAMES = ("flo", "joh")
+
+
+@dataclass(frozen=True)
+class EpisodeConfig:
+    """What an episode is a function of, besides the scenario."""
+
+    seed: int = 0
+    params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    """Network parameter overrides per robot, e.g. {"flo": {"gamma": 60}}."""
+    spread_every: int = 1
+    """Spreading steps run every `spread_every` ticks (spec section 6)."""
+    noise: DriveNoise = DEFAULT_NOISE
+
+
+class Episode:
+    """A running episode. `observers` are called after every tick (e.g. Rerun logging)."""
+
+    def __init__(self, scenario: Scenario, config: EpisodeConfig | None = None) -> None:
+        self.scenario = scenario
+        self.config = config = config or EpisodeConfig()
+        unknown = set(config.params) - {"flo"}
+        if unknown:
+            raise ValueError(f"no network for robot {sorted(unknown)[0]!r} (robots with "
+                             "networks: flo)")
+        world_seed, flo_seed, joh_seed = np.random.SeedSequence(config.seed).spawn(3)
+        self.world = World(scenario, np.random.default_rng(world_seed))
+        self.trace = EventTrace()
+        self.dt = self.world.tick_s
+        self.flo: Flo | None = None
+        self.joh = None
+        if scenario.robots.flo is not None:
+            self.flo = Flo(self.world.space, scenario.robots.flo.pose,
+                           np.random.default_rng(flo_seed), self.trace, config.noise,
+                           config.params.get("flo"), dt=self.dt,
+                           spread_every=config.spread_every)
+        if scenario.robots.joh is not None:
+            # Joh's camera and behaviours arrive with their own issue: parked until then
+            self.joh = make_joh_body(self.world.space, scenario.robots.joh.pose,
+                                     np.random.default_rng(joh_seed), config.noise)
+        self.stalls = {name: StallMeter() for name in ROBOT_NAMES}
+        self.near_wall_ids = self.world.near_wall_ids(0.3)
+        self.observers: list[Callable[[Episode], None]] = []
+        self.wall_time_s = 0.0
+
+    @property
+    def time_s(self) -> float:
+        return self.world.time_s
+
+    def step(self) -> None:
+        """One tick: physics, then each robot senses, selects and acts (DESIGN.md)."""
+        if self.flo is not None:
+            self.flo.before_physics()
+        if self.joh is not None:
+            self.joh.before_physics(self.dt)
+        self.world.step()
+        t = self.world.time_s
+        for when, kind, data in self.world.drain_events():
+            self.trace.record(when, "world", kind, **data)
+        if self.flo is not None:
+            self.flo.after_physics(t)
+            x, y, _ = self.flo.body.drive.true_pose
+            self.stalls["flo"].update(t, x, y)
+        if self.joh is not None:
+            self.joh.after_physics(self.dt)
+        for observer in self.observers:
+            observer(self)
+
+    def run(self, duration_s: float, progress: Callable[[float], None] | None = None) -> dict:
+        """Run for `duration_s` of simulated time; returns the summary."""
+        ticks = int(round(duration_s / self.dt))
+        every = max(1, ticks // 200)
+        start = time.perf_counter()
+        for i in range(ticks):
+            self.step()
+            if progress is not None and (i + 1) % every == 0:
+                progress(self.world.time_s)
+        self.wall_time_s += time.perf_counter() - start
+        return self.summary()
+
+    def summary(self) -> dict[str, Any]:
+        """Results as plain data (DESIGN.md "Command line" lists the required keys)."""
+        sim = self.world.time_s
+        robots: dict[str, Any] = {}
+        if self.flo is not None:
+            robots["flo"] = self._flo_summary()
+        if self.joh is not None:
+            drive = self.joh.drive
+            robots["joh"] = {"behaviour_switches": 0, "active_time_s": {},
+                             "collisions": drive.collisions,
+                             "distance_m": round(drive.distance_m, 4), "parked": True}
+        return {
+            "scenario": self.scenario.name,
+            "seed": self.config.seed,
+            "sim_time_s": round(sim, 6),
+            "wall_time_s": round(self.wall_time_s, 3),
+            "real_time_factor": round(sim / self.wall_time_s, 1) if self.wall_time_s else None,
+            "spread_every": self.config.spread_every,
+            "litter": self.world.accounting(),
+            "robots": robots,
+        }
+
+    def _flo_summary(self) -> dict[str, Any]:
+        flo = self.flo
+        assert flo is not None
+        ctl, drive = flo.controller, flo.body.drive
+        piles = self.world.piles()
+        swept = self.world.count_far_from_walls(self.near_wall_ids, 0.5)
+        near = len(self.near_wall_ids)
+        return {
+            "behaviour_switches": ctl.switches,
+            "active_time_s": {m: round(s, 4) for m, s in ctl.active_time_s.items()},
+            "finished": ctl.finished,
+            "collisions": drive.collisions,
+            "distance_m": round(drive.distance_m, 4),
+            "near_wall_initial": near,
+            "swept_from_walls": swept,
+            "swept_fraction": round(swept / near, 4) if near else None,
+            "piles": len(piles),
+            "pile_sizes": sorted((p.count for p in piles), reverse=True),
+            "dumps": len(flo.state.dumps),
+            "longest_stall_s": round(self.stalls["flo"].longest_s, 2),
+            "landmarks": dict(flo.landmarks.counts),
+            "correlations": {m: {c: round(v, 4) for c, v in flo.network.correlations_of(m).items()
+                                 if v != 0.0} for m in flo.network.modules},
+            "network_params": {k: getattr(flo.network.params, k)
+                               for k in ("pi", "theta", "phi", "gamma", "delta")},
+        }
+
+    def resolved_config(self, duration_s: float) -> dict[str, Any]:
+        """Everything the results are a function of, for `config.yaml` beside them."""
+        out: dict[str, Any] = {
+            "seed": self.config.seed, "duration_s": duration_s,
+            "spread_every": self.config.spread_every,
+            "noise": {"slip_std": self.config.noise.slip_std,
+                      "encoder_std": self.config.noise.encoder_std},
+            "params": {k: dict(v) for k, v in self.config.params.items()},
+            "scenario": scenario_to_dict(self.scenario),
+        }
+        if self.flo is not None:
+            out["networks"] = {"flo": self.flo.network.to_dict()}
+        return out

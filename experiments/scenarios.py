@@ -1,0 +1,34 @@
+"""Built-in scenarios (YAML files beside this module) and scenario lookup by name or path."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from world import Scenario, load_scenario
+
+SCENARIO_DIR = Path(__file__).parent / "scenarios"
+
+
+def builtin_scenarios() -> dict[str, Path]:
+    """Name -> file of every built-in scenario."""
+    return {p.stem: p for p in sorted(SCENARIO_DIR.glob("*.yaml"))}
+
+
+def resolve_scenario(name_or_path: str) -> Scenario:
+    """A built-in scenario by name, or a scenario file; raises ScenarioError or OSError."""
+    builtin = builtin_scenarios()
+    if name_or_path in builtin:
+        return load_scenario(builtin[name_or_path])
+    path = Path(name_or_path)
+    if not path.exists():
+        raise FileNotFoundError(f"{name_or_path}: no such scenario file, and not a built-in "
+                                f"scenario ({', '.join(builtin)})")
+    return load_scenario(path)
+
+
+def describe_scenario(path: Path) -> str:
+    """The first comment line of a scenario file, for `abba scenarios`."""
+    for line in path.read_text().splitlines():
+        if line.startswith("#"):
+            return line.lstrip("# ").strip()
+    return ""

@@ -1,0 +1,81 @@
+"""A robot's action selection: feature detectors -> ABBA network -> active CM's behaviour.
+
+One `tick()` is steps 2-4 of DESIGN.md's tick: the feature detectors (FDs) turn sensor
+readings into confidences, the network takes a spreading-and-selection step (every
+`spread_every` ticks: spec section 6 lets spreading run slower than the 100 Hz tick), and
+the active competence module's (CM's) behaviour runs for one tick. A behaviour that
+finishes is reported to the network with `finish()`; every change of the active CM and
+every finish goes to the event trace.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Generic, TypeVar
+
+from abba import Network
+from abba.trace import EventTrace
+
+from robots.behaviour import Behaviour, Status
+
+Robot = TypeVar("Robot")
+Detectors = Callable[[Robot], Mapping[str, float]]
+
+
+class NetworkController(Generic[Robot]):
+    """Runs one robot's network and behaviours; keeps per-CM active time and switches."""
+
+    def __init__(self, name: str, network: Network, detectors: Detectors,
+                 behaviours: Mapping[str, Behaviour[Robot]], trace: EventTrace,
+                 dt: float, spread_every: int = 1) -> None:
+        missing = set(network.modules) - set(behaviours)
+        if missing:
+            raise ValueError(f"{name}: no behaviour for CM(s) {', '.join(sorted(missing))}")
+        if spread_every < 1:
+            raise ValueError("spread_every must be >= 1")
+        self.name = name
+        self.network = network
+        self.detectors = detectors
+        self.behaviours = dict(behaviours)
+        self.trace = trace
+        self.dt = dt
+        self.spread_every = spread_every
+        self.active: str | None = None
+        self.ticks = 0
+        self.switches = 0
+        self.active_time_s = {m: 0.0 for m in network.modules}
+        self.finished: dict[str, dict[str, int]] = {m: {"success": 0, "failure": 0}
+                                                    for m in network.modules}
+        self.confidences: dict[str, float] = {}
+
+    def tick(self, robot: Robot, t: float) -> None:
+        """Sense (FDs), select (network step), act (the active behaviour) for one tick."""
+        self.confidences = dict(self.detectors(robot))
+        if self.ticks % self.spread_every == 0:
+            result = self.network.step(self.confidences)
+            self._switch(robot, result.active, t)
+        else:
+            self.network.set_confidences(self.confidences)
+        self.ticks += 1
+        if self.active is None:
+            return
+        self.active_time_s[self.active] += self.dt
+        status = self.behaviours[self.active].update(robot, self.dt)
+        if status is not Status.RUNNING:
+            name = self.active
+            self.network.finish(name, success=status is Status.SUCCESS)
+            self.finished[name][status.value] += 1
+            self.behaviours[name].terminate(robot, status)
+            self.trace.record(t, self.name, "cm_finished", cm=name, status=status.value)
+            self.active = None
+
+    def _switch(self, robot: Robot, new: str | None, t: float) -> None:
+        if new == self.active:
+            return
+        if self.active is not None:
+            self.behaviours[self.active].terminate(robot, Status.RUNNING)
+        self.active = new
+        self.switches += 1
+        self.trace.record(t, self.name, "cm_active", cm=new)
+        if new is not None:
+            self.behaviours[new].initialise(robot)

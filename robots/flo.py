@@ -1,0 +1,155 @@
+"""Flo: the whisker-and-brush robot, run by its ABBA network (robots/flo.yaml).
+
+Flo follows walls keeping them on its left, sweeping litter along them with its brush,
+and every `sweep_period_s` of following dumps what it carries as a pile on open floor
+(ABBA paper sections 2.1 and 3.2). This module assembles Flo's body (robots.bodies), its
+feature detectors (FDs: conditions with confidences) and the behaviours of its
+competence modules (CMs, robots.flo_behaviours) under a `NetworkController`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pymunk
+
+from abba.trace import EventTrace
+from robots.bodies import make_flo_body
+from robots.controller import NetworkController
+from robots.drive import DriveNoise
+from robots.flo_behaviours import flo_behaviours
+from robots.landmarks import LandmarkDetector
+from robots.networks import NETWORK_FILES, load_network
+from robots.wall_follow import WallFollower
+from robots.whiskers import FLO_FRONT_LEFT, FLO_FRONT_RIGHT
+
+
+@dataclass(frozen=True)
+class FloConfig:
+    """Flo's behaviour and feature-detector settings (SI units)."""
+
+    sweep_period_s: float = 40.0
+    """Timer: seconds of wall following before the load is dumped."""
+    cleaning_hold_s: float = 2.0
+    """Cleaning is true this long after a pile was dumped."""
+    front_hit_on: float = 0.2
+    """FrontHit becomes true when a front whisker's deflection exceeds this ..."""
+    front_hit_off: float = 0.05
+    """... and stays true until it drops below this (hysteresis against whisker noise)."""
+    wall_max_distance: float = 0.45
+    """ObstacleOnLeft needs the estimated wall within this distance of Flo's centre."""
+    dump_turn_rad: float = math.radians(85.0)
+    dump_out_m: float = 0.55
+    dump_back_m: float = 0.30
+    dump_timeout_s: float = 20.0
+    reverse_m: float = 0.10
+    reverse_turn_rad: float = math.radians(80.0)
+    reverse_timeout_s: float = 8.0
+    find_wall_speed: float = 0.15
+    find_wall_radius_min: float = 0.30
+    find_wall_radius_growth: float = 0.2
+    """FindWall's arc radius grows by this many metres per second."""
+    stop_s: float = 0.3
+    stall_s: float = 3.0
+    front_blocked_timeout_s: float = 4.0
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]) -> FloConfig:
+        known = {f.name for f in fields(cls)}
+        unknown = set(values) - known
+        if unknown:
+            raise ValueError(f"unknown Flo setting {sorted(unknown)[0]!r}")
+        return cls(**{k: float(v) for k, v in values.items()})
+
+
+@dataclass
+class FloState:
+    """Flo's internal state that FDs read (FDs may read the state of CMs: paper 3.1)."""
+
+    sweep_s: float = 0.0
+    last_dump_t: float = -math.inf
+    front_hit: bool = False
+    front_blocked: bool = False
+    front_clear_s: float = 0.0
+    dumps: list[dict[str, Any]] = field(default_factory=list)
+
+
+class Flo:
+    """Flo in a world: body, sensors, FDs, network and behaviours."""
+
+    def __init__(self, space: pymunk.Space, pose: tuple[float, float, float],
+                 rng: np.random.Generator, trace: EventTrace, noise: DriveNoise,
+                 network_params: Mapping[str, Any] | None = None,
+                 config: FloConfig | None = None, network_file: Path | None = None,
+                 dt: float = 0.01, spread_every: int = 1) -> None:
+        self.space = space
+        self.config = config or FloConfig()
+        self.body = make_flo_body(space, pose, rng, noise)
+        self.follower = WallFollower()
+        self.landmarks = LandmarkDetector()
+        self.state = FloState()
+        self.trace = trace
+        self.dt = dt
+        self.t = 0.0
+        self.odometry_distance = 0.0
+        self.network = load_network(network_file or NETWORK_FILES["flo"], network_params)
+        self._front = (self.body.whiskers.index(FLO_FRONT_LEFT),
+                       self.body.whiskers.index(FLO_FRONT_RIGHT))
+        self.controller = NetworkController("flo", self.network, Flo.detect, flo_behaviours(),
+                                            trace, dt, spread_every)
+
+    # ---- the tick
+    def before_physics(self) -> None:
+        self.body.before_physics(self.dt)
+
+    def after_physics(self, t: float) -> None:
+        """Sense (odometry, whiskers, wall EKF), then FDs, network step and behaviour."""
+        self.t = t
+        self.body.after_physics(self.dt)
+        ds, _ = self.body.drive.odometry_increment
+        self.odometry_distance += abs(ds)
+        self.controller.tick(self, t)
+
+    # ---- feature detectors
+    def front_deflection(self) -> float:
+        w = self.body.whiskers.deflections
+        return max(w[self._front[0]], w[self._front[1]])
+
+    def detect(self) -> dict[str, float]:
+        """Every FD's confidence for this tick."""
+        c, state = self.config, self.state
+        estimate = self.body.wall.estimate
+        wall = estimate.seen and estimate.d <= c.wall_max_distance
+        obstacle_on_left = 0.5 + 0.5 * estimate.confidence if wall else 0.0
+        deflection = self.front_deflection()
+        state.front_hit = deflection > (c.front_hit_off if state.front_hit else c.front_hit_on)
+        # confidence: 0.5 at the switching deflection, rising to 1 at full deflection
+        front_hit = 0.5 + 0.5 * deflection if state.front_hit else 0.5 * deflection
+        if state.front_hit:
+            state.front_blocked, state.front_clear_s = True, 0.0
+        elif state.front_blocked:
+            state.front_clear_s += self.dt
+            if state.front_clear_s > c.front_blocked_timeout_s:
+                state.front_blocked = False
+        timer = 1.0 if state.sweep_s >= c.sweep_period_s else 0.5 * state.sweep_s / c.sweep_period_s
+        cleaning = 1.0 if self.t - state.last_dump_t <= c.cleaning_hold_s else 0.0
+        ds, dth = self.body.drive.odometry_increment
+        left = self.body.left_distances
+        nearest = min((d for d in left if d is not None), default=None)
+        marks = self.landmarks.update(ds, dth, nearest, state.front_hit, wall, self.dt)
+        return {"ObstacleOnLeft": obstacle_on_left, "Timer": timer, "FrontHit": front_hit,
+                "FrontBlocked": 1.0 if state.front_blocked else 0.0, "Cleaning": cleaning,
+                **marks}
+
+    # ---- tools
+    def record_dump(self) -> None:
+        """The brush's load is about to be left behind: note it in the event trace."""
+        load = self.body.brush.load(self.space)
+        x, y, _ = self.body.drive.true_pose
+        event = self.trace.record(self.t, "flo", "dump", load=load, x=round(x, 3), y=round(y, 3))
+        self.state.dumps.append(event)

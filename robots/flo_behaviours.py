@@ -1,0 +1,172 @@
+"""The behaviours of Flo's competence modules (CMs): Follow, DumpLitter, ReverseTurn,
+FindWall and Stop (ABBA paper sections 2.1 and 3.2).
+
+Each is a small state machine over Flo's odometry and whiskers with the lifecycle of
+`robots.behaviour.Behaviour`; none reads ground truth.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from robots.behaviour import Behaviour, Status
+
+if TYPE_CHECKING:
+    from robots.flo import Flo
+
+
+def wrap(angle: float) -> float:
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+class Follow(Behaviour["Flo"]):
+    """Follow the wall on the left with the PID on the wall estimate; the brush sweeps the
+    litter along it. Sweeping time runs the Timer. Fails when stalled."""
+
+    name = "Follow"
+
+    def initialise(self, robot: Flo) -> None:
+        robot.follower.reset()
+        self.stalled_s = 0.0
+
+    def update(self, robot: Flo, dt: float) -> Status:
+        estimate = robot.body.wall.estimate
+        if estimate.seen:
+            robot.body.drive.command(*robot.follower.step(estimate, dt))
+        else:
+            robot.body.drive.command_unicycle(0.1, 0.4)      # wall just lost: bear left
+        robot.state.sweep_s += dt
+        self.stalled_s = self.stalled_s + dt if robot.body.drive.stalled else 0.0
+        return Status.FAILURE if self.stalled_s > robot.config.stall_s else Status.RUNNING
+
+    def terminate(self, robot: Flo, status: Status) -> None:
+        robot.body.drive.stop()
+
+
+class DumpLitter(Behaviour["Flo"]):
+    """Turn right away from the wall, carry the load out onto open floor, stop and back
+    off so that what the brush carried stays behind as a pile; resets the Timer."""
+
+    name = "DumpLitter"
+
+    def initialise(self, robot: Flo) -> None:
+        # already away from any wall (resumed after an obstacle, or dumping in the open):
+        # no need to turn first
+        self.phase = "turn" if robot.body.wall.estimate.seen else "out"
+        self.start_heading = robot.body.drive.odometry_pose.theta
+        self.mark = robot.odometry_distance
+        self.elapsed = 0.0
+
+    def update(self, robot: Flo, dt: float) -> Status:
+        c, drive = robot.config, robot.body.drive
+        self.elapsed += dt
+        if self.elapsed > c.dump_timeout_s:
+            return Status.FAILURE
+        travelled = robot.odometry_distance - self.mark
+        if self.phase == "turn":
+            turned = -wrap(drive.odometry_pose.theta - self.start_heading)
+            if turned >= c.dump_turn_rad:
+                self.phase, self.mark = "out", robot.odometry_distance
+            else:
+                drive.command_unicycle(0.02, -1.0)
+        elif self.phase == "out":
+            if travelled >= c.dump_out_m:
+                self.phase, self.mark = "back", robot.odometry_distance
+                robot.record_dump()
+            else:
+                drive.command_unicycle(0.15, 0.0)
+        elif self.phase == "back":
+            if travelled >= c.dump_back_m:
+                drive.stop()
+                robot.state.sweep_s = 0.0
+                robot.state.last_dump_t = robot.t
+                return Status.SUCCESS
+            drive.command_unicycle(-0.15, 0.0)
+        return Status.RUNNING
+
+    def terminate(self, robot: Flo, status: Status) -> None:
+        robot.body.drive.stop()
+
+
+class ReverseTurn(Behaviour["Flo"]):
+    """Back off from what the front whiskers hit and turn right until the front is clear,
+    so the obstacle ends up on the left (inner corners, furniture, people)."""
+
+    name = "ReverseTurn"
+
+    def initialise(self, robot: Flo) -> None:
+        self.phase = "reverse"
+        self.mark = robot.odometry_distance
+        self.start_heading = robot.body.drive.odometry_pose.theta
+        self.elapsed = 0.0
+
+    def update(self, robot: Flo, dt: float) -> Status:
+        c, drive = robot.config, robot.body.drive
+        self.elapsed += dt
+        if self.elapsed > c.reverse_timeout_s:
+            robot.state.front_blocked = False
+            return Status.FAILURE
+        if self.phase == "reverse":
+            if robot.odometry_distance - self.mark >= c.reverse_m:
+                self.phase = "turn"
+                self.start_heading = drive.odometry_pose.theta
+            else:
+                drive.command_unicycle(-0.12, 0.0)
+        else:
+            turned = -wrap(drive.odometry_pose.theta - self.start_heading)
+            if turned >= c.reverse_turn_rad and robot.front_deflection() == 0.0:
+                drive.stop()
+                robot.state.front_blocked = False
+                # the wall felt before the turn is behind Flo now: estimate the new one afresh
+                robot.body.wall.reset()
+                return Status.SUCCESS
+            drive.command_unicycle(0.0, -1.2)
+        return Status.RUNNING
+
+    def terminate(self, robot: Flo, status: Status) -> None:
+        robot.body.drive.stop()
+
+
+class FindWall(Behaviour["Flo"]):
+    """No wall on the left: curve left, tightly at first (round an outer corner), then in
+    widening arcs across open floor until a whisker touches something."""
+
+    name = "FindWall"
+
+    def initialise(self, robot: Flo) -> None:
+        self.elapsed = 0.0
+        self.stalled_s = 0.0
+
+    def update(self, robot: Flo, dt: float) -> Status:
+        c = robot.config
+        self.elapsed += dt
+        # an outward spiral: a tight turn first, then ever wider arcs, so it always ends
+        # at something to follow
+        radius = c.find_wall_radius_min + c.find_wall_radius_growth * self.elapsed
+        robot.body.drive.command_unicycle(c.find_wall_speed, c.find_wall_speed / radius)
+        self.stalled_s = self.stalled_s + dt if robot.body.drive.stalled else 0.0
+        return Status.FAILURE if self.stalled_s > c.stall_s else Status.RUNNING
+
+    def terminate(self, robot: Flo, status: Status) -> None:
+        robot.body.drive.stop()
+
+
+class Stop(Behaviour["Flo"]):
+    """The hard-wired reflex on FrontHit: stop at once; finished after `stop_s`."""
+
+    name = "Stop"
+
+    def initialise(self, robot: Flo) -> None:
+        self.elapsed = 0.0
+        robot.body.drive.stop()
+        robot.state.front_blocked = True
+
+    def update(self, robot: Flo, dt: float) -> Status:
+        robot.body.drive.stop()
+        self.elapsed += dt
+        return Status.SUCCESS if self.elapsed >= robot.config.stop_s else Status.RUNNING
+
+
+def flo_behaviours() -> dict[str, Behaviour[Flo]]:
+    return {b.name: b for b in (Follow(), DumpLitter(), ReverseTurn(), FindWall(), Stop())}
