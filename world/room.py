@@ -68,25 +68,31 @@ def _to_world(wall: str, size: Vec, u: tuple[float, float], v: tuple[float, floa
 
 
 def _wall_rects(size: Vec, doors: tuple[Door, ...]) -> list[Rect]:
-    """Static boxes of the four walls (split at doorways) and of every recess."""
+    """Static boxes of the four walls (split at doorways) and of every recess.
+
+    Boxes that meet overlap instead of touching: where two boxes merely touch, a particle
+    squeezed into the seam is pushed into each by the other (each box ejects it through
+    its nearest face) and can slide along the seam out of the room. With overlaps every
+    point within half a wall thickness of an inner face is ejected through that face.
+    """
     t = WALL_THICKNESS
     rects: list[Rect] = []
     for wall in ("south", "north", "west", "east"):
         length = size[0] if wall in ("south", "north") else size[1]
-        # South/north walls run past the corners so the four walls close without gaps.
-        start, end = (-t, length + t) if wall in ("south", "north") else (0.0, length)
         gaps = sorted((d.at - d.width / 2, d.at + d.width / 2) for d in doors if d.wall == wall)
-        cursor = start
-        for a, b in gaps + [(end, end)]:
+        cursor = -t  # every wall runs on over both corners
+        for a, b in gaps + [(length + t, length + t)]:
             if a - cursor > 1e-9:
                 rects.append(_to_world(wall, size, (cursor, a), (0.0, t)))
             cursor = max(cursor, b)
     for d in doors:
         a, b = d.at - d.width / 2, d.at + d.width / 2
         deep = t + d.recess_depth
-        rects.append(_to_world(d.wall, size, (a - t, a), (t, deep + t)))  # side
-        rects.append(_to_world(d.wall, size, (b, b + t), (t, deep + t)))  # side
-        rects.append(_to_world(d.wall, size, (a - t, b + t), (deep, deep + t)))  # back
+        # Sides start at the inner face (overlapping the wall's jambs), the back overlaps
+        # both sides.
+        rects.append(_to_world(d.wall, size, (a - t, a), (0.0, deep + t)))
+        rects.append(_to_world(d.wall, size, (b, b + t), (0.0, deep + t)))
+        rects.append(_to_world(d.wall, size, (a - t, b + t), (deep, deep + t)))
     return rects
 
 

@@ -105,3 +105,20 @@ def test_world_imports_nothing_from_the_other_packages():
             "('abba', 'robots', 'vision', 'navigation', 'experiments')];"
             "print(bad); sys.exit(1 if bad else 0)")
     assert subprocess.run([sys.executable, "-c", code], capture_output=True).returncode == 0
+
+
+@pytest.mark.parametrize("where", [(-0.2, 4.99), (-0.1, 5.1), (5.9, -0.2), (2.5, 5.49),
+                                   (3.55, 5.2)], ids=["corner seam", "corner square",
+                                                      "south-east seam", "jamb seam",
+                                                      "recess jamb"])
+def test_particles_pressed_into_walls_come_back_into_the_room(where):
+    """Where two wall boxes meet, a particle must not find a seam to slide out along:
+    from anywhere within half a wall thickness of an inner face it is pushed back."""
+    w = world_of(room(doors=[{"wall": "north", "at": 3.0, "width": 0.9,
+                              "schedule": [[0.0, None]]}],
+                      litter={"positions": [[3.0, 2.5]]}))
+    body = w.litter.bodies[0]
+    body.position = where
+    for _ in range(100):
+        w.step()
+    assert w.inside_room(w.litter_positions()).all(), w.litter_positions()
