@@ -83,7 +83,10 @@ class FloBody:
             whisker_std=whisker_std, encoder_std=noise.encoder_std, wheel_base=FLO_WHEEL_BASE
         )
         self.wall = WallEstimator(
-            [self.whiskers.whiskers[i] for i in self._left], config, backend=ekf_backend
+            [self.whiskers.whiskers[i] for i in self._left],
+            config,
+            backend=ekf_backend,
+            indices=self._left,
         )
         self.brush = Brush(self.drive.body, self.drive.group, FLO_SCOOP)
 
@@ -101,10 +104,10 @@ class FloBody:
         """Odometry, whiskers, then the wall EKF with this tick's odometry and whiskers."""
         drive = self.drive
         drive.after_physics(dt)
-        self.whiskers.read(self.space, drive.true_pose)
+        self.whiskers.read(self.space, drive.last_pose)
         ds, dth = drive.odometry_increment
         self.wall.predict(ds, dth)
-        self.wall.update(self.left_distances)
+        self.wall.update(self.whiskers.distances)
 
 
 class JohBody:
@@ -146,7 +149,7 @@ class JohBody:
     def after_physics(self, dt: float) -> None:
         """Odometry, then the bump sensor."""
         self.drive.after_physics(dt)
-        self.bump.read(self.space, self.drive.true_pose)
+        self.bump.read(self.space, self.drive.last_pose)
 
 
 def make_flo_body(

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+from robots.body_access import BodyAccess
 from robots.contacts import ContactCounter, unwatch_contacts, watch_contacts
 from robots.noise import GaussianStream
 from robots.pose import Pose
@@ -112,6 +113,7 @@ class DifferentialDrive:
         self.shape.elasticity = 0.0
         self._v = 0.0
         self._w = 0.0
+        self._io = BodyAccess(self.body)
         self.body.velocity_func = self._velocity_func
         space.add(self.body, self.shape)
         self.contacts: ContactCounter = watch_contacts(space, self.shape)
@@ -120,10 +122,11 @@ class DifferentialDrive:
         self._stall_ratio = float(stall_ratio)
         self._cmd = (0.0, 0.0)
         self._actual = (0.0, 0.0)
-        self._start = (pose.x, pose.y, pose.theta)
         self._odo = [pose.x, pose.y, pose.theta]
         self.odometry_increment: tuple[float, float] = (0.0, 0.0)
         """Last tick's odometry (ds forward in m, dtheta in rad), as the encoders saw it."""
+        self.last_pose: tuple[float, float, float] = (pose.x, pose.y, pose.theta)
+        """True (x, y, heading) read at the last `after_physics`: the sensors' pose."""
         self.distance_m = 0.0
         """True distance travelled by the robot's centre (m)."""
         self._motion = 1.0  # smoothed ratio of actual to commanded wheel travel
@@ -150,32 +153,34 @@ class DifferentialDrive:
 
     # --- the tick -----------------------------------------------------------------
     def before_physics(self, dt: float) -> None:
-        """Apply slip to the commanded wheel speeds; remember the pose at the tick's start."""
+        """Apply slip to the commanded wheel speeds for this tick."""
         vl, vr = self._cmd
         if vl != 0.0 or vr != 0.0:
-            vl *= 1.0 + self._slip.draw()
-            vr *= 1.0 + self._slip.draw()
+            e_l, e_r = self._slip.draw_pair()
+            vl *= 1.0 + e_l
+            vr *= 1.0 + e_r
             if self.body.is_sleeping:  # pymunk skips sleeping bodies' velocity_func
                 self.body.activate()
         self._actual = (vl, vr)
         self._v = 0.5 * (vl + vr)
         self._w = (vr - vl) / self.wheel_base
-        x, y = self.body.position
-        self._start = (x, y, self.body.angle)
 
     def _velocity_func(self, body: pymunk.Body, gravity: object, damping: float, dt: float) -> None:
         """Pymunk velocity callback: the wheels set the velocity (along the heading, which
         pymunk has just updated, so the next move follows the heading it starts from)."""
-        th = body.angle
+        io = self._io
+        th = io.angle()
         v = self._v
-        body.velocity = (v * math.cos(th), v * math.sin(th))
-        body.angular_velocity = self._w
+        io.set_velocity(v * math.cos(th), v * math.sin(th), self._w)
 
     def after_physics(self, dt: float) -> None:
-        """Read the body's actual motion, simulate the encoders and integrate odometry."""
-        x0, y0, th0 = self._start
-        x, y = self.body.position
-        th = self.body.angle
+        """Read the body's actual motion, simulate the encoders and integrate odometry.
+
+        The motion is measured from `last_pose`, the pose read at the previous call
+        (nothing but physics moves a robot between ticks; use `place` to move one).
+        """
+        x0, y0, th0 = self.last_pose
+        x, y, th = self._io.pose()
         dx = x - x0
         dy = y - y0
         ds = math.cos(th0) * dx + math.sin(th0) * dy
@@ -184,8 +189,9 @@ class DifferentialDrive:
         left = ds - half
         right = ds + half
         if left != 0.0 or right != 0.0:
-            left *= 1.0 + self._enc.draw()
-            right *= 1.0 + self._enc.draw()
+            e_l, e_r = self._enc.draw_pair()
+            left *= 1.0 + e_l
+            right *= 1.0 + e_r
         ds_o = 0.5 * (left + right)
         dth_o = (right - left) / self.wheel_base
         odo = self._odo
@@ -193,6 +199,7 @@ class DifferentialDrive:
         odo[1] += ds_o * math.sin(odo[2])
         odo[2] += dth_o
         self.odometry_increment = (ds_o, dth_o)
+        self.last_pose = (x, y, th)
         self.distance_m += math.hypot(dx, dy)
         self.contacts.advance(dt)
         self._update_stall(abs(ds - half) + abs(ds + half), dt)
@@ -218,6 +225,19 @@ class DifferentialDrive:
     def odometry_pose(self) -> Pose:
         """Pose integrated from the encoders since the start or the last reset."""
         return Pose(self._odo[0], self._odo[1], self._odo[2])
+
+    def place(self, pose: Pose | tuple[float, float, float], reset_odometry: bool = True) -> None:
+        """Move the robot to `pose` (not a motion: odometry does not see it) and stop it."""
+        p = Pose(*pose)
+        self.body.position = (p.x, p.y)
+        self.body.angle = p.theta
+        self.body.velocity = (0.0, 0.0)
+        self.body.angular_velocity = 0.0
+        self.last_pose = (p.x, p.y, p.theta)
+        if self.body.space is not None:
+            self.body.space.reindex_shapes_for_body(self.body)
+        if reset_odometry:
+            self.reset_odometry(p)
 
     def reset_odometry(self, pose: Pose | tuple[float, float, float] | None = None) -> None:
         """Re-anchor odometry at `pose` (default: the true pose)."""

@@ -42,3 +42,13 @@ class GaussianStream:
         v = self._buf[self._i]
         self._i += 1
         return v
+
+    def draw_pair(self) -> tuple[float, float]:
+        """Two draws (the same values two `draw` calls would give), in one call."""
+        if self.std == 0.0:
+            return 0.0, 0.0
+        i = self._i
+        if i + 2 > len(self._buf):
+            return self.draw(), self.draw()
+        self._i = i + 2
+        return self._buf[i], self._buf[i + 1]

@@ -11,6 +11,9 @@ and returns only the hit fraction (about 1 us). If that private binding is missi
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import pymunk
 
 try:  # pymunk's private cffi binding: same C function the public API calls.
@@ -63,3 +66,43 @@ class RayCaster:
             return NO_HIT
         hit = space.segment_query_first(start, end, 0.0, self.shape_filter)
         return NO_HIT if hit is None else hit.alpha
+
+    def cast_from(
+        self,
+        space: pymunk.Space,
+        pose: tuple[float, float, float],
+        rays: Sequence[tuple[float, float, float, float]],
+        out: list[float],
+    ) -> None:
+        """Cast robot-frame rays (ax, ay, bx, by) for a robot at `pose` (x, y, heading).
+
+        Writes each ray's hit fraction (or `NO_HIT`) into `out[i]`; one tight loop so a
+        robot's whole sensor fan costs little more than the C calls themselves.
+        """
+        px, py, th = pose
+        c = math.cos(th)
+        s = math.sin(th)
+        if not self._fast:
+            for i, (ax, ay, bx, by) in enumerate(rays):
+                out[i] = self.alpha(
+                    space,
+                    (px + c * ax - s * ay, py + s * ax + c * ay),
+                    (px + c * bx - s * by, py + s * bx + c * by),
+                )
+            return
+        query = _lib.cpSpaceSegmentQueryFirst
+        sp = space._space
+        flt = self._cfilter
+        info = self._info
+        for i, (ax, ay, bx, by) in enumerate(rays):
+            if query(
+                sp,
+                (px + c * ax - s * ay, py + s * ax + c * ay),
+                (px + c * bx - s * by, py + s * bx + c * by),
+                0.0,
+                flt,
+                info,
+            ):
+                out[i] = info.alpha
+            else:
+                out[i] = NO_HIT

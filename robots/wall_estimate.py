@@ -80,12 +80,8 @@ class WallEstimate(NamedTuple):
     alpha_std: float
 
 
-class _Row(NamedTuple):
-    z: float
-    h: float
-    h_d: float
-    h_alpha: float
-    r: float
+_Row = tuple[float, float, float, float]
+"""One accepted reading: (z, predicted h, dh/dd, dh/dalpha)."""
 
 
 class WallEstimator:
@@ -96,14 +92,26 @@ class WallEstimator:
         whiskers: Sequence[Whisker],
         config: WallEstimatorConfig | None = None,
         backend: str = "fast",
+        indices: Sequence[int] | None = None,
     ) -> None:
+        """`indices[i]` is where whisker i's reading sits in the sequence given to `update`
+        (default 0, 1, ...), so a robot can pass its whole whisker array's distances."""
         if backend not in ("fast", "filterpy"):
             raise ValueError(f"backend must be 'fast' or 'filterpy', got {backend!r}")
         self.whiskers = tuple(whiskers)
+        self.indices = tuple(range(len(self.whiskers)) if indices is None else indices)
+        if len(self.indices) != len(self.whiskers):
+            raise ValueError("one index per whisker")
         self.config = config or WallEstimatorConfig()
         c = self.config
         self._r = c.whisker_std**2 + c.whisker_floor**2
         self._gate2 = c.gate_sigma**2
+        self._geom = [
+            (*wm.geometry(w), i) for w, i in zip(self.whiskers, self.indices, strict=True)
+        ]
+        self._noise_args = (c.encoder_std, c.wheel_base, c.q_d_per_m, c.q_alpha_per_m)
+        self._lost_m = c.lost_after_m
+        self._lost_rad = c.lost_after_rad
         self._ekf = ExtendedKalmanFilter(dim_x=2, dim_z=1) if backend == "filterpy" else None
         self.reinits = 0
         """How many times the filter (re)initialised from the whiskers."""
@@ -119,6 +127,7 @@ class WallEstimator:
         self._since_m = math.inf
         self._since_rad = math.inf
         self._rejected = 0
+        self._estimate: WallEstimate | None = None
 
     @property
     def P(self) -> np.ndarray:
@@ -149,11 +158,14 @@ class WallEstimator:
 
     @property
     def estimate(self) -> WallEstimate:
-        """The current estimate."""
-        p00, _, p11 = self._p
-        return WallEstimate(
-            self.d, self.alpha, self.seen, self.confidence, math.sqrt(p00), math.sqrt(p11)
-        )
+        """The current estimate (built once per predict/update, then reused)."""
+        est = self._estimate
+        if est is None:
+            p00, _, p11 = self._p
+            est = self._estimate = WallEstimate(
+                self.d, self.alpha, self.seen, self.confidence, math.sqrt(p00), math.sqrt(p11)
+            )
+        return est
 
     # --- the tick ---------------------------------------------------------------------
     def step(self, ds: float, dtheta: float, distances: Sequence[float | None]) -> WallEstimate:
@@ -166,38 +178,59 @@ class WallEstimator:
         """Propagate the wall through the odometry increment (ds forward, dtheta left)."""
         self._since_m += abs(ds)
         self._since_rad += abs(dtheta)
+        self._estimate = None
         if not self.initialised:
             return
-        c = self.config
-        d, a = self.d, self.alpha
-        f01 = wm.process_jacobian(a, ds)
-        q = wm.process_noise(
-            a, ds, dtheta, c.encoder_std, c.wheel_base, c.q_d_per_m, c.q_alpha_per_m
+        if self._ekf is not None:
+            self._filterpy_predict(ds, dtheta)
+            return
+        # wm.predict_state, wm.process_jacobian and wm.process_noise, inlined: this runs
+        # every tick (the filterpy backend calls the functions; tests check they agree).
+        a = self.alpha
+        sa = math.sin(a)
+        f01 = ds * math.cos(a)
+        enc, base, q_d, q_a = self._noise_args
+        half = 0.5 * base * dtheta
+        vl = (enc * (ds - half)) ** 2
+        vr = (enc * (ds + half)) ** 2
+        travel = abs(ds)
+        q00 = sa * sa * 0.25 * (vl + vr) + q_d * travel + 1e-12
+        q01 = -sa * 0.5 * (vr - vl) / base
+        q11 = (vl + vr) / (base * base) + q_a * travel + 1e-12
+        p00, p01, p11 = self._p
+        self._p = (
+            p00 + 2.0 * f01 * p01 + f01 * f01 * p11 + q00,
+            p01 + f01 * p11 + q01,
+            p11 + q11,
         )
-        nd, na = wm.predict_state(d, a, ds, dtheta)
-        if self._ekf is None:
-            p00, p01, p11 = self._p
-            self._p = (
-                p00 + 2.0 * f01 * p01 + f01 * f01 * p11 + q[0],
-                p01 + f01 * p11 + q[1],
-                p11 + q[2],
-            )
-            self.d, self.alpha = nd, na
-        else:
-            self._filterpy_predict(f01, q, nd, na)
+        self.d += ds * sa
+        self.alpha = a - dtheta
 
     def update(self, distances: Sequence[float | None]) -> int:
-        """Correct with the whiskers' contact distances (aligned with `whiskers`).
+        """Correct with the whiskers' contact distances (None = no contact).
 
-        Returns how many readings were accepted.
+        `distances[indices[i]]` is whisker i's reading. Returns how many were accepted.
         """
-        if not any(r is not None for r in distances):
+        n_hits = 0
+        for *_, i in self._geom:
+            if distances[i] is not None:
+                n_hits += 1
+        if n_hits == 0:
             return 0
-        if not self.seen:
+        self._estimate = None
+        if not (
+            self.initialised and self._since_m <= self._lost_m and self._since_rad <= self._lost_rad
+        ):
             self._initialise(distances)
-            return sum(r is not None for r in distances)
-        rows = self._gated_rows(distances)
-        if not rows:
+            return n_hits
+        if self._ekf is None:
+            accepted = self._fast_update(distances)
+        else:
+            rows = self._gated_rows(distances)
+            if rows:
+                self._filterpy_update(rows)
+            accepted = len(rows)
+        if accepted == 0:
             self._rejected += 1
             if self._rejected >= self.config.reinit_after:
                 self._initialise(distances)
@@ -205,39 +238,55 @@ class WallEstimator:
         self._rejected = 0
         self._since_m = 0.0
         self._since_rad = 0.0
-        if self._ekf is None:
-            self._fast_update(rows)
-        else:
-            self._filterpy_update(rows)
         if self.d <= 0.0:  # the "wall" crossed to the robot's right: not a wall on the left
             self.initialised = False
-        return len(rows)
+        return accepted
 
     # --- internals ----------------------------------------------------------------------
     def _gated_rows(self, distances: Sequence[float | None]) -> list[_Row]:
-        """Linearise each reading at the prior and keep those inside the gate."""
+        """Linearise each reading at the prior (`wm.whisker_measurement`), keep those in the gate."""
         p00, p01, p11 = self._p
         rows = []
-        for w, z in zip(self.whiskers, distances, strict=True):
-            if z is None:
-                continue
-            m = wm.whisker_measurement(w, self.d, self.alpha)
+        for w, i in zip(self.whiskers, self.indices, strict=True):
+            z = distances[i]
+            m = None if z is None else wm.whisker_measurement(w, self.d, self.alpha)
             if m is None:
                 continue
             h, hd, ha = m
             s = hd * hd * p00 + 2.0 * hd * ha * p01 + ha * ha * p11 + self._r
-            y = z - h
-            if y * y <= self._gate2 * s:
-                rows.append(_Row(z, h, hd, ha, self._r))
+            if (z - h) ** 2 <= self._gate2 * s:
+                rows.append((z, h, hd, ha))
         return rows
 
-    def _fast_update(self, rows: list[_Row]) -> None:
-        """Sequential scalar EKF updates linearised at the prior, Joseph form."""
+    def _fast_update(self, distances: Sequence[float | None]) -> int:
+        """Gate at the prior, then sequential scalar EKF updates linearised at the prior.
+
+        Same result as `_gated_rows` + filterpy's batch update (independent readings),
+        with `wm.whisker_measurement` inlined. Joseph form keeps P symmetric positive.
+        """
         d0, a0 = self.d, self.alpha
-        d, a = d0, a0
+        sa = math.sin(a0)
+        ca = math.cos(a0)
         p00, p01, p11 = self._p
-        for z, h, hd, ha, r in rows:
-            y = z - h - hd * (d - d0) - ha * (a - a0)
+        r = self._r
+        gate2 = self._gate2
+        rows = []
+        for mx, my, cb, sb, i in self._geom:
+            z = distances[i]
+            if z is None:
+                continue
+            den = sb * ca - cb * sa  # sin(beta - alpha)
+            if den < wm.MIN_INCIDENCE:
+                continue
+            h = (d0 + mx * sa - my * ca) / den
+            hd = 1.0 / den
+            ha = (mx * ca + my * sa + h * (cb * ca + sb * sa)) / den
+            y = z - h
+            if y * y <= gate2 * (hd * hd * p00 + 2.0 * hd * ha * p01 + ha * ha * p11 + r):
+                rows.append((y, hd, ha))
+        d, a = d0, a0
+        for y0, hd, ha in rows:
+            y = y0 - hd * (d - d0) - ha * (a - a0)
             pht0 = p00 * hd + p01 * ha
             pht1 = p01 * hd + p11 * ha
             s = hd * pht0 + ha * pht1 + r
@@ -260,10 +309,15 @@ class WallEstimator:
             )
         self.d, self.alpha = d, a
         self._p = (p00, p01, p11)
+        return len(rows)
 
     def _initialise(self, distances: Sequence[float | None]) -> None:
         """(Re)start the filter from the current contacts."""
-        hits = [(w, r) for w, r in zip(self.whiskers, distances, strict=True) if r is not None]
+        hits = [
+            (w, distances[i])
+            for w, i in zip(self.whiskers, self.indices, strict=True)
+            if distances[i] is not None
+        ]
         hits.sort(key=lambda wr: wr[0].mount_x)
         r_var = self._r
         if len(hits) >= 2 and hits[-1][0].mount_x - hits[0][0].mount_x > 1e-3:
@@ -305,13 +359,15 @@ class WallEstimator:
             self._ekf.P = self.P
 
     # --- filterpy backend -----------------------------------------------------------
-    def _filterpy_predict(
-        self, f01: float, q: tuple[float, float, float], nd: float, na: float
-    ) -> None:
+    def _filterpy_predict(self, ds: float, dtheta: float) -> None:
         ekf = self._ekf
         assert ekf is not None
+        a = self.alpha
+        f01 = wm.process_jacobian(a, ds)
+        q00, q01, q11 = wm.process_noise(math.sin(a), ds, dtheta, *self._noise_args)
+        nd, na = wm.predict_state(self.d, a, ds, dtheta)
         ekf.F = np.array([[1.0, f01], [0.0, 1.0]])
-        ekf.Q = np.array([[q[0], q[1]], [q[1], q[2]]])
+        ekf.Q = np.array([[q00, q01], [q01, q11]])
 
         def predict_x(u: object = 0) -> None:
             ekf.x = np.array([[nd], [na]])
@@ -323,10 +379,10 @@ class WallEstimator:
     def _filterpy_update(self, rows: list[_Row]) -> None:
         ekf = self._ekf
         assert ekf is not None
-        z = np.array([[row.z] for row in rows])
-        hx = np.array([[row.h] for row in rows])
-        jac = np.array([[row.h_d, row.h_alpha] for row in rows])
-        ekf.update(z, lambda x: jac, lambda x: hx, R=np.diag([row.r for row in rows]))
+        z = np.array([[row[0]] for row in rows])
+        hx = np.array([[row[1]] for row in rows])
+        jac = np.array([[row[2], row[3]] for row in rows])
+        ekf.update(z, lambda x: jac, lambda x: hx, R=np.eye(len(rows)) * self._r)
         self._pull()
 
     def _pull(self) -> None:

@@ -123,7 +123,9 @@ class WallFollower:
     def step(self, estimate: WallEstimate, dt: float) -> tuple[float, float]:
         """(v_left, v_right) wheel speeds (m/s) for one tick of wall following."""
         c = self.config
-        omega = self.turn_rate(estimate.d, estimate.alpha, dt)
+        omega = c.k_alpha * estimate.alpha - self.pid.update(c.set_distance, estimate.d, dt)
+        lim = c.max_turn_rate
+        omega = lim if omega > lim else (-lim if omega < -lim else omega)  # as turn_rate
         v = c.speed * (1.0 - c.slow_turn * abs(omega) / c.max_turn_rate)
         half = 0.5 * omega * c.wheel_base
         vl, vr = v - half, v + half

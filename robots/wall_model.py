@@ -51,7 +51,7 @@ def process_jacobian(alpha: float, ds: float) -> float:
 
 
 def process_noise(
-    alpha: float,
+    sin_alpha: float,
     ds: float,
     dtheta: float,
     encoder_std: float,
@@ -60,7 +60,7 @@ def process_noise(
     q_alpha_per_m: float,
     q_floor: float = 1e-12,
 ) -> tuple[float, float, float]:
-    """Process noise Q as (q00, q01, q11).
+    """Process noise Q as (q00, q01, q11), given sin(alpha).
 
     Odometry noise enters through G = d(d', alpha')/d(ds, dtheta) = [[sin a, 0], [0, -1]]
     with the covariance of (ds, dtheta) implied by independent relative encoder noise on
@@ -74,10 +74,9 @@ def process_noise(
     var_ds = 0.25 * (vl + vr)
     var_dth = (vl + vr) / (wheel_base * wheel_base)
     cov = 0.5 * (vr - vl) / wheel_base
-    s = math.sin(alpha)
     travel = abs(ds)
-    q00 = s * s * var_ds + q_d_per_m * travel + q_floor
-    q01 = -s * cov
+    q00 = sin_alpha * sin_alpha * var_ds + q_d_per_m * travel + q_floor
+    q01 = -sin_alpha * cov
     q11 = var_dth + q_alpha_per_m * travel + q_floor
     return q00, q01, q11
 
@@ -107,6 +106,15 @@ def whisker_measurement(w: Whisker, d: float, alpha: float) -> tuple[float, floa
     r = (d + w.mount_x * sa - w.mount_y * ca) / den
     h_alpha = (w.mount_x * ca + w.mount_y * sa + r * math.cos(w.angle - alpha)) / den
     return r, 1.0 / den, h_alpha
+
+
+WhiskerGeometry = tuple[float, float, float, float]
+"""A whisker as (mount x, mount y, cos beta, sin beta), for the per-tick fast path."""
+
+
+def geometry(w: Whisker) -> WhiskerGeometry:
+    """The fast-path form of whisker `w`."""
+    return w.mount_x, w.mount_y, math.cos(w.angle), math.sin(w.angle)
 
 
 def contact_point(w: Whisker, r: float) -> tuple[float, float]:

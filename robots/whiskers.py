@@ -120,18 +120,19 @@ class WhiskerArray:
         self._noise = GaussianStream(rng, noise_std)
         self._caster = RayCaster(obstacle_filter(group), fast=fast)
         self._index = {w.name: i for i, w in enumerate(self.whiskers) if w.name}
-        # Precomputed (mount x, mount y, tip x, tip y, length) in the robot frame.
-        self._geom = [
+        # Rays (mount x, mount y, tip x, tip y) in the robot frame, and the reach of each.
+        self._rays = [
             (
                 w.mount_x,
                 w.mount_y,
                 w.mount_x + w.length * math.cos(w.angle),
                 w.mount_y + w.length * math.sin(w.angle),
-                w.length,
             )
             for w in self.whiskers
         ]
+        self._lengths = [w.length for w in self.whiskers]
         n = len(self.whiskers)
+        self._alpha = [0.0] * n
         self.distances: list[float | None] = [None] * n
         self.deflections: list[float] = [0.0] * n
 
@@ -149,26 +150,21 @@ class WhiskerArray:
 
     def read(self, space: pymunk.Space, pose: Pose | tuple[float, float, float]) -> None:
         """Read every whisker for the robot at `pose` (world frame)."""
-        px, py, th = pose
-        c = math.cos(th)
-        s = math.sin(th)
-        alpha = self._caster.alpha
-        noise = self._noise
+        alphas = self._alpha
+        self._caster.cast_from(space, pose, self._rays, alphas)
+        noisy = self._noise.std > 0.0
+        draw = self._noise.draw
         dist = self.distances
         defl = self.deflections
-        for i, (mx, my, tx, ty, length) in enumerate(self._geom):
-            a = alpha(
-                space,
-                (px + c * mx - s * my, py + s * mx + c * my),
-                (px + c * tx - s * ty, py + s * tx + c * ty),
-            )
+        for i, length in enumerate(self._lengths):
+            a = alphas[i]
             if a > 1.0:
                 dist[i] = None
                 defl[i] = 0.0
                 continue
             r = a * length
-            if noise.std > 0.0:
-                r += noise.draw()
+            if noisy:
+                r += draw()
                 r = length if r > length else (0.0 if r < 0.0 else r)
             dist[i] = r
             defl[i] = 1.0 - r / length
