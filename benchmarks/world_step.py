@@ -10,7 +10,11 @@ the litter settle (fall asleep):
 - plough floor / plough walls: as settled, plus a kinematic disc of Flo's size driving a
   loop 0.4 m (resp. 0.25 m) from the south, west and north walls at 0.3 m/s, bulldozing
   the litter in its way; at 0.25 m it sweeps through the band where 60 % of the litter
-  starts (a worst case for Flo's brush).
+  starts;
+- brush: a kinematic Flo-sized disc carrying a U-shaped scoop (Flo's brush geometry)
+  along the south wall at 0.2 m/s with the wall on its left, gathering the near-wall
+  litter into a growing heap it pushes along (the load at the end is printed); once
+  with litter colliding with litter, once with `physics.litter_self_collisions: false`.
 
 The budget (150x real time with 400 particles, 50x with 2,000, for the whole episode
 including robots and networks) leaves the world well under 25 us per tick when settled.
@@ -20,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import statistics
 import time
 from pathlib import Path
@@ -29,10 +34,13 @@ import pymunk
 
 from world import Scenario, World, load_scenario
 from world.people import WaypointPath
-from world.physics import CAT_ROBOT, CT_ROBOT, shape_filter
+from world.physics import CAT_LITTER, CAT_ROBOT, CAT_TOOL, CT_ROBOT, CT_TOOL, shape_filter
 
 LAB = Path(__file__).resolve().parents[1] / "experiments" / "scenarios" / "lab.yaml"
-CASES = {"settled": None, "plough floor": 0.4, "plough walls": 0.25}
+CASES = {"settled": None, "plough floor": 0.4, "plough walls": 0.25, "brush": "brush",
+         "brush, no self": "brush"}
+SCOOP = (((0.12, 0.02), (0.12, 0.31)), ((0.12, 0.02), (0.30, 0.02)), ((0.12, 0.31), (0.20, 0.31)))
+"""Flo's brush in its robot frame (x forward, y left), metres: back plate, inner arm, lip."""
 
 
 def plough_path(offset: float) -> tuple[tuple[float, float], ...]:
@@ -73,6 +81,29 @@ def add_plough(world: World, offset: float) -> None:
     world.add_pre_step_hook(drive)
 
 
+def add_brush(world: World) -> pymunk.Body:
+    """A kinematic disc with Flo's scoop driving west along the south wall, 0.25 m off it."""
+    body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    body.position, body.angle = (9.0, 0.25), math.pi
+    disc = pymunk.Circle(body, 0.18)
+    disc.collision_type, disc.filter = CT_ROBOT, shape_filter(CAT_ROBOT)
+    world.space.add(body, disc)
+    for a, b in SCOOP:
+        seg = pymunk.Segment(body, a, b, 0.004)
+        seg.collision_type, seg.filter = CT_TOOL, shape_filter(CAT_TOOL, CAT_LITTER)
+        world.space.add(seg)
+    world.add_pre_step_hook(lambda w: setattr(body, "velocity", (-0.2, 0.0)))
+    return body
+
+
+def brush_load(world: World, body: pymunk.Body) -> int:
+    """Particles within 0.35 m ahead of the brush body (its heap)."""
+    x, y = body.position
+    pos = world.litter_positions()
+    ahead = (x - pos[:, 0] > 0.1) & (x - pos[:, 0] < 0.45) & (np.abs(pos[:, 1] - y) < 0.35)
+    return int(np.count_nonzero(ahead))
+
+
 def time_ticks(world: World, ticks: int) -> float:
     """Median microseconds per step over `ticks` steps."""
     samples = []
@@ -84,16 +115,25 @@ def time_ticks(world: World, ticks: int) -> float:
     return statistics.median(samples) / 1000.0
 
 
-def run(count: int, plough: float | None, ticks: int) -> tuple[float, float, int]:
-    world = World(_with_count(count), np.random.default_rng(0))
+def run(count: int, case: str, ticks: int) -> tuple[float, float, str]:
+    scenario = _with_count(count)
+    if case == "brush, no self":
+        scenario = dataclasses.replace(scenario, physics=dataclasses.replace(
+            scenario.physics, litter_self_collisions=False))
+    world = World(scenario, np.random.default_rng(0))
     settle(world)
-    if plough is not None:
+    plough = CASES[case]
+    brush = add_brush(world) if plough == "brush" else None
+    if isinstance(plough, float):
         add_plough(world, plough)
     t0 = time.perf_counter()
     median = time_ticks(world, ticks)
     mean = (time.perf_counter() - t0) / ticks * 1e6
     awake = sum(not b.is_sleeping for b in world.litter.bodies)
-    return median, mean, awake
+    note = f"{awake} particles awake at the end"
+    if brush is not None:
+        note += f", {brush_load(world, brush)} in the heap"
+    return median, mean, note
 
 
 def main() -> None:
@@ -103,10 +143,10 @@ def main() -> None:
     args = parser.parse_args()
     print(f"world.step() on lab, {args.ticks} ticks per case (median / mean us per tick)")
     for count in args.counts:
-        for case, plough in CASES.items():
-            median, mean, awake = run(count, plough, args.ticks)
-            print(f"  {count:5d} litter  {case:12s}  median {median:7.1f} us  mean {mean:7.1f} us"
-                  f"  ({awake} particles awake at the end)")
+        for case in CASES:
+            median, mean, note = run(count, case, args.ticks)
+            print(f"  {count:5d} litter  {case:14s}  median {median:7.1f} us"
+                  f"  mean {mean:7.1f} us  ({note})")
     for count in args.counts:
         world = World(_with_count(count), np.random.default_rng(0))
         settle(world)

@@ -83,7 +83,8 @@ class World:
         seed = int(rng.integers(0, 2**63 - 1))
         placement_rng = np.random.default_rng([seed, scenario.litter.seed_offset])
         self.litter = LitterBodies(self.space, scenario.litter,
-                                   place_litter(scenario, self.room, placement_rng))
+                                   place_litter(scenario, self.room, placement_rng),
+                                   scenario.physics.litter_self_collisions)
         self.doors.update(0, 0.0, self.events)  # doors open at t = 0 open now
 
     # -- time ----------------------------------------------------------------------------

@@ -20,7 +20,7 @@ import pymunk
 import pymunk.batch as batch
 
 from world.errors import ScenarioError
-from world.physics import CAT_LITTER, CT_LITTER, shape_filter
+from world.physics import ALL_CATEGORIES, CAT_LITTER, CT_LITTER, shape_filter
 from world.room import Room
 from world.scenario import LitterSpec, Scenario
 
@@ -158,13 +158,15 @@ def _cluster_centres(scenario: Scenario, room: Room, rng: np.random.Generator) -
 class LitterBodies:
     """The litter's pymunk bodies, their stable ids and a fast batched position read."""
 
-    def __init__(self, space: pymunk.Space, spec: LitterSpec, positions: np.ndarray) -> None:
+    def __init__(self, space: pymunk.Space, spec: LitterSpec, positions: np.ndarray,
+                 self_collisions: bool = True) -> None:
         self.space = space
         self.initial_positions = np.array(positions, dtype=float).reshape(-1, 2)
         self.initial_positions.flags.writeable = False
         n = len(self.initial_positions)
         moment = pymunk.moment_for_circle(spec.mass, 0.0, spec.radius)
-        flt = shape_filter(CAT_LITTER)
+        mask = ALL_CATEGORIES if self_collisions else ALL_CATEGORIES & ~CAT_LITTER
+        flt = shape_filter(CAT_LITTER, mask)
         self.bodies: list[pymunk.Body] = []
         self.shapes: list[pymunk.Circle] = []
         self._id_of_shape: dict[pymunk.Shape, int] = {}

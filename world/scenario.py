@@ -138,7 +138,8 @@ class PhysicsParams:
     """Physics settings; the defaults suit a metre-scale room at 100 Hz.
 
     - `tick_s` (default `physics.TICK_S` = 0.01 s) and `substeps` (default 1) per tick.
-    - `iterations` (default 10): solver iterations per substep.
+    - `iterations` (default 5): solver iterations per substep; pymunk's 10 gave the same
+      heaps and wall contacts in `benchmarks/world_step.py` for 20 % more time.
     - `litter_damping` (default 1e-4): fraction of its velocity a free particle keeps
       after one second (floor friction as the space's damping; time constant
       -1/ln(damping) = 0.11 s, so a particle kicked at 0.5 m/s slides about 5 cm).
@@ -148,16 +149,21 @@ class PhysicsParams:
     - `collision_slop` (default 0.0005 m): allowed overlap; `collision_bias` (default
       1e-10): fraction of an overlap left uncorrected after one second (about 21 %
       corrected per 10 ms tick).
+    - `litter_self_collisions` (default True): particles collide with each other, so
+      heaps have volume. Off, a heap pushed by a brush collapses onto the brush (piles
+      still form and count the same) and pushing it costs a third as much: a speed knob
+      for big sweeps, not a faithful one.
     """
 
     tick_s: float = TICK_S
     substeps: int = 1
-    iterations: int = 10
+    iterations: int = 5
     litter_damping: float = 1e-4
     idle_speed_threshold: float = 0.01
     sleep_time_threshold: float = 0.2
     collision_slop: float = 0.0005
     collision_bias: float = 1e-10
+    litter_self_collisions: bool = True
 
 
 @dataclass(frozen=True)

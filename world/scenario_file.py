@@ -394,4 +394,7 @@ def _physics(doc: Doc, value: Any, path: KeyPath) -> PhysicsParams:
         sleep_time_threshold=num("sleep_time_threshold", positive=True, allow_inf=True),
         collision_slop=num("collision_slop", minimum=0),
         collision_bias=bias,
+        litter_self_collisions=doc.boolean(
+            m.get("litter_self_collisions", d.litter_self_collisions),
+            path + ("litter_self_collisions",)),
     )
