@@ -178,3 +178,17 @@ def test_no_particle_ever_leaves_the_room_under_a_long_shove_into_a_wall():
     assert deepest > -2 * r
     assert w.inside_room(w.litter_positions()).all()
     assert w.distance_to_walls(w.litter_positions()).min() > 0.9 * r
+
+
+@pytest.mark.parametrize("self_collisions", [True, False])
+def test_litter_self_collisions_knob(self_collisions):
+    w = world_of(room(litter={"positions": [[2.0, 2.5], [2.1, 2.5]]},
+                      physics={"litter_self_collisions": self_collisions}))
+    w.litter.bodies[0].velocity = (2.0, 0.0)  # slides ~0.23 m: through the other, or not
+    for _ in range(100):
+        w.step()
+    x0, x1 = w.litter_positions()[:, 0]
+    if self_collisions:
+        assert x1 > 2.11 and x1 - x0 > 0.023  # it hit the second one and pushed it on
+    else:
+        assert x0 > 2.2 and x1 == 2.1  # it slid straight through
