@@ -91,6 +91,9 @@ class Network:
         self.threshold = float(self.params.theta)
         self._active = -1
         self._record: np.ndarray | None = None
+        # a CM that finished: its correlation sample waits for the next confidences, which
+        # are the first to show the outcome of its behaviour
+        self._pending: tuple[int, np.ndarray] | None = None
         self._steps = 0
         self._links: Links | None = None
         self._links_version = -1
@@ -208,6 +211,8 @@ class Network:
         self._confidence = np.append(self._confidence, 0.0)
         if self._record is not None:
             self._record = np.append(self._record, False)
+        if self._pending is not None:
+            self._pending = (self._pending[0], np.append(self._pending[1], False))
         learners = [i for i, mod in enumerate(self._modules) if mod.track is None]
         if self.params.rules == "abba" and learners:
             self._corr.add(np.array(learners), np.full(len(learners), c),
@@ -236,6 +241,8 @@ class Network:
         self._confidence = np.delete(self._confidence, c)
         if self._record is not None:
             self._record = np.delete(self._record, c)
+        if self._pending is not None:
+            self._pending = (self._pending[0], np.delete(self._pending[1], c))
         self._rebuild()
 
     def add_module(self, module: ModuleSpec | Mapping[str, Any]) -> None:
@@ -254,6 +261,9 @@ class Network:
             self._active, self._record = -1, None
         elif self._active > i:
             self._active -= 1
+        if self._pending is not None:
+            j, record = self._pending
+            self._pending = None if j == i else (j - (j > i), record)
         del self._modules[i]
         self._activation = np.delete(self._activation, i)
         self._refractory_until = np.delete(self._refractory_until, i)
@@ -403,6 +413,10 @@ class Network:
             self.set_confidences(confidences)
         self._steps += 1
         p = self.params
+        if self._pending is not None:
+            cm, record = self._pending
+            self._corr.sample(cm, record, self._confidence > p.confidence_threshold)
+            self._pending = None
         if p.reset_on_select and self._active >= 0:
             self._switch_to(-1, None)   # Maes' discrete actions last one step
         truth, lit_true, lit_conf = self._literal_state()
@@ -433,11 +447,14 @@ class Network:
                           self._steps, choice.selected)
 
     def finish(self, module: str, success: bool = True) -> None:
-        """A behaviour reports that it finished (success or failure): it is deactivated (a
-        correlation sample) and not selectable for `refractory_s` of simulated time."""
+        """A behaviour reports that it finished (success or failure): it is deactivated and
+        not selectable for `refractory_s` of simulated time. Its correlation sample is taken
+        with the confidences of the next step, the first to show what the behaviour did."""
         i = self._module(module)
         if self._active == i:
-            self._switch_to(-1, None)
+            if self._record is not None:
+                self._pending = (i, self._record)
+            self._active, self._record = -1, None
         self._refractory_until[i] = self._steps + self.params.refractory_steps
 
     def _literal_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

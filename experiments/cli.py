@@ -9,12 +9,13 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Annotated, NoReturn
+from typing import Annotated, Any, NoReturn
 
 import typer
 
 from abba import Network, NetworkError
 from abba.display import describe, render_text
+from world import ScenarioError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="ABBA behaviour networks and the two-robot cleaning simulator.")
@@ -53,6 +54,79 @@ def inspect(
         typer.echo(json.dumps(describe(net), indent=2))
     else:
         typer.echo(render_text(net, title=f"network {network}"))
+
+
+@app.command()
+def scenarios() -> None:
+    """List the built-in scenarios."""
+    from experiments.scenarios import builtin_scenarios, describe_scenario
+
+    for name, path in builtin_scenarios().items():
+        typer.echo(f"{name:<10} {describe_scenario(path)}")
+
+
+@app.command()
+def run(
+    scenario: Annotated[str, typer.Option(help="built-in scenario name or scenario file")] = "lab",
+    duration: Annotated[float, typer.Option(help="simulated seconds")] = 600.0,
+    seed: Annotated[int, typer.Option(help="seed of every random draw")] = 0,
+    param: Annotated[list[str] | None, typer.Option(
+        help="network parameter of a robot, ROBOT.KEY=VALUE (e.g. flo.gamma=60); repeatable")] = None,
+    spread_every: Annotated[int, typer.Option(
+        help="one spreading step every N ticks of 10 ms (spec section 6)")] = 1,
+    out: Annotated[Path | None, typer.Option(
+        help="folder for config.yaml, summary.json and events.jsonl")] = None,
+    rerun: Annotated[Path | None, typer.Option(help="write a Rerun recording to FILE.rrd")] = None,
+    rerun_spawn: Annotated[bool, typer.Option(help="also open the Rerun viewer")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="print the summary as one JSON object")] = False,
+) -> None:
+    """Run one cleaning episode and print its summary."""
+    from experiments.runner import run_episode
+
+    if duration <= 0:
+        fail(f"--duration: must be > 0 seconds, not {duration:g}")
+    if spread_every < 1:
+        fail(f"--spread-every: must be >= 1, not {spread_every}")
+    if rerun is not None and rerun.suffix != ".rrd":
+        fail(f"--rerun {rerun}: the recording file must end in .rrd")
+    try:
+        summary = run_episode(scenario, duration, seed, param or [], spread_every, out, rerun,
+                              rerun_spawn)
+    except (ScenarioError, NetworkError) as exc:
+        fail(str(exc))
+    except _user_errors() as exc:
+        fail(str(exc))
+    if as_json:
+        typer.echo(json.dumps(summary))
+    else:
+        typer.echo(render_summary(summary))
+
+
+def _user_errors() -> tuple[type[Exception], ...]:
+    from experiments.params import ParamError
+
+    return (ParamError, FileNotFoundError, IsADirectoryError, PermissionError)
+
+
+def render_summary(summary: dict[str, Any]) -> str:
+    """The summary as a few readable lines."""
+    lit = summary["litter"]
+    lines = [f"{summary['scenario']} seed {summary['seed']}: {summary['sim_time_s']:.0f} s simulated "
+             f"in {summary['wall_time_s']:.1f} s ({summary['real_time_factor']}x real time)",
+             f"litter: {lit['initial']} initial, {lit['collected']} collected, {lit['in_piles']} in "
+             f"piles, {lit['on_floor']} on the floor, {lit['lost']} lost"]
+    for name, r in summary["robots"].items():
+        line = (f"{name}: {r['behaviour_switches']} behaviour switches, {r['collisions']} "
+                f"collisions, {r['distance_m']:.1f} m")
+        if "swept_from_walls" in r:
+            line += (f"; swept {r['swept_from_walls']}/{r['near_wall_initial']} from the walls, "
+                     f"{r['piles']} piles from {r['dumps']} dumps, longest stall "
+                     f"{r['longest_stall_s']:.1f} s")
+        lines.append(line)
+        if r.get("active_time_s"):
+            lines.append("  active: " + ", ".join(f"{m} {s:.0f} s"
+                                                  for m, s in r["active_time_s"].items()))
+    return "\n".join(lines)
 
 
 def main() -> None:

@@ -16,13 +16,12 @@ from typing import Any
 import numpy as np
 
 from abba.trace import EventTrace
+from experiments.progress import StallMeter
 from robots.bodies import make_joh_body
 from robots.drive import DriveNoise
 from robots.flo import Flo
 from world import Scenario, World
 from world.scenario_file import scenario_to_dict
-
-from experiments.progress import StallMeter
 
 DEFAULT_NOISE = DriveNoise(slip_std=0.02, encoder_std=0.01)
 ROBOT_NAMES = ("flo", "joh")

@@ -15,7 +15,6 @@ from typing import Generic, TypeVar
 
 from abba import Network
 from abba.trace import EventTrace
-
 from robots.behaviour import Behaviour, Status
 
 Robot = TypeVar("Robot")

@@ -27,22 +27,33 @@ params:
   dt: 0.01
   refractory_s: 1.0
 conditions: [ObstacleOnLeft, Timer, FrontHit, FrontBlocked, Cleaning, Corner, DoorGap, Pole]
+#
+# Each CM learns against the conditions its behaviour can change (`track`); the reflex
+# conditions are left to the CMs that deal with them, so a behaviour pre-empted by a
+# front hit does not learn to "cause" it. That DumpLitter achieves Cleaning is designed
+# in (`fixed`): it is the goal's only way into the network.
 modules:
   - name: Follow
     preconditions: [ObstacleOnLeft, not Timer]
     correlations: {Timer: 0.8}
+    track: [ObstacleOnLeft, Timer, Corner, DoorGap, Pole]
   - name: DumpLitter
     preconditions: [Timer]
     correlations: {Timer: -0.9, ObstacleOnLeft: -0.8, Cleaning: 0.9}
+    fixed: [Cleaning]
+    track: [ObstacleOnLeft, Timer]
   - name: Stop
     preconditions: [FrontHit]
     reflex: FrontHit
+    track: []
   - name: ReverseTurn
     preconditions: [FrontBlocked]
     reflex: FrontBlocked
     correlations: {ObstacleOnLeft: 0.8}
+    track: [ObstacleOnLeft, FrontHit, FrontBlocked, Corner]
   - name: FindWall
     preconditions: [not ObstacleOnLeft, not FrontBlocked, not Timer]
     correlations: {ObstacleOnLeft: 0.7}
+    track: [ObstacleOnLeft, Corner, DoorGap, Pole]
 goals:
   - {condition: Cleaning, kind: permanent}

@@ -71,7 +71,8 @@ class DumpLitter(Behaviour["Flo"]):
             else:
                 drive.command_unicycle(0.02, -1.0)
         elif self.phase == "out":
-            if travelled >= c.dump_out_m:
+            # far enough out, or something ahead (furniture, a person): leave it here
+            if travelled >= c.dump_out_m or robot.front_deflection() > 0.0:
                 self.phase, self.mark = "back", robot.odometry_distance
                 robot.record_dump()
             else:

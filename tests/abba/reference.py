@@ -83,6 +83,7 @@ class ReferenceNetwork:
         self.t = 0
         self.blocked_until = {m.name: -1 for m in self.mods}
         self.last_inputs: dict[str, dict[str, float]] = {}
+        self.finished: tuple[str, dict[str, bool]] | None = None
 
     # ---- truth and correlations
     def true(self, lit: Lit) -> bool:
@@ -133,6 +134,10 @@ class ReferenceNetwork:
         p, R = self.p, self.p["correlation_threshold"]
         self.C.update({k: float(v) for k, v in inputs.items()})
         self.t += 1
+        if self.finished is not None:        # the sample of a CM that finished last step
+            self.active, self.record = self.finished
+            self._sample(self.active)
+            self.active, self.finished = None, None
         if p["reset_on_select"] and self.active is not None:
             self._sample(self.active)
             self.active = None
@@ -170,22 +175,22 @@ class ReferenceNetwork:
             d_lits: dict[str, set] = {n: set(act[n]) for n in names}
             e_lits: dict[str, set] = {n: set(inh[n]) for n in names}
             s_lits: dict[str, set] = {n: set() for n in names}
-            for (a, b, l, w) in succ:
+            for (a, b, l, _w) in succ:
                 d_lits[a].add(l)
                 s_lits[b].add(l)
-            for (x, y, l, w) in conf:
+            for (_x, y, l, _w) in conf:
                 e_lits[y].add(l)
             D = {n: len(v) for n, v in d_lits.items()}
             E = {n: len(v) for n, v in e_lits.items()}
             S = {n: len(v) for n, v in s_lits.items()}
         n_from: dict[tuple, int] = {}
         n_into: dict[tuple, int] = {}
-        for (a, b, l, w) in succ:
+        for (a, b, l, _w) in succ:
             n_from[(a, l)] = n_from.get((a, l), 0) + 1
             n_into[(b, l)] = n_into.get((b, l), 0) + 1
         n_conf: dict[tuple, int] = {}
         true_conf: set[tuple[str, str]] = set()
-        for (x, y, l, w) in conf:
+        for (x, y, l, _w) in conf:
             n_conf[(x, l)] = n_conf.get((x, l), 0) + 1
             if self.true(l):
                 true_conf.add((x, y))
@@ -247,7 +252,7 @@ class ReferenceNetwork:
 
     def finish(self, name: str) -> None:
         if self.active == name:
-            self._sample(name)
+            self.finished = (name, self.record)
             self.active = None
         self.blocked_until[name] = self.t + int(round(self.p["refractory_s"] / self.p["dt"]))
 

@@ -93,3 +93,15 @@ def test_finish_blocks_selection_for_the_refractory_period():
     actives = [net.step({}).active for _ in range(6)]
     # refractory 0.05 s / 0.01 s = 5 steps not selectable, then selectable again
     assert actives == [None] * 5 + ["M"]
+
+
+def test_finish_samples_with_the_next_confidences():
+    net = Network.from_dict({"conditions": ["a", "done"],
+                             "modules": [{"name": "M", "preconditions": ["a"]}],
+                             "params": {"theta": 5}})
+    assert net.step({"a": 1, "done": 0}).active == "M"
+    net.finish("M", success=True)            # the behaviour made `done` true just now ...
+    assert net.active is None
+    assert net.correlation("M", "done") == 0.0
+    net.step({"done": 1})                    # ... which the FDs report at the next step
+    assert net.correlation("M", "done") == 1.0     # became true: Bt = 1

@@ -1,0 +1,62 @@
+"""`abba run`: build an episode from command-line choices, run it, keep its results."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+from experiments.episode import Episode, EpisodeConfig
+from experiments.params import parse_params
+from experiments.results import write_atomic, write_json, write_yaml
+from experiments.scenarios import resolve_scenario
+
+PROGRESS_MIN_SIM_S = 30.0
+"""Show a progress bar (stderr) for runs of at least this much simulated time."""
+
+
+def run_episode(scenario_name: str, duration_s: float, seed: int, param_flags: list[str],
+                spread_every: int = 1, out: Path | None = None, rerun: Path | None = None,
+                rerun_spawn: bool = False) -> dict[str, Any]:
+    """Run one episode; write config.yaml, summary.json, events.jsonl into `out` if given."""
+    scenario = resolve_scenario(scenario_name)
+    params = parse_params(param_flags)
+    episode = Episode(scenario, EpisodeConfig(seed=seed, params=params, spread_every=spread_every))
+    if out is not None:
+        if out.exists() and not out.is_dir():
+            raise NotADirectoryError(f"--out {out}: exists and is not a folder")
+        write_yaml(out / "config.yaml", episode.resolved_config(duration_s))
+    recorder = None
+    if rerun is not None:
+        from experiments.recording import Recorder
+
+        recorder = Recorder(rerun, spawn=rerun_spawn)
+        recorder.attach(episode)
+    complete = False
+    try:
+        _run_with_progress(episode, duration_s)
+        complete = True
+    finally:
+        if recorder is not None:
+            recorder.close()
+        summary = episode.summary()
+        summary["complete"] = complete
+        if out is not None:      # even an interrupted run keeps what it did
+            write_json(out / "summary.json", summary)
+            write_atomic(out / "events.jsonl", episode.trace.to_jsonl())
+    return summary
+
+
+def _run_with_progress(episode: Episode, duration_s: float) -> None:
+    if duration_s < PROGRESS_MIN_SIM_S:
+        episode.run(duration_s)
+        return
+    console = Console(file=sys.stderr)
+    columns = (TextColumn("[progress.description]{task.description}"), BarColumn(),
+               TextColumn("{task.completed:.0f}/{task.total:.0f} s"), TimeRemainingColumn())
+    with Progress(*columns, console=console, transient=True) as bar:
+        task = bar.add_task(f"{episode.scenario.name}", total=duration_s)
+        episode.run(duration_s, progress=lambda t: bar.update(task, completed=t))
