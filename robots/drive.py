@@ -19,14 +19,16 @@ noise odometry reproduces the true pose exactly: the body moves along the headin
 at the start of the tick, and odometry integrates the same way.
 
 How the wheels move the body: pymunk's step first moves bodies with their current
-velocity, then integrates velocities and solves contacts. The drive therefore sets the
-body's velocity in its `velocity_func` (during velocity integration, ignoring the space's
-damping, which the world may use as floor friction for litter): the solver then removes
-any component into a wall before the next position update, so a robot pushing a wall
-stays at the wall instead of sinking into it. The price is one tick of latency: a
-command given before tick k moves the body during tick k + 1. Setting the velocity every step
-keeps the body awake in a space with sleeping enabled (the world's is); should it be put
-to sleep anyway, a non-zero command wakes it.
+velocity, then integrates velocities and solves contacts. In free space the drive simply
+sets the body's velocity before the step (`before_physics`), so a command takes effect
+in the same tick. While the robot touches an obstacle that would let it sink into the
+obstacle by one tick's travel every tick, so then the drive sets the velocity from the
+body's `velocity_func` instead (during velocity integration, before the solver, which
+removes the component into the wall before the next move), at the price of one tick of
+latency and a Python callback inside the step (~2 us); it switches back when the contact
+ends. Either way the space's damping (the world's floor friction for litter) does not
+slow the robot. Setting the velocity every tick keeps the body awake in a space with
+sleeping enabled (the world's is); should it be put to sleep anyway, a command wakes it.
 """
 
 from __future__ import annotations
@@ -114,7 +116,7 @@ class DifferentialDrive:
         self._v = 0.0
         self._w = 0.0
         self._io = BodyAccess(self.body)
-        self.body.velocity_func = self._velocity_func
+        self._in_callback = False
         space.add(self.body, self.shape)
         self.contacts: ContactCounter = watch_contacts(space, self.shape)
         self._slip = GaussianStream(rng, noise.slip_std)
@@ -153,21 +155,31 @@ class DifferentialDrive:
 
     # --- the tick -----------------------------------------------------------------
     def before_physics(self, dt: float) -> None:
-        """Apply slip to the commanded wheel speeds for this tick."""
+        """Apply slip to the commanded wheel speeds and drive the body for this tick."""
         vl, vr = self._cmd
         if vl != 0.0 or vr != 0.0:
             e_l, e_r = self._slip.draw_pair()
             vl *= 1.0 + e_l
             vr *= 1.0 + e_r
-            if self.body.is_sleeping:  # pymunk skips sleeping bodies' velocity_func
-                self.body.activate()
         self._actual = (vl, vr)
-        self._v = 0.5 * (vl + vr)
-        self._w = (vr - vl) / self.wheel_base
+        v = self._v = 0.5 * (vl + vr)
+        w = self._w = (vr - vl) / self.wheel_base
+        if self.contacts.in_contact or not self._io.fast:
+            if not self._in_callback:
+                self.body.velocity_func = self._velocity_func
+                self._in_callback = True
+            if (vl != 0.0 or vr != 0.0) and self.body.is_sleeping:
+                self.body.activate()  # pymunk skips a sleeping body's velocity_func
+            return
+        if self._in_callback:
+            self.body.velocity_func = pymunk.Body.update_velocity  # pymunk's C integrator
+            self._in_callback = False
+        th = self.last_pose[2]
+        self._io.set_velocity(v * math.cos(th), v * math.sin(th), w)
 
     def _velocity_func(self, body: pymunk.Body, gravity: object, damping: float, dt: float) -> None:
-        """Pymunk velocity callback: the wheels set the velocity (along the heading, which
-        pymunk has just updated, so the next move follows the heading it starts from)."""
+        """Pymunk velocity callback while in contact: the wheels set the velocity (along the
+        heading pymunk has just updated, so the next move follows the heading it starts from)."""
         io = self._io
         th = io.angle()
         v = self._v
@@ -202,17 +214,15 @@ class DifferentialDrive:
         self.last_pose = (x, y, th)
         self.distance_m += math.hypot(dx, dy)
         self.contacts.advance(dt)
-        self._update_stall(abs(ds - half) + abs(ds + half), dt)
-
-    def _update_stall(self, travelled: float, dt: float) -> None:
+        # Stall detection: actual against commanded wheel travel, smoothed over 0.2 s so
+        # one blocked tick is not a stall.
         vl, vr = self._cmd
         wanted = (abs(vl) + abs(vr)) * dt
         if wanted <= 1e-9:
             self._motion = 1.0
-            return
-        ratio = min(1.0, travelled / wanted)
-        k = min(1.0, dt / 0.2)  # 0.2 s smoothing: one blocked tick is not a stall
-        self._motion += k * (ratio - self._motion)
+        else:
+            ratio = (abs(ds - half) + abs(ds + half)) / wanted
+            self._motion += min(1.0, dt / 0.2) * ((1.0 if ratio > 1.0 else ratio) - self._motion)
 
     # --- readings -----------------------------------------------------------------
     @property

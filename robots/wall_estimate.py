@@ -112,6 +112,8 @@ class WallEstimator:
         self._noise_args = (c.encoder_std, c.wheel_base, c.q_d_per_m, c.q_alpha_per_m)
         self._lost_m = c.lost_after_m
         self._lost_rad = c.lost_after_rad
+        self._inv_d_ref2 = 1.0 / c.d_ref**2
+        self._inv_alpha_ref2 = 1.0 / c.alpha_ref**2
         self._ekf = ExtendedKalmanFilter(dim_x=2, dim_z=1) if backend == "filterpy" else None
         self.reinits = 0
         """How many times the filter (re)initialised from the whiskers."""
@@ -138,23 +140,18 @@ class WallEstimator:
     @property
     def seen(self) -> bool:
         """True while the wall has been felt recently (see the module docstring)."""
-        c = self.config
         return (
-            self.initialised
-            and self._since_m <= c.lost_after_m
-            and self._since_rad <= c.lost_after_rad
+            self.initialised and self._since_m <= self._lost_m and self._since_rad <= self._lost_rad
         )
 
     @property
     def confidence(self) -> float:
-        """How much to trust the estimate, in [0, 1]: 0 when the wall is not seen."""
-        if not self.seen:
-            return 0.0
-        c = self.config
-        fresh = 1.0 - self._since_m / c.lost_after_m
-        p00, _, p11 = self._p
-        certainty = 1.0 / (1.0 + p00 / c.d_ref**2 + p11 / c.alpha_ref**2)
-        return max(0.0, min(1.0, fresh * certainty))
+        """How much to trust the estimate, in [0, 1]: 0 when the wall is not seen.
+
+        Freshness (1 at a reading, falling to 0 after `lost_after_m` without one) times
+        certainty 1 / (1 + var(d) / d_ref^2 + var(alpha) / alpha_ref^2).
+        """
+        return self.estimate.confidence
 
     @property
     def estimate(self) -> WallEstimate:
@@ -162,8 +159,19 @@ class WallEstimator:
         est = self._estimate
         if est is None:
             p00, _, p11 = self._p
+            seen = (
+                self.initialised
+                and self._since_m <= self._lost_m
+                and self._since_rad <= self._lost_rad
+            )
+            conf = 0.0
+            if seen:
+                conf = (1.0 - self._since_m / self._lost_m) / (
+                    1.0 + p00 * self._inv_d_ref2 + p11 * self._inv_alpha_ref2
+                )
+                conf = 0.0 if conf < 0.0 else (1.0 if conf > 1.0 else conf)
             est = self._estimate = WallEstimate(
-                self.d, self.alpha, self.seen, self.confidence, math.sqrt(p00), math.sqrt(p11)
+                self.d, self.alpha, seen, conf, math.sqrt(p00), math.sqrt(p11)
             )
         return est
 
@@ -212,7 +220,7 @@ class WallEstimator:
         `distances[indices[i]]` is whisker i's reading. Returns how many were accepted.
         """
         n_hits = 0
-        for *_, i in self._geom:
+        for i in self.indices:
             if distances[i] is not None:
                 n_hits += 1
         if n_hits == 0:

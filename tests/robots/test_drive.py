@@ -51,14 +51,14 @@ def test_wheel_speeds_give_unicycle_motion_despite_damping():
     drive = make_drive(space)
     drive.command(0.2, 0.2)
     run(drive, space, 1.0)
-    # 100 ticks at 0.2 m/s straight; the first tick is the drive's one-tick latency.
-    assert drive.true_pose.x == pytest.approx(0.2 * 0.99, abs=1e-9)
+    # 100 ticks at 0.2 m/s straight (in free space a command acts in the same tick).
+    assert drive.true_pose.x == pytest.approx(0.2, abs=1e-9)
     assert drive.true_pose.y == pytest.approx(0.0, abs=1e-12)
     drive.command(-0.1, 0.1)
     run(drive, space, 1.0)
-    # One more straight tick, then a spin at omega = (vr - vl) / B = 0.2 / 0.3 rad/s for 0.99 s.
+    # A spin at omega = (vr - vl) / B = 0.2 / 0.3 rad/s for 1 s, no translation.
     assert drive.true_pose.x == pytest.approx(0.2, abs=1e-9)
-    assert drive.true_pose.theta == pytest.approx(0.99 * 0.2 / B, abs=1e-9)
+    assert drive.true_pose.theta == pytest.approx(0.2 / B, abs=1e-9)
 
 
 def test_commands_are_clamped_to_max_speed():
@@ -131,7 +131,8 @@ def test_one_collision_per_contact_episode():
     assert drive.collisions == 1
     assert drive.in_contact
     assert drive.stalled
-    assert drive.true_pose.y == pytest.approx(1.0 - 0.01 - 0.18, abs=0.005)
+    # Pushing for 1.4 s, it stays at the wall (within the 0.5 mm slop) instead of sinking in.
+    assert drive.true_pose.y == pytest.approx(1.0 - 0.01 - 0.18, abs=0.001)
     drive.command(-0.2, -0.2)
     run(drive, space, 1.0)
     assert not drive.in_contact
@@ -149,7 +150,7 @@ def test_sliding_along_a_wall_across_segments_is_one_collision():
     drive.command(0.2, 0.2)
     run(drive, space, 8.0)
     # Frictionless sliding at 0.2 cos(0.15) m/s, past the joint at x = 0.5.
-    assert drive.true_pose.x == pytest.approx(-0.5 + 0.2 * math.cos(0.15) * 7.9, abs=0.02)
+    assert drive.true_pose.x == pytest.approx(-0.5 + 0.2 * math.cos(0.15) * 8.0, abs=0.02)
     assert drive.collisions == 1
 
 
@@ -173,5 +174,5 @@ def test_a_robot_that_fell_asleep_wakes_on_command():
     drive.body.sleep()  # but if something puts it to sleep, a command must still wake it
     drive.command(0.2, 0.2)
     run(drive, space, 1.0)
-    assert drive.true_pose.x == pytest.approx(0.2 * 0.99, abs=1e-9)
+    assert drive.true_pose.x == pytest.approx(0.2, abs=1e-9)
     assert drive.odometry_pose.x == pytest.approx(drive.true_pose.x, abs=1e-12)

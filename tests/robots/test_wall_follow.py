@@ -154,3 +154,12 @@ def test_pid_derivative_on_measurement_and_anti_windup():
     assert pid.integral == 0.0
     # So it comes off saturation as soon as the error changes sign.
     assert pid.update(-0.1, 0.0, 0.1) < 0.0
+
+
+def test_deterministic_given_the_seed():
+    a = follow_wall(0.3, 0.1, seed=11, seconds=5.0)
+    b = follow_wall(0.3, 0.1, seed=11, seconds=5.0)
+    c = follow_wall(0.3, 0.1, seed=12, seconds=5.0)
+    for key in ("d", "alpha", "d_est", "alpha_est"):
+        assert np.array_equal(a[key], b[key])
+    assert not np.array_equal(a["d_est"], c["d_est"])
