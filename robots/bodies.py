@@ -158,9 +158,14 @@ def make_flo_body(
     rng: np.random.Generator | None,
     noise: DriveNoise,
     whisker_std: float = WHISKER_STD,
+    substeps: int = 1,
 ) -> FloBody:
-    """Add Flo to `space` at `pose` (x, y m; heading rad) with the given noise."""
-    return FloBody(space, pose, rng, noise, whisker_std)
+    """Add Flo to `space` at `pose` (x, y m; heading rad) with the given noise.
+
+    `rng` feeds wheel slip, encoder and whisker noise (may be None if all are zero);
+    `substeps` is the world's physics substeps per tick.
+    """
+    return FloBody(space, pose, rng, noise, whisker_std, substeps=substeps)
 
 
 def make_joh_body(
@@ -168,6 +173,7 @@ def make_joh_body(
     pose: Pose | tuple[float, float, float],
     rng: np.random.Generator | None,
     noise: DriveNoise,
+    substeps: int = 1,
 ) -> JohBody:
     """Add Joh to `space` at `pose` (x, y m; heading rad) with the given noise."""
-    return JohBody(space, pose, rng, noise)
+    return JohBody(space, pose, rng, noise, substeps=substeps)

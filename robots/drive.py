@@ -19,15 +19,16 @@ noise odometry reproduces the true pose exactly: the body moves along the headin
 at the start of the tick, and odometry integrates the same way.
 
 How the wheels move the body: pymunk's step first moves bodies with their current
-velocity, then integrates velocities and solves contacts. In free space the drive simply
-sets the body's velocity before the step (`before_physics`), so a command takes effect
-in the same tick. While the robot touches an obstacle that would let it sink into the
-obstacle by one tick's travel every tick, so then the drive sets the velocity from the
-body's `velocity_func` instead (during velocity integration, before the solver, which
-removes the component into the wall before the next move), at the price of one tick of
-latency and a Python callback inside the step (~2 us); it switches back when the contact
-ends. Either way the space's damping (the world's floor friction for litter) does not
-slow the robot. Setting the velocity every tick keeps the body awake in a space with
+velocity, then integrates velocities and solves contacts. In free space the drive sets
+the body's velocity before the step (`before_physics`), so a command takes effect in the
+same tick and costs no Python inside the step. Against an obstacle that would push the
+robot into it by a tick's travel every tick (the move comes before the solver), so while
+the robot touches an obstacle, and always if the world runs several physics substeps per
+tick (`substeps`), the drive sets the velocity from the body's `velocity_func` instead:
+during velocity integration, before the solver, which removes the component into the
+wall before the next move. That costs a Python callback per substep (~2 us) and one tick
+of latency. Either way the space's damping (the world's floor friction for litter) does
+not slow the robot. Setting the velocity every tick keeps the body awake in a space with
 sleeping enabled (the world's is); should it be put to sleep anyway, a command wakes it.
 """
 
@@ -95,7 +96,11 @@ class DifferentialDrive:
         group: int | None = None,
         friction: float = 0.0,
         stall_ratio: float = 0.3,
+        substeps: int = 1,
     ) -> None:
+        """`substeps`: physics steps the world takes per tick (see the module docstring).
+        The robot shell is frictionless by default: real wheels, not the shell's friction,
+        decide how a robot slides along a wall it touches."""
         pose = Pose(*pose)
         self.space = space
         self.radius = float(radius)
@@ -117,6 +122,10 @@ class DifferentialDrive:
         self._w = 0.0
         self._io = BodyAccess(self.body)
         self._in_callback = False
+        self._always_callback = substeps > 1 or not self._io.fast
+        # Within a tick of n substeps the body moves along n short chords; their sum points
+        # (n - 1) / (2 n) of the tick's turn past the starting heading (0 for one step).
+        self._mid = (substeps - 1) / (2.0 * substeps)
         space.add(self.body, self.shape)
         self.contacts: ContactCounter = watch_contacts(space, self.shape)
         self._slip = GaussianStream(rng, noise.slip_std)
@@ -164,7 +173,7 @@ class DifferentialDrive:
         self._actual = (vl, vr)
         v = self._v = 0.5 * (vl + vr)
         w = self._w = (vr - vl) / self.wheel_base
-        if self.contacts.in_contact or not self._io.fast:
+        if self._always_callback or self.contacts.in_contact:
             if not self._in_callback:
                 self.body.velocity_func = self._velocity_func
                 self._in_callback = True
@@ -195,8 +204,10 @@ class DifferentialDrive:
         x, y, th = self._io.pose()
         dx = x - x0
         dy = y - y0
-        ds = math.cos(th0) * dx + math.sin(th0) * dy
         dth = th - th0
+        if self._mid:
+            th0 += self._mid * dth
+        ds = math.cos(th0) * dx + math.sin(th0) * dy
         half = 0.5 * self.wheel_base * dth
         left = ds - half
         right = ds + half
@@ -207,8 +218,9 @@ class DifferentialDrive:
         ds_o = 0.5 * (left + right)
         dth_o = (right - left) / self.wheel_base
         odo = self._odo
-        odo[0] += ds_o * math.cos(odo[2])
-        odo[1] += ds_o * math.sin(odo[2])
+        heading = odo[2] + self._mid * dth_o if self._mid else odo[2]
+        odo[0] += ds_o * math.cos(heading)
+        odo[1] += ds_o * math.sin(heading)
         odo[2] += dth_o
         self.odometry_increment = (ds_o, dth_o)
         self.last_pose = (x, y, th)

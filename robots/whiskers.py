@@ -41,8 +41,8 @@ class WhiskerReading(NamedTuple):
 class Whisker:
     """A straight proportional whisker in the robot frame (x forward, y left; metres, rad)."""
 
-    mount_x: float
-    mount_y: float
+    mount_xy: tuple[float, float]
+    """Mount point in the robot frame (m)."""
     angle: float
     length: float
     name: str = ""
@@ -50,11 +50,17 @@ class Whisker:
     def __post_init__(self) -> None:
         if self.length <= 0.0:
             raise ValueError(f"whisker length must be > 0, got {self.length}")
+        object.__setattr__(self, "mount_xy", (float(self.mount_xy[0]), float(self.mount_xy[1])))
 
     @property
-    def mount_xy(self) -> tuple[float, float]:
-        """Mount point in the robot frame (m)."""
-        return self.mount_x, self.mount_y
+    def mount_x(self) -> float:
+        """Mount point, forward coordinate (m)."""
+        return self.mount_xy[0]
+
+    @property
+    def mount_y(self) -> float:
+        """Mount point, left coordinate (m)."""
+        return self.mount_xy[1]
 
     @property
     def direction(self) -> tuple[float, float]:
@@ -192,8 +198,8 @@ def flo_whiskers(body_half_width: float = 0.18) -> tuple[Whisker, ...]:
     front = FLO_FRONT_WHISKER_LENGTH
     splay = math.radians(20.0)
     return (
-        Whisker(0.10, body_half_width, math.pi / 2, side, FLO_LEFT_FRONT),
-        Whisker(-0.06, body_half_width, math.pi / 2, side, FLO_LEFT_REAR),
-        Whisker(0.17, 0.06, splay, front, FLO_FRONT_LEFT),
-        Whisker(0.17, -0.06, -splay, front, FLO_FRONT_RIGHT),
+        Whisker((0.10, body_half_width), math.pi / 2, side, FLO_LEFT_FRONT),
+        Whisker((-0.06, body_half_width), math.pi / 2, side, FLO_LEFT_REAR),
+        Whisker((0.17, 0.06), splay, front, FLO_FRONT_LEFT),
+        Whisker((0.17, -0.06), -splay, front, FLO_FRONT_RIGHT),
     )

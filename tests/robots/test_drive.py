@@ -176,3 +176,22 @@ def test_a_robot_that_fell_asleep_wakes_on_command():
     run(drive, space, 1.0)
     assert drive.true_pose.x == pytest.approx(0.2, abs=1e-9)
     assert drive.odometry_pose.x == pytest.approx(drive.true_pose.x, abs=1e-12)
+
+
+def test_substeps_use_the_velocity_callback_and_keep_odometry_close():
+    space = make_space()
+    drive = make_drive(space, (0.0, 0.0, 0.0), substeps=4)
+    drive.command(0.2, 0.25)
+    for _ in range(200):
+        drive.before_physics(0.01)
+        for _ in range(4):
+            space.step(0.0025)
+        drive.after_physics(0.01)
+    # Arc at v = 0.225 m/s, omega = 0.05 / 0.3 rad/s for 2 s (minus one substep of latency).
+    true, odo = drive.true_pose, drive.odometry_pose
+    assert true.theta == pytest.approx(2.0 * 0.05 / B, abs=1e-3)
+    assert drive.distance_m == pytest.approx(2.0 * 0.225, abs=1e-3)
+    # Without noise odometry follows within 1e-6 m: the chords of the substeps are accounted
+    # for (one substep per tick would be exact).
+    assert math.hypot(odo.x - true.x, odo.y - true.y) < 1e-6
+    assert odo.theta == pytest.approx(true.theta, abs=1e-12)

@@ -75,7 +75,7 @@ def test_front_whisker_against_a_wall_ahead():
 
 
 def test_contact_at_the_mount_is_full_deflection():
-    w = Whisker(0.0, 0.18, math.pi / 2, 0.25)
+    w = Whisker((0.0, 0.18), math.pi / 2, 0.25)
     space = make_space()
     add_wall(space, (-1.0, 0.18), (1.0, 0.18), radius=0.005)
     r = w.read(space, Pose(0.0, 0.0, 0.0), group=3)
