@@ -63,6 +63,7 @@ class FloBody:
         noise: DriveNoise,
         whisker_std: float = WHISKER_STD,
         ekf_backend: str = "fast",
+        substeps: int = 1,
     ) -> None:
         self.space = space
         self.drive = DifferentialDrive(
@@ -74,6 +75,7 @@ class FloBody:
             max_speed=MAX_SPEED,
             rng=rng,
             noise=noise,
+            substeps=substeps,
         )
         self.whiskers = WhiskerArray(
             flo_whiskers(FLO_RADIUS), self.drive.group, noise_std=whisker_std, rng=rng
@@ -120,6 +122,7 @@ class JohBody:
         rng: np.random.Generator | None,
         noise: DriveNoise,
         camera: CameraMount | None = None,
+        substeps: int = 1,
     ) -> None:
         self.space = space
         self.drive = DifferentialDrive(
@@ -131,6 +134,7 @@ class JohBody:
             max_speed=MAX_SPEED,
             rng=rng,
             noise=noise,
+            substeps=substeps,
         )
         self.bump = BumpSensor(JOH_RADIUS, self.drive.group)
         self.vacuum = Vacuum(self.drive.body)
