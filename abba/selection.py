@@ -30,12 +30,13 @@ def select(activation: np.ndarray, ready: np.ndarray, selectable: np.ndarray,
     """Choose this step's active CM; `selectable` excludes CMs in their refractory period,
     `reflex_fires` (None: no reflex CMs) marks ready reflex CMs whose literal is true."""
     if reflex_fires is not None:
-        reflexes = reflex_fires & selectable
-        if reflexes.any():
-            return Selection(int(np.argmax(reflexes)), threshold, True, True)   # first declared
+        first = int(np.argmax(reflex_fires & selectable))       # the first declared, if any
+        if reflex_fires[first] and selectable[first]:
+            return Selection(first, threshold, True, True)
     candidates = ready & selectable & (activation >= threshold)
-    if candidates.any():
-        best = int(np.argmax(np.where(candidates, activation, -np.inf)))  # first on ties
+    # activations are >= 0, so -1 marks the non-candidates; argmax takes the first on ties
+    best = int(np.argmax(np.where(candidates, activation, -1.0)))
+    if candidates[best]:
         return Selection(best, theta, True, False)
     keeps = active >= 0 and bool(ready[active])
     return Selection(active if keeps else -1, threshold * THRESHOLD_DECAY, False, False)

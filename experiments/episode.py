@@ -25,6 +25,8 @@ from world.scenario_file import scenario_to_dict
 
 DEFAULT_NOISE = DriveNoise(slip_std=0.02, encoder_std=0.01)
 ROBOT_NAMES = ("flo", "joh")
+STALL_EVERY = 10
+"""Stalls are measured every 10 ticks (0.1 s): finer than any stall worth reporting."""
 
 
 @dataclass(frozen=True)
@@ -85,10 +87,12 @@ class Episode:
             self.trace.record(when, "world", kind, **data)
         if self.flo is not None:
             self.flo.after_physics(t)
-            x, y, _ = self.flo.body.drive.true_pose
-            self.stalls["flo"].update(t, x, y)
+            if self.world.tick % STALL_EVERY == 0:
+                x, y, _ = self.flo.body.drive.true_pose
+                self.stalls["flo"].update(t, x, y)
         if self.joh is not None:
-            self.joh.after_physics(self.dt)
+            # parked until Joh's behaviours arrive: odometry only, no sensing to act on
+            self.joh.drive.after_physics(self.dt)
         for observer in self.observers:
             observer(self)
 

@@ -50,11 +50,9 @@ class NetworkController(Generic[Robot]):
     def tick(self, robot: Robot, t: float) -> None:
         """Sense (FDs), select (network step), act (the active behaviour) for one tick."""
         self.confidences = dict(self.detectors(robot))
-        if self.ticks % self.spread_every == 0:
+        if self.ticks % self.spread_every == 0:   # the FDs' latest values are what it sees
             result = self.network.step(self.confidences)
             self._switch(robot, result.active, t)
-        else:
-            self.network.set_confidences(self.confidences)
         self.ticks += 1
         if self.active is None:
             return

@@ -1,0 +1,68 @@
+"""Episodes: determinism, litter accounting, the summary's contract."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from experiments.episode import Episode, EpisodeConfig
+from experiments.scenarios import resolve_scenario
+
+WALL_CLOCK = ("wall_time_s", "real_time_factor")
+
+
+def run(seed: int, duration: float = 12.0, **params):
+    episode = Episode(resolve_scenario("small"), EpisodeConfig(seed=seed, params=params))
+    summary = episode.run(duration)
+    return episode, {k: v for k, v in summary.items() if k not in WALL_CLOCK}
+
+
+def test_same_scenario_params_and_seed_give_identical_summary_and_events():
+    a, sa = run(7)
+    b, sb = run(7)
+    assert json.dumps(sa, sort_keys=True) == json.dumps(sb, sort_keys=True)
+    assert a.trace.to_jsonl() == b.trace.to_jsonl()
+    assert len(a.trace) > 2
+
+
+def test_different_seeds_differ():
+    a, sa = run(1)
+    b, sb = run(2)
+    assert a.trace.to_jsonl() != b.trace.to_jsonl() or sa != sb
+
+
+def test_summary_holds_the_contract_keys_and_the_accounting_adds_up():
+    episode, s = run(3)
+    for key in ("scenario", "seed", "sim_time_s", "litter", "robots"):
+        assert key in s
+    lit = s["litter"]
+    assert lit["initial"] == 60
+    assert lit["initial"] == lit["collected"] + lit["in_piles"] + lit["on_floor"] + lit["lost"]
+    assert lit["lost"] == 0
+    flo = s["robots"]["flo"]
+    for key in ("behaviour_switches", "active_time_s", "collisions", "distance_m",
+                "near_wall_initial", "swept_from_walls", "piles"):
+        assert key in flo
+    # active time is counted in ticks of 10 ms while some CM is active
+    assert sum(flo["active_time_s"].values()) <= s["sim_time_s"] + 1e-9
+    assert s["sim_time_s"] == pytest.approx(12.0)
+    assert flo["distance_m"] > 0.5           # Flo moved along the wall
+    assert s["robots"]["joh"]["distance_m"] == 0.0
+
+
+def test_network_parameters_reach_flo_and_change_the_run():
+    episode, s = run(3, flo={"gamma": 20.0})
+    assert episode.flo.network.params.gamma == 20.0
+    assert s["robots"]["flo"]["network_params"]["gamma"] == 20.0
+
+
+def test_flo_follows_the_wall_at_the_start():
+    episode = Episode(resolve_scenario("small"), EpisodeConfig(seed=1))
+    episode.run(5.0)
+    # Flo starts 0.25 m from the west wall heading north and follows it
+    x, y, theta = episode.flo.body.drive.true_pose
+    assert episode.flo.controller.active_time_s["Follow"] > 4.0
+    assert 0.15 < x < 0.40 and y > 1.5
+    assert abs(math.remainder(theta - math.pi / 2, 2 * math.pi)) < 0.3
