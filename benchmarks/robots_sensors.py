@@ -5,9 +5,10 @@ tests/robots/test_wall_follow.py). Figures, each the best of several repeats:
 
 - *Flo per tick*: a whole tick (drive.before_physics, space.step, after_physics =
   odometry + four whisker rays + EKF predict/update, PID + wheel command) minus a
-  physics-only tick of a twin space whose robot is a plain body (no drive callback). This
-  is Flo's sensing + EKF + PID + drive cost, including the drive's velocity callback that
-  pymunk calls inside space.step.
+  physics-only tick of a twin space whose robot is a plain body. This is Flo's sensing +
+  EKF + PID + drive cost. (While following a wall Flo does not touch it, so the drive
+  sets its velocity directly; the velocity callback it uses while touching an obstacle
+  is timed on its own.)
 - a per-phase breakdown from timers around each phase (timer cost subtracted), which adds
   up to roughly the same.
 - the same with the filterpy backend of the EKF, the reference the float path replaces.
@@ -137,7 +138,7 @@ def phases(ticks: int, backend: str) -> dict[str, float]:
     t0 = CLOCK()
     for _ in range(ticks):
         drive._velocity_func(body, (0.0, 0.0), 1.0, DT)
-    out["velocity callback (in space.step)"] = 1e6 * (CLOCK() - t0) / ticks
+    out["(velocity callback body, contact only)"] = 1e6 * (CLOCK() - t0) / ticks
     return out
 
 
@@ -168,9 +169,7 @@ def main() -> None:
         print(f"  = Flo sensing+EKF+PID+drive  {whole - physics:6.2f} us per tick")
         print("  breakdown (timers):")
         for k, v in best.items():
-            if k != "space.step":
-                print(f"    {k:34s} {v:6.2f} us")
-        print(f"    {'(space.step incl. callback)':34s} {best['space.step']:6.2f} us")
+            print(f"    {k:36s} {v:6.2f} us")
 
 
 if __name__ == "__main__":

@@ -24,8 +24,9 @@ Two interchangeable backends run the same model: `"fast"` (default) does the 2x2
 algebra in plain floats, with each scalar whisker reading processed in turn but linearised
 at the prior, which equals filterpy's batch update exactly (the readings' noises are
 independent); `"filterpy"` calls `filterpy.kalman.ExtendedKalmanFilter.predict/update`.
-filterpy allocates numpy arrays and inverts S on every call (about 60 us per tick against
-3 us for the float path; see `benchmarks/robots_sensors.py`), so it serves as the
+filterpy allocates numpy arrays and inverts S on every call (about 55-65 us per tick of
+predict + update against about 6 us for the float path; `benchmarks/robots_sensors.py`),
+which alone would exceed the whole episode's per-tick budget, so it serves as the
 reference implementation; `tests/robots/test_wall_estimate.py` checks the two agree.
 """
 
