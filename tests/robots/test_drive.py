@@ -90,6 +90,11 @@ def test_encoder_drift_grows_and_matches_the_derived_bound():
     n = int(seconds / TICK_S)
     pred_theta = math.sqrt(n * sigma_eta2)
     pred_y = math.sqrt(delta**2 * sigma_eta2 * n**3 / 3.0)
+    print(
+        f"\nodometry drift after {seconds:.0f} s straight at {v} m/s, encoder noise {s:.0%}: "
+        f"heading RMS {1000 * rms(e10[:, 0]):.2f} mrad (derived {1000 * pred_theta:.2f}), "
+        f"lateral RMS {1000 * rms(e10[:, 1]):.2f} mm (derived {1000 * pred_y:.2f})"
+    )
     # Drift grows: heading like sqrt(t), lateral like t^1.5.
     assert rms(e10[:, 0]) > 1.2 * rms(e5[:, 0])
     assert rms(e10[:, 1]) > 2.0 * rms(e5[:, 1])
