@@ -197,6 +197,8 @@ class Network:
         self._cond_index = {c: i for i, c in enumerate(self._conditions)}
         self._links_version = -1
         self._coef_version = -2
+        self._structure = getattr(self, "_structure", 0) + 1
+        self._plan_key: tuple | None = None
         self._goal_pairs_key = None
         self._explained = np.zeros((len(RULE_NAMES), m))
 
@@ -423,9 +425,9 @@ class Network:
         if len(self._goals):
             # once-only goals retire when their literal is true
             self._retired |= ~self._goal_permanent & lit_true[self._goal_lit]
-        ready = self._ready_mask(lit_true)
-        state = rules.StepState(self._activation, lit_true, lit_conf, ready, self._active)
-        inputs = self._inputs(state)
+        plan = self._plan(lit_true)
+        ready = plan.ready
+        inputs = rules.apply_plan(plan, self._pre, self._current_links(), self._activation, lit_conf)
         activation = np.maximum(self._activation + inputs.sum(axis=0), 0.0)
         activation = self._normalise(activation)
         self._explained = inputs
@@ -502,17 +504,20 @@ class Network:
             self._goal_pairs_key = key
         return self._goal_pairs_cache
 
-    def _inputs(self, state: rules.StepState) -> np.ndarray:
-        """The six rules' inputs, one row per rule (RULE_NAMES order)."""
+    def _plan(self, lit_true: np.ndarray) -> rules.SpreadPlan:
+        """This step's spread plan: reused while truths, the active CM, goals and links stay."""
+        links = self._current_links()
+        key = (lit_true.tobytes(), self._active, self._links_version, self._retired.tobytes(),
+               self._goals_version, self._structure)
+        if key == self._plan_key:
+            return self._plan_cache
         p, m = self.params, len(self._modules)
         n_lit = 2 * len(self._conditions)
-        links = self._current_links()
-        out = np.zeros((len(RULE_NAMES), m))
-        out[0] = rules.situation(self._pre, self._entry_scale, state, p.phi)
+        ready = self._ready_mask(lit_true)
         if len(self._goals):
             gp = self._goal_pairs(links)
             signed = self._corr.values()[gp.pair] * gp.sign
-            goal_true = state.literal_true[self._goal_lit]
+            goal_true = lit_true[self._goal_lit]
             wants = (~self._retired & ~goal_true)[gp.goal] & (signed > p.correlation_threshold)
             guards = (self._goal_permanent & goal_true)[gp.goal] & (signed < -p.correlation_threshold)
             activating = rules.goal_actions(wants, gp.goal, gp.cm, signed, self._goal_lit)
@@ -528,17 +533,22 @@ class Network:
             d = rules.union_count(links.d_keys, links.d_struct, activating, n_lit, in_d)
             e = rules.union_count(links.e_keys, links.e_struct, inhibiting, n_lit, in_e)
             s = links.s_struct
-        if len(activating.cm):
-            out[1] = rules.goals(activating, d, p.gamma, m)
-        if len(inhibiting.cm):
-            out[2] = rules.protection(inhibiting, e, p.delta, m)
         forward, backward, conflict = self._link_coefficients(links, s)
-        if len(links.succ_src):
-            out[3] = rules.successors(links, state, forward, p.phi / p.gamma, m)
-            out[4] = rules.predecessors(links, state, backward, d, m)
-        if len(links.conf_src):
-            out[5] = rules.conflictors(links, state, conflict, e, p.delta / p.gamma, m)
-        return out
+        no_input = np.zeros(m)
+        conflict_w, mutual = rules.conflictor_weights(links, lit_true, conflict, e,
+                                                      p.delta / p.gamma)
+        plan = rules.SpreadPlan(
+            ready=ready,
+            situation=rules.situation_weights(self._pre, self._entry_scale, lit_true, p.phi),
+            goals=rules.goals(activating, d, p.gamma, m) if len(activating.cm) else no_input,
+            protection=rules.protection(inhibiting, e, p.delta, m) if len(inhibiting.cm)
+            else no_input,
+            successors=rules.successor_weights(links, lit_true, ready, self._active, forward,
+                                               p.phi / p.gamma),
+            predecessors=rules.predecessor_weights(links, lit_true, self._active, backward, d),
+            conflictors=conflict_w, mutual=mutual)
+        self._plan_key, self._plan_cache = key, plan
+        return plan
 
     def _link_coefficients(self, links: Links, s: np.ndarray
                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

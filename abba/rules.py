@@ -64,15 +64,19 @@ def union_count(struct_keys: np.ndarray, struct_count: np.ndarray, actions: Goal
     return struct_count + np.bincount(new // n_literals, minlength=len(struct_count))
 
 
-def situation(pre: PreconditionIndex, entry_scale: np.ndarray, state: StepState,
-              phi: float) -> np.ndarray:
+def situation_weights(pre: PreconditionIndex, entry_scale: np.ndarray,
+                      literal_true: np.ndarray, phi: float) -> np.ndarray:
+    """Rule 1's weight per precondition entry: phi / n_l / |pre(s)| where l is true, else 0."""
+    return entry_scale * (phi * literal_true[pre.pre_lit])
+
+
+def situation(pre: PreconditionIndex, weights: np.ndarray, literal_confidence: np.ndarray,
+              n_cms: int) -> np.ndarray:
     """Rule 1, activation by the situation: for each true literal l and each CM s with l in
     pre(s): s += C(l) * phi / n_l / |pre(s)|, n_l = number of CMs with l in their
-    preconditions (`entry_scale` holds 1 / n_l / |pre(s)| per precondition entry)."""
-    true = state.literal_true[pre.pre_lit]
-    lits = pre.pre_lit[true]
-    amount = state.literal_confidence[lits] * entry_scale[true] * phi
-    return np.bincount(pre.pre_cm[true], weights=amount, minlength=pre.n_cms)
+    preconditions (`weights` from `situation_weights`)."""
+    return np.bincount(pre.pre_cm, weights=literal_confidence[pre.pre_lit] * weights,
+                       minlength=n_cms)
 
 
 def goals(actions: GoalActions, d: np.ndarray, gamma: float, n_cms: int) -> np.ndarray:
@@ -89,41 +93,92 @@ def protection(actions: GoalActions, e: np.ndarray, delta: float, n_cms: int) ->
     return -np.bincount(actions.cm, weights=amount, minlength=n_cms)
 
 
-def successors(links: Links, state: StepState, forward_coef: np.ndarray, phi_over_gamma: float,
-               n_cms: int) -> np.ndarray:
-    """Rule 4, activation of successors: a ready or active CM p sends along each successor
-    link p -> s whose literal l is false: s += A(p) * (phi/gamma) * W / n_pl / S(s)
-    (`forward_coef` holds W / n_pl / S(s) per link)."""
+def successor_weights(links: Links, literal_true: np.ndarray, ready: np.ndarray, active: int,
+                      forward_coef: np.ndarray, phi_over_gamma: float) -> np.ndarray:
+    """Rule 4's weight per successor link p -> s: (phi/gamma) * W / n_pl / S(s) where p is
+    ready or active and l is false, else 0 (`forward_coef` holds W / n_pl / S(s))."""
     src = links.succ_src
-    sends = (state.ready[src] | (src == state.active)) & ~state.literal_true[links.succ_lit]
-    amount = state.activation[src] * forward_coef * sends
-    return np.bincount(links.succ_dst, weights=amount, minlength=n_cms) * phi_over_gamma
+    sends = (ready[src] | (src == active)) & ~literal_true[links.succ_lit]
+    return forward_coef * (phi_over_gamma * sends)
 
 
-def predecessors(links: Links, state: StepState, backward_coef: np.ndarray, d: np.ndarray,
+def successors(links: Links, weights: np.ndarray, activation: np.ndarray, n_cms: int) -> np.ndarray:
+    """Rule 4, activation of successors: a ready or active CM p sends along each successor
+    link p -> s whose literal l is false: s += A(p) * (phi/gamma) * W / n_pl / S(s)."""
+    return np.bincount(links.succ_dst, weights=activation[links.succ_src] * weights,
+                       minlength=n_cms)
+
+
+def predecessor_weights(links: Links, literal_true: np.ndarray, active: int,
+                        backward_coef: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Rule 5's weight per predecessor link s -> p: W / n_sl / D(p) where s is not active
+    and l is false, else 0 (`backward_coef` holds W / n_sl)."""
+    sends = (links.succ_dst != active) & ~literal_true[links.succ_lit]
+    return backward_coef * sends / d[links.succ_src]
+
+
+def predecessors(links: Links, weights: np.ndarray, activation: np.ndarray,
                  n_cms: int) -> np.ndarray:
     """Rule 5, activation of predecessors: a CM s that is not active sends along each
-    predecessor link s -> p whose literal l is false: p += A(s) * W / n_sl / D(p)
-    (`backward_coef` holds W / n_sl per link)."""
-    s, p = links.succ_dst, links.succ_src
-    sends = (s != state.active) & ~state.literal_true[links.succ_lit]
-    amount = state.activation[s] * backward_coef * sends / d[p]
-    return np.bincount(p, weights=amount, minlength=n_cms)
+    predecessor link s -> p whose literal l is false: p += A(s) * W / n_sl / D(p)."""
+    return np.bincount(links.succ_src, weights=activation[links.succ_dst] * weights,
+                       minlength=n_cms)
 
 
-def conflictors(links: Links, state: StepState, conflict_coef: np.ndarray, e: np.ndarray,
-                delta_over_gamma: float, n_cms: int) -> np.ndarray:
-    """Rule 6, inhibition of conflictors: a CM x sends along each conflictor link x -> y
-    whose literal l is true: y -= A(x) * (delta/gamma) * W / n_xl / E(y), unless y also
-    has a conflictor link to x through a true literal and A(y) > A(x)
-    (`conflict_coef` holds W / n_xl per link)."""
-    true = state.literal_true[links.conf_lit]
-    a = state.activation
-    x, y = links.conf_src, links.conf_dst
-    sends = true
+def conflictor_weights(links: Links, literal_true: np.ndarray, conflict_coef: np.ndarray,
+                       e: np.ndarray, delta_over_gamma: float) -> tuple[np.ndarray, np.ndarray | None]:
+    """Rule 6's weight per conflictor link x -> y: (delta/gamma) * W / n_xl / E(y) where l
+    is true, else 0; and which of those links have a reverse link y -> x through a true
+    literal (None when none has), for the mutual-conflict test that needs activations."""
+    true = literal_true[links.conf_lit]
+    weights = conflict_coef * (delta_over_gamma * true) / e[links.conf_dst]
+    mutual = None
     if len(links.conf_rev_owner):
         reverse_true = np.bincount(links.conf_rev_owner, weights=true[links.conf_rev_index],
-                                   minlength=len(x)) > 0
-        sends = true & ~(reverse_true & (a[y] > a[x]))
-    amount = a[x] * conflict_coef * sends / e[y]
-    return np.bincount(y, weights=amount, minlength=n_cms) * -delta_over_gamma
+                                   minlength=len(true)) > 0
+        mutual = reverse_true & true
+        if not mutual.any():
+            mutual = None
+    return weights, mutual
+
+
+def conflictors(links: Links, weights: np.ndarray, mutual: np.ndarray | None,
+                activation: np.ndarray, n_cms: int) -> np.ndarray:
+    """Rule 6, inhibition of conflictors: a CM x sends along each conflictor link x -> y
+    whose literal l is true: y -= A(x) * (delta/gamma) * W / n_xl / E(y), unless y also
+    has a conflictor link to x through a true literal and A(y) > A(x)."""
+    x, y = links.conf_src, links.conf_dst
+    a_x = activation[x]
+    if mutual is not None:
+        weights = weights * ~(mutual & (activation[y] > a_x))   # the stronger side wins
+    return -np.bincount(y, weights=a_x * weights, minlength=n_cms)
+
+
+@dataclass(frozen=True, slots=True)
+class SpreadPlan:
+    """The part of a step's six rules that depends on truth, readiness, the active CM, the
+    goals and the links, but not on activations or confidence values. ABBA's truths change
+    far less often than its activations, so a plan is reused over many steps."""
+
+    ready: np.ndarray
+    situation: np.ndarray          # rule 1 weight per precondition entry
+    goals: np.ndarray              # rule 2 input per CM
+    protection: np.ndarray         # rule 3 input per CM
+    successors: np.ndarray         # rule 4 weight per successor link
+    predecessors: np.ndarray       # rule 5 weight per predecessor link
+    conflictors: np.ndarray        # rule 6 weight per conflictor link
+    mutual: np.ndarray | None      # conflictor links in a true mutual conflict
+
+
+def apply_plan(plan: SpreadPlan, pre: PreconditionIndex, links: Links, activation: np.ndarray,
+               literal_confidence: np.ndarray) -> np.ndarray:
+    """The six rules' inputs (one row each) for these activations and confidences."""
+    n = len(activation)
+    out = np.empty((6, n))
+    out[0] = situation(pre, plan.situation, literal_confidence, n)
+    out[1] = plan.goals
+    out[2] = plan.protection
+    out[3] = successors(links, plan.successors, activation, n)
+    out[4] = predecessors(links, plan.predecessors, activation, n)
+    out[5] = conflictors(links, plan.conflictors, plan.mutual, activation, n)
+    return out
