@@ -31,7 +31,7 @@ def main() -> None:
     ap.add_argument("--scenario", default="lab")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
     ap.add_argument("--duration", type=float, default=600.0)
-    ap.add_argument("--spread-every", type=int, default=1)
+    ap.add_argument("--spread-every", type=int, default=5)
     ap.add_argument("--jobs", type=int, default=2)
     a = ap.parse_args()
     jobs = [(a.scenario, s, a.duration, a.spread_every) for s in a.seeds]

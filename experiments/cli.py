@@ -73,7 +73,7 @@ def run(
     param: Annotated[list[str] | None, typer.Option(
         help="network parameter of a robot, ROBOT.KEY=VALUE (e.g. flo.gamma=60); repeatable")] = None,
     spread_every: Annotated[int, typer.Option(
-        help="one spreading step every N ticks of 10 ms (spec section 6)")] = 1,
+        help="one spreading step every N ticks of 10 ms (spec section 6; 5 = 20 Hz)")] = 5,
     out: Annotated[Path | None, typer.Option(
         help="folder for config.yaml, summary.json and events.jsonl")] = None,
     rerun: Annotated[Path | None, typer.Option(help="write a Rerun recording to FILE.rrd")] = None,

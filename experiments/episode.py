@@ -36,8 +36,10 @@ class EpisodeConfig:
     seed: int = 0
     params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     """Network parameter overrides per robot, e.g. {"flo": {"gamma": 60}}."""
-    spread_every: int = 1
-    """Spreading steps run every `spread_every` ticks (spec section 6)."""
+    spread_every: int = 5
+    """A spreading-and-selection step every `spread_every` ticks (spec section 6): FDs and
+    the active behaviour run at 100 Hz, spreading by default at 20 Hz, asynchronous as in
+    the paper (section 3.3). The network's `dt` follows unless given explicitly."""
     noise: DriveNoise = DEFAULT_NOISE
 
 
@@ -58,9 +60,10 @@ class Episode:
         self.flo: Flo | None = None
         self.joh = None
         if scenario.robots.flo is not None:
+            flo_params = {"dt": self.dt * config.spread_every, **config.params.get("flo", {})}
             self.flo = Flo(self.world.space, scenario.robots.flo.pose,
                            np.random.default_rng(flo_seed), self.trace, config.noise,
-                           config.params.get("flo"), dt=self.dt,
+                           flo_params, dt=self.dt,
                            spread_every=config.spread_every)
         if scenario.robots.joh is not None:
             # Joh's camera and behaviours arrive with their own issue: parked until then

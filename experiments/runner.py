@@ -19,7 +19,7 @@ PROGRESS_MIN_SIM_S = 30.0
 
 
 def run_episode(scenario_name: str, duration_s: float, seed: int, param_flags: list[str],
-                spread_every: int = 1, out: Path | None = None, rerun: Path | None = None,
+                spread_every: int = 5, out: Path | None = None, rerun: Path | None = None,
                 rerun_spawn: bool = False) -> dict[str, Any]:
     """Run one episode; write config.yaml, summary.json, events.jsonl into `out` if given."""
     scenario = resolve_scenario(scenario_name)

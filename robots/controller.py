@@ -18,7 +18,7 @@ from abba.trace import EventTrace
 from robots.behaviour import Behaviour, Status
 
 Robot = TypeVar("Robot")
-Detectors = Callable[[Robot], Mapping[str, float]]
+Detectors = Callable[[Robot], dict[str, float]]
 
 
 class NetworkController(Generic[Robot]):
@@ -49,7 +49,7 @@ class NetworkController(Generic[Robot]):
 
     def tick(self, robot: Robot, t: float) -> None:
         """Sense (FDs), select (network step), act (the active behaviour) for one tick."""
-        self.confidences = dict(self.detectors(robot))
+        self.confidences = self.detectors(robot)
         if self.ticks % self.spread_every == 0:   # the FDs' latest values are what it sees
             result = self.network.step(self.confidences)
             self._switch(robot, result.active, t)

@@ -123,9 +123,9 @@ class Flo:
     def detect(self) -> dict[str, float]:
         """Every FD's confidence for this tick."""
         c, state = self.config, self.state
-        estimate = self.body.wall.estimate
-        wall = estimate.seen and estimate.d <= c.wall_max_distance
-        obstacle_on_left = 0.5 + 0.5 * estimate.confidence if wall else 0.0
+        estimator = self.body.wall
+        wall = estimator.seen and estimator.d <= c.wall_max_distance
+        obstacle_on_left = 0.5 + 0.5 * estimator.confidence if wall else 0.0
         deflection = self.front_deflection()
         state.front_hit = deflection > (c.front_hit_off if state.front_hit else c.front_hit_on)
         # confidence: 0.5 at the switching deflection, rising to 1 at full deflection

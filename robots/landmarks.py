@@ -59,8 +59,9 @@ class LandmarkDetector:
         c = self.config
         self.s += abs(ds)
         self.heading += dtheta
+        age = self.age
         for name in self.NAMES:
-            self.age[name] += dt
+            age[name] += dt
         touching = left_distance is not None
         if touching and not self.contact:            # contact begins
             free = self.s - self.free_start_s
@@ -105,4 +106,4 @@ class LandmarkDetector:
 
     def confidences(self) -> dict[str, float]:
         hold = self.config.hold_s
-        return {name: max(0.0, 1.0 - age / hold) for name, age in self.age.items()}
+        return {name: (1.0 - age / hold if age < hold else 0.0) for name, age in self.age.items()}
