@@ -78,6 +78,7 @@ def run(
         help="folder for config.yaml, summary.json and events.jsonl")] = None,
     rerun: Annotated[Path | None, typer.Option(help="write a Rerun recording to FILE.rrd")] = None,
     rerun_spawn: Annotated[bool, typer.Option(help="also open the Rerun viewer")] = False,
+    plot: Annotated[Path | None, typer.Option(help="write a picture of the end state to FILE.png")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print the summary as one JSON object")] = False,
 ) -> None:
     """Run one cleaning episode and print its summary."""
@@ -89,9 +90,11 @@ def run(
         fail(f"--spread-every: must be >= 1, not {spread_every}")
     if rerun is not None and rerun.suffix != ".rrd":
         fail(f"--rerun {rerun}: the recording file must end in .rrd")
+    if plot is not None and plot.suffix != ".png":
+        fail(f"--plot {plot}: the picture file must end in .png")
     try:
         summary = run_episode(scenario, duration, seed, param or [], spread_every, out, rerun,
-                              rerun_spawn)
+                              rerun_spawn, plot)
     except (ScenarioError, NetworkError) as exc:
         fail(str(exc))
     except _user_errors() as exc:

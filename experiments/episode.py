@@ -25,6 +25,8 @@ from world.scenario_file import scenario_to_dict
 
 DEFAULT_NOISE = DriveNoise(slip_std=0.02, encoder_std=0.01)
 ROBOT_NAMES = ("flo", "joh")
+PATH_EVERY = 50
+"""The robots' paths are kept at 2 Hz, for pictures."""
 STALL_EVERY = 10
 """Stalls are measured every 10 ticks (0.1 s): finer than any stall worth reporting."""
 
@@ -70,6 +72,7 @@ class Episode:
             self.joh = make_joh_body(self.world.space, scenario.robots.joh.pose,
                                      np.random.default_rng(joh_seed), config.noise)
         self.stalls = {name: StallMeter() for name in ROBOT_NAMES}
+        self.paths: dict[str, list[tuple[float, float]]] = {name: [] for name in ROBOT_NAMES}
         self.near_wall_ids = self.world.near_wall_ids(0.3)
         self.observers: list[Callable[[Episode], None]] = []
         self.wall_time_s = 0.0
@@ -93,6 +96,8 @@ class Episode:
             if self.world.tick % STALL_EVERY == 0:
                 x, y, _ = self.flo.body.drive.true_pose
                 self.stalls["flo"].update(t, x, y)
+                if self.world.tick % PATH_EVERY == 0:
+                    self.paths["flo"].append((round(x, 3), round(y, 3)))
         if self.joh is not None:
             # parked until Joh's behaviours arrive: odometry only, no sensing to act on
             self.joh.drive.after_physics(self.dt)

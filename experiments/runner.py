@@ -20,7 +20,7 @@ PROGRESS_MIN_SIM_S = 30.0
 
 def run_episode(scenario_name: str, duration_s: float, seed: int, param_flags: list[str],
                 spread_every: int = 5, out: Path | None = None, rerun: Path | None = None,
-                rerun_spawn: bool = False) -> dict[str, Any]:
+                rerun_spawn: bool = False, plot: Path | None = None) -> dict[str, Any]:
     """Run one episode; write config.yaml, summary.json, events.jsonl into `out` if given."""
     scenario = resolve_scenario(scenario_name)
     params = parse_params(param_flags)
@@ -47,6 +47,10 @@ def run_episode(scenario_name: str, duration_s: float, seed: int, param_flags: l
         if out is not None:      # even an interrupted run keeps what it did
             write_json(out / "summary.json", summary)
             write_atomic(out / "events.jsonl", episode.trace.to_jsonl())
+        if plot is not None:
+            from experiments.plots import plot_episode
+
+            plot_episode(episode, plot)
     return summary
 
 
