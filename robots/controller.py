@@ -40,6 +40,8 @@ class NetworkController(Generic[Robot]):
         self.dt = dt
         self.spread_every = spread_every
         self.active: str | None = None
+        self.previous: str | None = None
+        """The CM active before the current one (behaviours may ask how they were reached)."""
         self.ticks = 0
         self.switches = 0
         self.active_time_s = {m: 0.0 for m in network.modules}
@@ -64,13 +66,14 @@ class NetworkController(Generic[Robot]):
             self.finished[name][status.value] += 1
             self.behaviours[name].terminate(robot, status)
             self.trace.record(t, self.name, "cm_finished", cm=name, status=status.value)
-            self.active = None
+            self.previous, self.active = name, None
 
     def _switch(self, robot: Robot, new: str | None, t: float) -> None:
         if new == self.active:
             return
         if self.active is not None:
             self.behaviours[self.active].terminate(robot, Status.RUNNING)
+            self.previous = self.active
         self.active = new
         self.switches += 1
         self.trace.record(t, self.name, "cm_active", cm=new)

@@ -51,6 +51,10 @@ class FloConfig:
     reverse_turn_rad: float = math.radians(80.0)
     reverse_timeout_s: float = 8.0
     find_wall_speed: float = 0.15
+    find_wall_bridge_m: float = 0.0
+    """After losing the wall while following, FindWall first goes straight this far (1.0
+    crosses open doorways, so DoorGap fires, but loses furniture at its outer corners:
+    in `lab` it lowered the median swept share from 53% to 40%, so it is off)."""
     find_wall_radius_min: float = 0.30
     find_wall_radius_growth: float = 0.2
     """FindWall's arc radius grows by this many metres per second."""

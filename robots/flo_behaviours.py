@@ -130,17 +130,25 @@ class ReverseTurn(Behaviour["Flo"]):
 
 
 class FindWall(Behaviour["Flo"]):
-    """No wall on the left: curve left, tightly at first (round an outer corner), then in
-    widening arcs across open floor until a whisker touches something."""
+    """No wall on the left. If the wall was lost while following it, first hold the course
+    for a door's width (an open door is a gap in the wall: the wall goes on after it);
+    then curve left, tightly at first (round an outer corner), then in widening arcs
+    across open floor until a whisker touches something."""
 
     name = "FindWall"
 
     def initialise(self, robot: Flo) -> None:
         self.elapsed = 0.0
         self.stalled_s = 0.0
+        following = robot.controller.previous == "Follow"
+        self.bridge_m = robot.config.find_wall_bridge_m if following else 0.0
+        self.mark = robot.odometry_distance
 
     def update(self, robot: Flo, dt: float) -> Status:
         c = robot.config
+        if robot.odometry_distance - self.mark < self.bridge_m:
+            robot.body.drive.command_unicycle(c.find_wall_speed, 0.0)
+            return Status.RUNNING
         self.elapsed += dt
         # an outward spiral: a tight turn first, then ever wider arcs, so it always ends
         # at something to follow

@@ -66,3 +66,15 @@ def test_flo_follows_the_wall_at_the_start():
     assert episode.flo.controller.active_time_s["Follow"] > 4.0
     assert 0.15 < x < 0.40 and y > 1.5
     assert abs(math.remainder(theta - math.pi / 2, 2 * math.pi)) < 0.3
+
+
+def test_flo_sweeps_and_dumps_a_pile_in_the_small_room():
+    episode = Episode(resolve_scenario("small"), EpisodeConfig(seed=1))
+    s = episode.run(90.0)["robots"]["flo"]
+    # the Timer (40 s of following) expires once: one dump, which leaves one pile
+    assert s["dumps"] >= 1 and s["piles"] >= 1
+    assert s["swept_from_walls"] >= 5
+    assert s["landmarks"]["Corner"] >= 3          # the room's corners, felt by the whiskers
+    assert s["finished"]["DumpLitter"]["success"] >= 1
+    dump = episode.trace.of_kind("dump")[0]
+    assert dump["load"] >= 5                       # the brush carried litter to the dump
