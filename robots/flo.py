@@ -51,13 +51,14 @@ class FloConfig:
     reverse_turn_rad: float = math.radians(80.0)
     reverse_timeout_s: float = 8.0
     find_wall_speed: float = 0.15
-    find_wall_bridge_m: float = 0.0
-    """After losing the wall while following, FindWall first goes straight this far (1.0
-    crosses open doorways, so DoorGap fires, but loses furniture at its outer corners:
-    in `lab` it lowered the median swept share from 53% to 40%, so it is off)."""
-    find_wall_radius_min: float = 0.30
-    find_wall_radius_growth: float = 0.2
-    """FindWall's arc radius grows by this many metres per second."""
+    find_wall_bridge_m: float = 1.0
+    """After losing the wall while following, FindWall first goes straight this far: across
+    an open doorway (so DoorGap fires and Flo is not shut in the recess behind the door)."""
+    find_wall_radius: float = 0.30
+    find_wall_turn_rad: float = math.radians(120.0)
+    """FindWall arcs left this far, then heads straight ..."""
+    find_wall_cruise: float = 0.2
+    """... at this speed (m/s) until it touches something."""
     stop_s: float = 0.3
     stall_s: float = 3.0
     front_blocked_timeout_s: float = 4.0

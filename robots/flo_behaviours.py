@@ -130,31 +130,36 @@ class ReverseTurn(Behaviour["Flo"]):
 
 
 class FindWall(Behaviour["Flo"]):
-    """No wall on the left. If the wall was lost while following it, first hold the course
-    for a door's width (an open door is a gap in the wall: the wall goes on after it);
-    then curve left, tightly at first (round an outer corner), then in widening arcs
-    across open floor until a whisker touches something."""
+    """No wall on the left: turn left on a tight arc (round an outer corner, or back to the
+    wall after a dump); if no wall turns up within `find_wall_turn_rad`, head straight
+    across the floor until a whisker touches something (ReverseTurn then puts it on the
+    left). A straight line always ends at something; spirals in open floor need not.
+    If the wall was lost while following, it may first hold the course for
+    `find_wall_bridge_m` (across an open doorway)."""
 
     name = "FindWall"
 
     def initialise(self, robot: Flo) -> None:
-        self.elapsed = 0.0
         self.stalled_s = 0.0
         following = robot.controller.previous == "Follow"
         self.bridge_m = robot.config.find_wall_bridge_m if following else 0.0
         self.mark = robot.odometry_distance
+        self.start_heading = robot.body.drive.odometry_pose.theta
+        self.phase = "bridge" if self.bridge_m > 0 else "arc"
 
     def update(self, robot: Flo, dt: float) -> Status:
-        c = robot.config
-        if robot.odometry_distance - self.mark < self.bridge_m:
-            robot.body.drive.command_unicycle(c.find_wall_speed, 0.0)
-            return Status.RUNNING
-        self.elapsed += dt
-        # an outward spiral: a tight turn first, then ever wider arcs, so it always ends
-        # at something to follow
-        radius = c.find_wall_radius_min + c.find_wall_radius_growth * self.elapsed
-        robot.body.drive.command_unicycle(c.find_wall_speed, c.find_wall_speed / radius)
-        self.stalled_s = self.stalled_s + dt if robot.body.drive.stalled else 0.0
+        c, drive = robot.config, robot.body.drive
+        if self.phase == "bridge":
+            if robot.odometry_distance - self.mark >= self.bridge_m:
+                self.phase, self.start_heading = "arc", drive.odometry_pose.theta
+            drive.command_unicycle(c.find_wall_speed, 0.0)
+        elif self.phase == "arc":
+            if wrap(drive.odometry_pose.theta - self.start_heading) >= c.find_wall_turn_rad:
+                self.phase = "straight"
+            drive.command_unicycle(c.find_wall_speed, c.find_wall_speed / c.find_wall_radius)
+        else:
+            drive.command_unicycle(c.find_wall_cruise, 0.0)
+        self.stalled_s = self.stalled_s + dt if drive.stalled else 0.0
         return Status.FAILURE if self.stalled_s > c.stall_s else Status.RUNNING
 
     def terminate(self, robot: Flo, status: Status) -> None:
