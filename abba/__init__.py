@@ -7,7 +7,8 @@ Maes-style spreading activation choosing the behaviour. See ../shared/spec/abba.
 
 from .errors import NetworkError
 from .literals import Literal
-from .network import Activations, Network, StepResult
+from .network import Network
+from .results import Activations, StepResult
 from .spec import GoalSpec, ModuleSpec, NetworkSpec, Params
 
 __all__ = ["Activations", "GoalSpec", "Literal", "ModuleSpec", "Network", "NetworkError",

@@ -11,7 +11,7 @@ may be added and removed while it runs; derived links follow the learned correla
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -20,57 +20,15 @@ import numpy as np
 from . import rules
 from .correlations import CorrelationStore
 from .errors import NetworkError
+from .goals import NO_GOAL_ACTIONS, GoalIndex, goal_step
 from .links import Links, PreconditionIndex, derive_links
 from .literals import Literal, literal_index
 from .network_file import load_network_spec, spec_from_mapping, spec_to_mapping
+from .results import Activations, StepResult
 from .selection import select
 from .spec import GoalKind, GoalSpec, ModuleSpec, NetworkSpec, Params
 
 RULE_NAMES = ("situation", "goals", "protection", "successors", "predecessors", "conflictors")
-
-
-class Activations(Mapping[str, float]):
-    """Read-only name -> activation view of one step's activations (no copying per step)."""
-
-    __slots__ = ("_index", "_values")
-
-    def __init__(self, index: Mapping[str, int], values: np.ndarray) -> None:
-        self._index, self._values = index, values
-
-    def __getitem__(self, name: str) -> float:
-        return float(self._values[self._index[name]])
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._index)
-
-    def __len__(self) -> int:
-        return len(self._index)
-
-    def __repr__(self) -> str:
-        return repr(dict(self))
-
-
-@dataclasses.dataclass(frozen=True, slots=True)
-class StepResult:
-    active: str | None
-    activations: Activations
-    threshold: float
-    step: int
-    selected: bool      # a CM was chosen this step (by threshold or reflex)
-
-
-_EMPTY = np.zeros(0, dtype=np.int64)
-_NO_GOAL_ACTIONS = rules.GoalActions(_EMPTY, _EMPTY, _EMPTY, np.zeros(0), _EMPTY)
-
-
-@dataclasses.dataclass(frozen=True, slots=True)
-class _GoalPairs:
-    goal: np.ndarray           # goal index per entry
-    pair: np.ndarray           # correlation pair on the goal's condition
-    cm: np.ndarray             # the pair's CM
-    sign: np.ndarray           # -1 for a negated goal literal
-    in_d: np.ndarray | None    # goal literal already among the CM's predecessor-link literals
-    in_e: np.ndarray | None    # ... among its conflictor-link literals
 
 
 class Network:
@@ -482,25 +440,11 @@ class Network:
             self._links_version = self._corr.version
         return self._links
 
-    def _goal_pairs(self, links: Links) -> _GoalPairs:
-        """For each goal, the correlation pairs on its condition, and whether the goal's
-        literal is already among the pair's CM's link literals (for D and E)."""
+    def _goal_index(self, links: Links) -> GoalIndex:
         key = (self._corr.structure_version, self._goals_version, self._links_version)
         if self._goal_pairs_key != key:
-            goal_ix = [np.full(0, 0, dtype=np.int64)]
-            pair_ix = [np.zeros(0, dtype=np.int64)]
-            for g, goal in enumerate(self._goals):
-                pairs = np.flatnonzero(self._corr.cond == self._cond_index[goal.literal.condition])
-                goal_ix.append(np.full(len(pairs), g, dtype=np.int64))
-                pair_ix.append(pairs)
-            goal_arr, pair_arr = np.concatenate(goal_ix), np.concatenate(pair_ix)
-            cm = self._corr.cm[pair_arr]
-            keys = cm * (2 * len(self._conditions)) + self._goal_lit[goal_arr]
-            distinct = len(np.unique(keys)) == len(keys)
-            self._goal_pairs_cache = _GoalPairs(
-                goal_arr, pair_arr, cm, np.where(self._goal_lit[goal_arr] % 2 == 1, -1.0, 1.0),
-                np.isin(keys, links.d_keys) if distinct else None,
-                np.isin(keys, links.e_keys) if distinct else None)
+            self._goal_pairs_cache = GoalIndex.build(self._goal_lit, self._corr.cm, self._corr.cond,
+                                                     2 * len(self._conditions), links)
             self._goal_pairs_key = key
         return self._goal_pairs_cache
 
@@ -515,17 +459,13 @@ class Network:
         n_lit = 2 * len(self._conditions)
         ready = self._ready_mask(lit_true)
         if len(self._goals):
-            gp = self._goal_pairs(links)
-            signed = self._corr.values()[gp.pair] * gp.sign
-            goal_true = lit_true[self._goal_lit]
-            wants = (~self._retired & ~goal_true)[gp.goal] & (signed > p.correlation_threshold)
-            guards = (self._goal_permanent & goal_true)[gp.goal] & (signed < -p.correlation_threshold)
-            activating = rules.goal_actions(wants, gp.goal, gp.cm, signed, self._goal_lit)
-            inhibiting = rules.goal_actions(guards, gp.goal, gp.cm, signed, self._goal_lit)
-            in_d = None if gp.in_d is None else gp.in_d[wants]
-            in_e = None if gp.in_e is None else gp.in_e[guards]
+            acting = goal_step(self._goal_index(links), self._corr.values(), self._goal_lit,
+                               self._goal_permanent, self._retired, lit_true,
+                               p.correlation_threshold)
+            activating, inhibiting, in_d, in_e = (acting.activating, acting.inhibiting,
+                                                  acting.in_d, acting.in_e)
         else:
-            activating = inhibiting = _NO_GOAL_ACTIONS
+            activating = inhibiting = NO_GOAL_ACTIONS
             in_d = in_e = None
         if p.rules == "maes1989":
             d, e, s = self._add_size, self._delete_size, self._n_pre

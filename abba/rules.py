@@ -15,17 +15,6 @@ from .links import Links, PreconditionIndex
 
 
 @dataclass(frozen=True, slots=True)
-class StepState:
-    """What the rules read: activations at the start of the step and the current truth."""
-
-    activation: np.ndarray          # A(m) before this step's inputs
-    literal_true: np.ndarray        # per literal code 2c + negated
-    literal_confidence: np.ndarray  # C(c) or 1 - C(c)
-    ready: np.ndarray               # every precondition literal true
-    active: int                     # the active CM at the start of the step, -1 for none
-
-
-@dataclass(frozen=True, slots=True)
 class GoalActions:
     """Which goal acts on which CM this step, with W (spec 4, rules 2 and 3)."""
 
