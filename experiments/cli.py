@@ -132,6 +132,23 @@ def render_summary(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+# Subcommands that live in their own modules (each a Typer-annotated function of the
+# same name). Registered only once their module exists, while they are being written.
+SUBCOMMANDS = {"plan": "experiments.plan_command", "sweep": "experiments.sweep_command"}
+
+
+def _register_subcommands() -> None:
+    import importlib
+    import importlib.util
+
+    for name, module in SUBCOMMANDS.items():
+        if importlib.util.find_spec(module) is not None:
+            app.command(name)(getattr(importlib.import_module(module), name))
+
+
+_register_subcommands()
+
+
 def main() -> None:
     try:
         app()
