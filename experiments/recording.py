@@ -1,0 +1,604 @@
+"""Rerun recording of an episode: the lab, the robots, their networks and the event trace.
+
+`Recorder(path)` writes an `.rrd` file (with `spawn=True` it also starts a Rerun Viewer
+and streams to it). `recorder.attach(episode)` sends the blueprint and the static scene
+and joins the episode's observers; the episode then calls the recorder after every tick,
+and it logs one tick in `every`; `recorder.close()` sends what is buffered and finishes
+the file. A recorder owns its `rr.RecordingStream` (no global state), so recorders of
+several episodes never mix.
+
+Entity paths (lab geometry in world metres, x east, y north; CM = competence module,
+FD = feature detector, whose confidence is a condition's):
+
+    lab                          static transform turning y up for the 2D view
+    lab/walls, lab/furniture     closed line strips (static)
+    lab/doors/doorways           doorways (static); lab/doors/panels: the closed panels
+    lab/people                   circles (Ellipses2D)
+    lab/litter                   one Points2D batch every `litter_every` ticks
+    lab/piles                    Points2D sized by pile size and labelled with it
+    lab/<robot>/body             circle (Ellipses2D) and heading arrow (Arrows2D), true pose
+    lab/flo/odometry             where Flo's odometry thinks it is (a point)
+    lab/flo/whiskers             whisker rays coloured by deflection (grey 0 .. red 1)
+    lab/flo/brush                the brush scoop region
+    lab/flo/wall_estimate        the wall the EKF (Kalman filter) estimates, while seen
+    <robot>/network              GraphNodes + GraphEdges of the robot's network
+    <robot>/activation           Scalars: one series per CM, then the threshold
+    <robot>/confidence           Scalars: one series per condition (FD confidence)
+    events/<source>              TextLog per event-trace entry
+
+Time: the `sim_time` timeline (simulated seconds) and the `tick` sequence.
+
+The network graph has a node per CM (colour: activation over the threshold, grey to
+blue; the active CM orange, larger, labelled "> name") and per condition (named "FD x";
+colour: confidence, grey to green). Rerun's graph edges carry neither colour nor label,
+so every link runs through a small link node coloured by kind (successor teal,
+predecessor violet, conflictor red, precondition grey) and labelled with its literal and
+weight. Links are re-read only when they can have changed (correlations are learned when
+a CM is deactivated or finishes, which shows in the trace or the active CM; and once a
+second), and nodes and edges are re-logged only when `network.links()` differs.
+
+Cost: one `rr.log` row costs 50-100 us, a 100 Hz episode about 150 us a tick, so every
+per-tick quantity is kept as plain numbers and sent with `send_columns` every `batch`
+ticks, a few entities with many instances rather than many entities (Rerun's cost is
+per entity and row). Rare things (events, doors, piles, the active CM's marker) are
+logged as they happen. `benchmarks/recording_overhead.py` measures the overhead.
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+import uuid
+from array import array
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+import rerun as rr
+import rerun.blueprint as rrb
+
+from robots.pose import Pose, to_robot
+
+COLOURS = {
+    "wall": (150, 150, 150), "furniture": (170, 120, 70), "doorway": (90, 200, 90),
+    "panel": (220, 170, 60), "person": (240, 120, 200), "litter": (200, 200, 120),
+    "pile": (255, 220, 0), "flo": (80, 170, 255), "joh": (120, 230, 120),
+    "odometry": (255, 255, 255), "brush": (80, 220, 220), "wall_estimate": (255, 230, 0),
+    "successor": (0, 190, 190), "predecessor": (170, 120, 255), "conflictor": (230, 70, 70),
+    "precondition": (190, 190, 190), "active": (255, 150, 0), "threshold": (255, 255, 255),
+}
+WALL_SEGMENT_M = 0.6
+"""Length of the drawn wall estimate, centred on the foot of the perpendicular."""
+LINKS_CHECK_TICKS = 100
+"""Ticks between routine checks of doors and links (besides the event-driven ones)."""
+PILES_AFTER_DUMP_TICKS = (100, 300)
+"""Piles are looked for this many ticks after each dump (and every `piles_every`)."""
+_GREY = np.array([110.0, 110.0, 130.0])
+_CM_FULL = np.array([80.0, 150.0, 255.0])
+_FD_FULL = np.array([90.0, 230.0, 110.0])
+_STRIP_TYPE = rr.components.LineStrip2DBatch([[(0.0, 0.0), (1.0, 1.0)]]).as_arrow_array().type
+
+
+def _drive(robot: Any) -> Any:
+    """A robot's drive: Flo keeps its body under `.body`; Joh (a body) has it directly."""
+    return getattr(robot, "body", robot).drive
+
+
+def _closed(corners: np.ndarray) -> np.ndarray:
+    return np.vstack([corners, corners[:1]])
+
+
+def _lerp(t: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Colours (..., 3) uint8 from `lo` (t <= 0) to `hi` (t >= 1); NaN counts as 0."""
+    t = np.clip(np.nan_to_num(t), 0.0, 1.0)[..., None]
+    return (lo + t * (hi - lo)).astype(np.uint8)
+
+
+def _to_world(poses: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """Robot-frame points (K, 2), or (T, K, 2) one set per pose, at poses (T, 3): (T, K, 2)."""
+    c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])
+    x, y = local[..., 0], local[..., 1]
+    return np.stack([c * x - s * y + poses[:, 0:1], s * x + c * y + poses[:, 1:2]], axis=-1)
+
+
+def _strips(points: np.ndarray) -> pa.Array:
+    """Line strips (S, P, 2), P points each, as the Arrow array LineStrips2D stores.
+
+    Rerun's own conversion walks the strips in Python; an Arrow array of the component's
+    type is taken as it is (`rerun._baseclasses.BaseBatch`)."""
+    s, p = points.shape[:2]
+    flat = pa.array(np.ascontiguousarray(points, dtype=np.float32).reshape(-1))
+    inner = pa.FixedSizeListArray.from_arrays(flat, type=_STRIP_TYPE.value_type)
+    offsets = pa.array(np.arange(0, s * p + 1, p, dtype=np.int32))
+    return pa.ListArray.from_arrays(offsets, inner, type=_STRIP_TYPE)
+
+
+def _take(buf: array, width: int) -> np.ndarray:
+    """The rows (n, width) of a flat float buffer, without copying."""
+    return np.frombuffer(buf, dtype=float).reshape(-1, width)
+
+
+def _index(times: Any, ticks: Any) -> list[rr.TimeColumn]:
+    """Time columns from numpy arrays (rerun converts a list of durations one by one)."""
+    return [rr.TimeColumn("sim_time", duration=np.asarray(times, dtype=float)),
+            rr.TimeColumn("tick", sequence=np.asarray(ticks, dtype=np.int64))]
+
+
+def _level(event: dict[str, Any]) -> rr.TextLogLevel:
+    """A TextLog level for an event-trace entry."""
+    kind = str(event.get("kind", ""))
+    if "error" in kind:
+        return rr.TextLogLevel.ERROR
+    if event.get("status") == "failure" or any(
+            w in kind for w in ("fail", "fault", "stall", "collision", "lost")):
+        return rr.TextLogLevel.WARN
+    return rr.TextLogLevel.INFO
+
+
+class _BodyTrack:
+    """A robot body: its true pose at every logged tick."""
+
+    def __init__(self, name: str, robot: Any) -> None:
+        self.name = name
+        self.drive = _drive(robot)
+        self.radius = float(self.drive.radius)
+        self.width = 3
+        self.rows = array("d")  # flat rows: no per-tick Python objects (and no GC work)
+
+    def log_static(self, rec: rr.RecordingStream) -> None:
+        r, colour = self.radius, [COLOURS[self.name]]
+        rec.log(f"lab/{self.name}/body",
+                rr.Ellipses2D.from_fields(half_sizes=[(r, r)], colors=colour, labels=[self.name]),
+                rr.Arrows2D.from_fields(colors=colour), static=True)
+
+    def sample(self) -> None:
+        # The pose the drive read from the body after this tick's physics (what the
+        # whiskers use): the true pose, without another round trip to pymunk.
+        self.rows.extend(self.drive.last_pose)
+
+    def send(self, rec: rr.RecordingStream, index: list[rr.TimeColumn]) -> None:
+        data, self.rows = _take(self.rows, self.width), array("d")
+        self._send(rec, index, data)
+
+    def _send(self, rec: rr.RecordingStream, index: list[rr.TimeColumn], data: np.ndarray) -> None:
+        poses = data[:, :3]
+        heading = 1.6 * self.radius * np.stack([np.cos(poses[:, 2]), np.sin(poses[:, 2])], axis=1)
+        rec.send_columns(f"lab/{self.name}/body", index, [
+            *rr.Ellipses2D.columns(centers=poses[:, :2]),
+            *rr.Arrows2D.columns(origins=poses[:, :2], vectors=heading)])
+
+
+class _FloTrack(_BodyTrack):
+    """Flo's body and sensors: odometry, whiskers, brush region, wall estimate."""
+
+    def __init__(self, flo: Any) -> None:
+        super().__init__("flo", flo)
+        self.body = body = flo.body
+        origin = Pose(0.0, 0.0, 0.0)
+        self.whiskers = np.array([w.segment(origin) for w in body.whiskers.whiskers], dtype=float)
+        pose = self.drive.true_pose  # the scoop in Flo's frame, from where it is now
+        self.brush = _closed(np.array([to_robot(pose, x, y)
+                                       for x, y in body.brush.region_polygon()], dtype=float))
+        self.width = 6 + len(self.whiskers) + 4
+
+    def log_static(self, rec: rr.RecordingStream) -> None:
+        super().log_static(rec)
+        rec.log("lab/flo/odometry", rr.Points2D.from_fields(
+            radii=[0.02], colors=[COLOURS["odometry"]]), static=True)
+        rec.log("lab/flo/brush", rr.LineStrips2D.from_fields(
+            colors=[COLOURS["brush"]], radii=[0.005]), static=True)
+        rec.log("lab/flo/whiskers", rr.LineStrips2D.from_fields(radii=[0.004]), static=True)
+        rec.log("lab/flo/wall_estimate", rr.LineStrips2D.from_fields(radii=[0.008]), static=True)
+
+    def sample(self) -> None:
+        b, drive = self.body, self.drive
+        est = b.wall.estimate
+        self.rows.extend((*drive.last_pose, *drive.odometry_pose, *b.whiskers.deflections,
+                          est.d, est.alpha, est.seen, est.confidence))
+
+    def _send(self, rec: rr.RecordingStream, index: list[rr.TimeColumn], data: np.ndarray) -> None:
+        """`data` rows: true pose (3), odometry pose (3), deflections, d, alpha, seen, conf."""
+        super()._send(rec, index, data)
+        n_w, t, poses = len(self.whiskers), len(data), data[:, :3]
+        rec.send_columns("lab/flo/odometry", index, rr.Points2D.columns(positions=data[:, 3:5]))
+        rays = _to_world(poses, self.whiskers.reshape(-1, 2)).reshape(t * n_w, 2, 2)
+        colours = _lerp(data[:, 6:6 + n_w].reshape(-1), np.array([170.0, 170.0, 170.0]),
+                        np.array([255.0, 40.0, 40.0]))
+        rec.send_columns("lab/flo/whiskers", index, rr.LineStrips2D.columns(
+            strips=_strips(rays), colors=colours).partition(np.full(t, n_w)))
+        rec.send_columns("lab/flo/brush", index,
+                         rr.LineStrips2D.columns(strips=_strips(_to_world(poses, self.brush))))
+        seen = data[:, -2] > 0.5
+        d, alpha, conf = data[seen, -4], data[seen, -3], data[seen, -1]
+        rec.send_columns("lab/flo/wall_estimate", index, self._wall(
+            poses[seen], d, alpha, conf).partition(seen.astype(np.int64)))
+
+    @staticmethod
+    def _wall(poses: np.ndarray, d: np.ndarray, alpha: np.ndarray,
+              conf: np.ndarray) -> rr.ComponentColumnList:
+        """The estimated wall {p : n . p = d}, n = (-sin alpha, cos alpha) in Flo's frame
+        (robots.wall_model), as a segment in the world; opacity grows with confidence."""
+        foot = d[:, None] * np.stack([-np.sin(alpha), np.cos(alpha)], axis=1)
+        along = 0.5 * WALL_SEGMENT_M * np.stack([np.cos(alpha), np.sin(alpha)], axis=1)
+        world = _to_world(poses, np.stack([foot - along, foot + along], axis=1))
+        rgba = np.empty((len(conf), 4), dtype=np.uint8)
+        rgba[:, :3] = COLOURS["wall_estimate"]
+        rgba[:, 3] = (80 + 175 * np.clip(conf, 0.0, 1.0)).astype(np.uint8)
+        return rr.LineStrips2D.columns(strips=_strips(world), colors=rgba)
+
+
+class _NetworkTrack:
+    """A robot's network: its graph, activations and threshold, FD confidences."""
+
+    def __init__(self, name: str, robot: Any) -> None:
+        self.name = name
+        self.path = f"{name}/network"
+        self.network = net = robot.network
+        self.controller = getattr(robot, "controller", None)
+        self.modules, self.conditions = list(net.modules), list(net.conditions)
+        self.links: list[tuple] | None = None
+        self.active: str | None = None
+        self._active_index = -1
+        self.link_labels: list[str] = []
+        # (first buffered row, link-node colours) for each set of links in the buffer
+        self.segments: list[tuple[int, np.ndarray]] = []
+        self.width = len(self.modules) + 2 + len(self.conditions)
+        self.rows = array("d")  # activations, threshold, active index, confidences
+        conds = tuple(self.conditions)  # itemgetter of one key gives a value, not a tuple
+        self._confidences = (operator.itemgetter(*conds) if len(conds) > 1
+                             else lambda conf: tuple(conf[c] for c in conds))
+        self.pos = {m: self._ring(200.0, i, len(self.modules), 0.0)
+                    for i, m in enumerate(self.modules)}
+        self.pos.update((f"FD {c}", self._ring(420.0, i, len(self.conditions), 0.5))
+                        for i, c in enumerate(self.conditions))
+
+    @staticmethod
+    def _ring(radius: float, i: int, n: int, shift: float) -> tuple[float, float]:
+        a = 2.0 * math.pi * (i + shift) / n - math.pi / 2.0
+        return radius * math.cos(a), radius * math.sin(a)
+
+    def log_static(self, rec: rr.RecordingStream) -> None:
+        colours = [tuple(int(v) for v in rgb) for rgb in _series_colours(len(self.modules))]
+        rec.log(f"{self.name}/activation", rr.SeriesLines(
+            names=[*self.modules, "threshold"], colors=[*colours, COLOURS["threshold"]],
+            widths=[1.5] * len(self.modules) + [2.5]), static=True)
+        rec.log(f"{self.name}/confidence", rr.SeriesLines(names=self.conditions), static=True)
+
+    # ---- graph: re-logged only when the links change
+    def changed_links(self) -> bool:
+        links = self.network.links()
+        if links == self.links:
+            return False
+        self.links = links
+        return True
+
+    def log_graph(self, rec: rr.RecordingStream) -> None:
+        """Nodes (CMs, conditions, one per link) and the edges through the link nodes."""
+        assert self.links is not None
+        ids, positions, labels, colours, edges = [], [], [], [], []
+        per_pair: dict[tuple[str, str], int] = {}
+
+        def link(kind: str, src: str, dst: str, label: str) -> None:
+            k = per_pair[(src, dst)] = per_pair.get((src, dst), -1) + 1
+            (x0, y0), (x1, y1) = self.pos[src], self.pos[dst]
+            norm = math.hypot(x1 - x0, y1 - y0) or 1.0
+            off = 18.0 + 22.0 * k  # to the left of src -> dst: a pair's two ways part
+            node = f"{kind}:{src}->{dst}:{label}:{k}"
+            ids.append(node)
+            positions.append(((x0 + x1) / 2 - off * (y1 - y0) / norm,
+                              (y0 + y1) / 2 + off * (x1 - x0) / norm))
+            labels.append(label)
+            colours.append(COLOURS[kind])
+            edges.extend([(src, node), (node, dst)])
+
+        for kind, src, dst, literal, weight in self.links:
+            link(kind, src, dst, f"{kind[:4]} {literal} {weight:.2f}")
+        for cm in self.modules:
+            for lit in self.network.module(cm).preconditions:
+                link("precondition", f"FD {lit.condition}", cm, "not" if lit.negated else "")
+        self.link_labels = labels
+        self.segments.append((len(self.rows) // self.width,
+                              np.array(colours, dtype=np.uint8).reshape(-1, 3)))
+        fixed = list(self.pos)
+        rec.log(self.path, rr.GraphNodes(
+            [*fixed, *ids], positions=[*self.pos.values(), *positions], labels=self._labels(),
+            radii=self._radii(), show_labels=True), rr.GraphEdges(edges, graph_type="directed"))
+
+    def _labels(self) -> list[str]:
+        cms = [f"> {m}" if m == self.active else m for m in self.modules]
+        return [*cms, *self.conditions, *self.link_labels]
+
+    def _radii(self) -> list[float]:
+        cms = [26.0 if m == self.active else 16.0 for m in self.modules]
+        return [*cms, *[11.0] * len(self.conditions), *[3.0] * len(self.link_labels)]
+
+    def active_changed(self) -> bool:
+        active = self.network.active
+        if active == self.active:
+            return False
+        self.active = active
+        self._active_index = self.modules.index(active) if active is not None else -1
+        return True
+
+    def log_active(self, rec: rr.RecordingStream) -> None:
+        """Mark the active CM by label and size (its colour follows in the columns)."""
+        rec.log(self.path, rr.GraphNodes.from_fields(labels=self._labels(), radii=self._radii()))
+
+    # ---- per tick
+    def sample(self) -> None:
+        net = self.network
+        conf = self.controller.confidences if self.controller is not None else {}
+        try:
+            values = self._confidences(conf)
+        except KeyError:  # an FD that gave nothing this tick
+            values = [conf.get(c, math.nan) for c in self.conditions]
+        self.rows.extend((*net.activation_array().tolist(), net.threshold, self._active_index,
+                          *values))
+
+    def send(self, rec: rr.RecordingStream, index: list[rr.TimeColumn]) -> None:
+        n_cm, n_c = len(self.modules), len(self.conditions)
+        data, self.rows = _take(self.rows, self.width), array("d")
+        t = len(data)
+        acts, thr, conf = data[:, :n_cm], data[:, n_cm], data[:, n_cm + 2:]
+        active = data[:, n_cm + 1].astype(np.int64)
+        rec.send_columns(f"{self.name}/activation", index, rr.Scalars.columns(
+            scalars=data[:, :n_cm + 1].reshape(-1)).partition(np.full(t, n_cm + 1)))
+        rec.send_columns(f"{self.name}/confidence", index, rr.Scalars.columns(
+            scalars=conf.reshape(-1)).partition(np.full(t, n_c)))
+        cm_rgb = _lerp(acts / np.maximum(thr, 1e-9)[:, None], _GREY, _CM_FULL)
+        on = np.flatnonzero(active >= 0)
+        cm_rgb[on, active[on]] = COLOURS["active"]
+        nodes = np.concatenate([cm_rgb, _lerp(conf, _GREY, _FD_FULL)], axis=1)
+        # Node colours row by row, each row as wide as the nodes logged for it.
+        parts, lengths = [], []
+        bounds = [start for start, _ in self.segments[1:]] + [t]
+        for (start, links), end in zip(self.segments, bounds, strict=True):
+            rows = np.concatenate([nodes[start:end],
+                                   np.broadcast_to(links, (end - start, *links.shape))], axis=1)
+            parts.append(rows.reshape(-1, 3))
+            lengths.append(np.full(end - start, rows.shape[1]))
+        self.segments = self.segments[-1:]
+        self.segments[0] = (0, self.segments[0][1])
+        rec.send_columns(self.path, index, rr.GraphNodes.columns(
+            colors=np.concatenate(parts)).partition(np.concatenate(lengths)))
+
+
+def _series_colours(n: int) -> np.ndarray:
+    """`n` distinct hues for time series."""
+    h = np.arange(n) / max(n, 1)
+    return (127.5 + 127.5 * np.cos(2 * np.pi * (h[:, None] + np.array([0.0, 1 / 3, 2 / 3])))
+            ).astype(np.uint8)
+
+
+class Recorder:
+    """Logs an episode to a Rerun recording (an `.rrd` file; a viewer only if `spawn`).
+
+    `every`: log one tick in `every`. `litter_every`: ticks between litter snapshots
+    (the world's batched read of 400 particles costs ~100 us). `piles_every`: ticks between routine pile
+    detections (~0.8 ms each), besides those 1 s and 3 s after each dump. `batch`: logged
+    ticks buffered before they are sent as columns (Rerun's cost is per entity and send).
+    """
+
+    def __init__(self, path: Path | str, spawn: bool = False, every: int = 1, *,
+                 litter_every: int = 50, piles_every: int = 1000, batch: int = 1000,
+                 application_id: str = "abba") -> None:
+        if min(every, litter_every, piles_every, batch) < 1:
+            raise ValueError("every, litter_every, piles_every and batch must be >= 1")
+        self.path = Path(path)
+        self.spawn = spawn
+        self.every, self.litter_every, self.piles_every = every, litter_every, piles_every
+        self.batch = batch
+        # A fresh recording id: by default every stream of a process shares one.
+        self.rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
+        self.rec.set_log_tick_enabled(False)  # sim_time and tick are the timelines
+        self.rec.set_log_time_enabled(False)
+        self.episode: Any = None
+        self.bodies: list[_BodyTrack] = []
+        self.networks: list[_NetworkTrack] = []
+        self.closed = False
+        self._times = array("d")
+        self._ticks = array("q")
+        self._people = array("d")
+        self._litter: list[tuple[float, int, np.ndarray]] = []
+        self._events_seen = 0
+        self._doors: list[bool] | None = None
+        self._piles: list[tuple] | None = None
+        self._pile_ticks: list[int] = []  # pile detections due after dumps
+        self._piles_due = 0
+        self._samplers: list[Any] = []
+
+    # ---- lifecycle
+    def attach(self, episode: Any) -> Recorder:
+        """Open the sinks, send blueprint and static scene, and observe `episode`."""
+        if self.episode is not None:
+            raise RuntimeError("a Recorder records one episode")
+        self.episode, rec = episode, self.rec
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        if self.spawn:
+            rec.spawn(connect=False)
+            rec.set_sinks(rr.GrpcSink(), rr.FileSink(self.path))
+        else:
+            rec.save(self.path)
+        for name in ("flo", "joh"):
+            robot = getattr(episode, name, None)
+            if robot is None:
+                continue
+            self.bodies.append(_FloTrack(robot) if name == "flo" else _BodyTrack(name, robot))
+            if getattr(robot, "network", None) is not None:
+                self.networks.append(_NetworkTrack(name, robot))
+        self._samplers = [*self.bodies, *self.networks]
+        rec.send_blueprint(self.blueprint())
+        rec.send_recording_name(f"{episode.scenario.name} seed {episode.config.seed}")
+        self._log_scene()
+        self._record(episode, force=True)
+        episode.observers.append(self)
+        return self
+
+    def __call__(self, episode: Any) -> None:
+        self._record(episode, force=False)
+
+    def close(self) -> None:
+        """Send what is buffered, flush, and finish the file; idempotent."""
+        if self.closed:
+            return
+        self.closed = True
+        if self.episode is not None:
+            if self in self.episode.observers:
+                self.episode.observers.remove(self)
+            self._flush()
+        self.rec.flush()
+        self.rec.disconnect()
+
+    def __enter__(self) -> Recorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ---- layout
+    def blueprint(self) -> rrb.Blueprint:
+        """Lab over events on the left; per robot its graph over its time series."""
+        w, h = self.episode.world.scenario.size
+        lab = rrb.Spatial2DView(name="Lab", origin="/", contents="lab/**",
+                                visual_bounds=rrb.VisualBounds2D(x_range=[-0.3, w + 0.3],
+                                                                 y_range=[-0.3, h + 0.3]))
+        left = rrb.Vertical(lab, rrb.TextLogView(name="Events", origin="events"),
+                            row_shares=[3, 1])
+        robots = [rrb.Vertical(
+            rrb.GraphView(name=f"{n.name} network", origin=n.path),
+            rrb.TimeSeriesView(name=f"{n.name} activations and threshold",
+                               origin=f"{n.name}/activation"),
+            rrb.TimeSeriesView(name=f"{n.name} FD confidences", origin=f"{n.name}/confidence"),
+            row_shares=[2, 1, 1], name=n.name) for n in self.networks]
+        right = robots[0] if len(robots) == 1 else rrb.Tabs(*robots) if robots else None
+        layout = rrb.Horizontal(left, right, column_shares=[3, 2]) if right else left
+        return rrb.Blueprint(layout, rrb.TimePanel(timeline="sim_time"))
+
+    # ---- logging
+    def _log_scene(self) -> None:
+        rec, world = self.rec, self.episode.world
+        # The 2D view draws y down; half a turn about x (y -> h - y) puts north up.
+        rec.log("lab", rr.Transform3D(
+            translation=[0.0, float(world.scenario.size[1]), 0.0],
+            rotation_axis_angle=rr.RotationAxisAngle(axis=[1.0, 0.0, 0.0], angle=math.pi)),
+            static=True)
+        rec.log("lab/walls", rr.LineStrips2D([_closed(b) for b in world.wall_boxes()],
+                                             colors=[COLOURS["wall"]], radii=0.01), static=True)
+        boxes = world.furniture_boxes()
+        names = [getattr(f, "name", "") for f in world.scenario.furniture]
+        rec.log("lab/furniture", rr.LineStrips2D(
+            [_closed(b) for b in boxes], colors=[COLOURS["furniture"]], radii=0.01,
+            labels=names if len(names) == len(boxes) and any(names) else None), static=True)
+        rec.log("lab/doors/doorways", rr.LineStrips2D(
+            world.door_segments(), colors=[COLOURS["doorway"]], radii=0.015), static=True)
+        rec.log("lab/litter", rr.Points2D.from_fields(
+            radii=[0.008], colors=[COLOURS["litter"]]), static=True)
+        radii = world.people_radii()
+        if len(radii):
+            rec.log("lab/people", rr.Ellipses2D.from_fields(
+                half_sizes=np.stack([radii, radii], axis=1), colors=[COLOURS["person"]]),
+                static=True)
+        for track in [*self.bodies, *self.networks]:
+            track.log_static(rec)
+
+    def _record(self, episode: Any, force: bool) -> None:
+        """One tick. Runs 100 times a simulated second: the common path is kept short."""
+        world = episode.world
+        tick = world.tick
+        news = len(episode.trace.events) > self._events_seen
+        if force or news or tick % LINKS_CHECK_TICKS == 0:
+            self._check(episode, tick, news)
+        else:
+            for net in self.networks:
+                if net.network.active != net.active:
+                    self._check(episode, tick, False)
+                    break
+        if force or tick % self.litter_every == 0:
+            self._litter.append((world.time_s, tick, np.array(world.litter_positions())))
+        if force or tick >= self._piles_due:
+            self._log_piles(world, tick)
+        if not force and tick % self.every:
+            return
+        self._times.append(world.time_s)
+        self._ticks.append(tick)
+        for person in world.people:
+            self._people.extend(person.body.position)
+        for track in self._samplers:
+            track.sample()
+        if len(self._times) >= self.batch:
+            self._flush()
+
+    def _check(self, episode: Any, tick: int, news: bool) -> None:
+        """Events, doors, links and the active CM: whatever is logged when it changes."""
+        world, rec = episode.world, self.rec
+        if news:
+            self._log_events(episode.trace.since(self._events_seen))
+            self._events_seen = len(episode.trace.events)
+        for net in self.networks:
+            # correlations (and so links) change only when a CM is deactivated or finishes
+            active_changed = net.active_changed()
+            if net.changed_links():
+                self._set_time(world.time_s, tick)
+                net.log_graph(rec)
+            elif active_changed:
+                self._set_time(world.time_s, tick)
+                net.log_active(rec)
+        self._log_doors(world, tick)  # doors change at world events, drained into the trace
+
+    def _set_time(self, t: float, tick: int) -> None:
+        self.rec.set_time("sim_time", duration=t)
+        self.rec.set_time("tick", sequence=tick)
+
+    def _log_events(self, events: list[dict[str, Any]]) -> None:
+        for event in events:
+            tick = int(round(event["t"] / self.episode.dt))
+            if event["kind"] == "dump":
+                self._pile_ticks = sorted({*self._pile_ticks, *(tick + k for k in PILES_AFTER_DUMP_TICKS)})
+                self._piles_due = min(self._piles_due, self._pile_ticks[0])
+            self._set_time(event["t"], tick)
+            data = " ".join(f"{k}={v}" for k, v in event.items() if k not in ("t", "source", "kind"))
+            self.rec.log(f"events/{event['source']}", rr.TextLog(
+                f"{event['source']}: {event['kind']} {data}".rstrip(), level=_level(event)))
+
+    def _log_doors(self, world: Any, tick: int) -> None:
+        doors = world.door_states()
+        if doors == self._doors:
+            return
+        self._doors = doors
+        self._set_time(world.time_s, tick)
+        self.rec.log("lab/doors/panels", rr.LineStrips2D(
+            [_closed(b) for b in world.door_panel_boxes()], colors=[COLOURS["panel"]], radii=0.02))
+
+    def _log_piles(self, world: Any, tick: int) -> None:
+        self._pile_ticks = [t for t in self._pile_ticks if t > tick]
+        self._piles_due = min([tick - tick % self.piles_every + self.piles_every,
+                               *self._pile_ticks])
+        piles = [(tuple(map(float, p.center)), int(p.count)) for p in world.piles()]
+        if piles == self._piles:
+            return
+        self._piles = piles
+        self._set_time(world.time_s, tick)
+        counts = np.array([n for _, n in piles], dtype=float)
+        self.rec.log("lab/piles", rr.Points2D(
+            np.array([c for c, _ in piles], dtype=float).reshape(-1, 2),
+            radii=0.03 + 0.01 * np.sqrt(counts), colors=[COLOURS["pile"]],
+            labels=[str(int(n)) for n in counts], show_labels=True))
+
+    def _flush(self) -> None:
+        """Send the buffered ticks as columns: one chunk per entity."""
+        rec = self.rec
+        if self._times:
+            index = _index(self._times, self._ticks)
+            for track in [*self.bodies, *self.networks]:
+                track.send(rec, index)
+            if self._people:
+                n = len(self._times)
+                rec.send_columns("lab/people", index, rr.Ellipses2D.columns(
+                    centers=_take(self._people, 2)).partition(np.full(n, len(self._people) // 2 // n)))
+            self._times, self._ticks, self._people = array("d"), array("q"), array("d")
+        if self._litter:
+            times, ticks, snaps = zip(*self._litter, strict=True)
+            rec.send_columns("lab/litter", _index(times, ticks), rr.Points2D.columns(
+                positions=np.concatenate(snaps)).partition([len(s) for s in snaps]))
+            self._litter = []
