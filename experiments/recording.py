@@ -34,14 +34,16 @@ colour: confidence, grey to green). Rerun's graph edges carry neither colour nor
 so every link runs through a small link node coloured by kind (successor teal,
 predecessor violet, conflictor red, precondition grey) and labelled with its literal and
 weight. Links are re-read only when they can have changed (correlations are learned when
-a CM is deactivated or finishes, which shows in the trace or the active CM; and once a
-second), and nodes and edges are re-logged only when `network.links()` differs.
+a CM is deactivated, or at the first step after it finished: both show in the trace or the
+active CM; and once a second), and nodes and edges are re-logged only when
+`network.links()` differs.
 
-Cost: one `rr.log` row costs 50-100 us, a 100 Hz episode about 150 us a tick, so every
-per-tick quantity is kept as plain numbers and sent with `send_columns` every `batch`
-ticks, a few entities with many instances rather than many entities (Rerun's cost is
-per entity and row). Rare things (events, doors, piles, the active CM's marker) are
-logged as they happen. `benchmarks/recording_overhead.py` measures the overhead.
+Cost: one `rr.log` row costs 50-100 us and a tick of the lab about 60 us, so every
+per-tick quantity is appended to a flat float buffer (no per-tick Python objects) and
+sent with `send_columns` every `batch` ticks, as a few entities with many instances
+rather than many entities (Rerun's cost is per entity and send). Rare things (events,
+doors, piles, the active CM's marker) are logged as they happen. Recording every tick
+costs about 25-30 us a tick, `every=4` about 15 us (`benchmarks/recording_overhead.py`).
 """
 
 from __future__ import annotations
@@ -240,6 +242,7 @@ class _NetworkTrack:
         self.links: list[tuple] | None = None
         self.active: str | None = None
         self._active_index = -1
+        self.recheck_after: int | None = None  # network step after which to re-read links
         self.link_labels: list[str] = []
         # (first buffered row, link-node colours) for each set of links in the buffer
         self.segments: list[tuple[int, np.ndarray]] = []
@@ -511,7 +514,8 @@ class Recorder:
             self._check(episode, tick, news)
         else:
             for net in self.networks:
-                if net.network.active != net.active:
+                if net.network.active != net.active or (
+                        net.recheck_after is not None and net.network.steps > net.recheck_after):
                     self._check(episode, tick, False)
                     break
         if force or tick % self.litter_every == 0:
@@ -536,8 +540,13 @@ class Recorder:
             self._log_events(episode.trace.since(self._events_seen))
             self._events_seen = len(episode.trace.events)
         for net in self.networks:
-            # correlations (and so links) change only when a CM is deactivated or finishes
+            # Correlations (so links) are learned when a CM is deactivated, or at the first
+            # step after it finished: read the links then, and once more after one step.
             active_changed = net.active_changed()
+            if news or active_changed:
+                net.recheck_after = net.network.steps
+            elif net.recheck_after is not None and net.network.steps > net.recheck_after:
+                net.recheck_after = None
             if net.changed_links():
                 self._set_time(world.time_s, tick)
                 net.log_graph(rec)

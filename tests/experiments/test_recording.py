@@ -32,7 +32,8 @@ class Truth:
         self.activations: list[np.ndarray] = []
         self.thresholds: list[float] = []
         self.confidences: list[dict[str, float]] = []
-        self.link_counts: dict[int, int] = {}
+        self.link_changes: list[int] = []  # ticks at which the derived links changed
+        self._links = None
 
     def __call__(self, episode: Episode) -> None:
         net = episode.flo.network
@@ -40,12 +41,16 @@ class Truth:
         self.activations.append(net.activation_array())
         self.thresholds.append(net.threshold)
         self.confidences.append(dict(episode.flo.controller.confidences))
-        self.link_counts[episode.world.tick] = len(net.links())
+        links = net.links()
+        if links != self._links:
+            self.link_changes.append(episode.world.tick)
+            self._links = links
 
 
 def record(path: Path, duration: float = DURATION_S, seed: int = 1, **kwargs):
     episode = Episode(resolve_scenario("small"), EpisodeConfig(seed=seed))
     truth = Truth()
+    truth._links = episode.flo.network.links()
     recorder = Recorder(path, **kwargs).attach(episode)
     episode.observers.append(truth)
     episode.run(duration)
@@ -128,7 +133,8 @@ def test_graph_relogged_when_links_change_and_colours_fit_the_nodes(recorded):
     _, _, truth, entities = recorded
     batches = entities["/flo/network"]
     node_ids = temporal(batches, "GraphNodes:node_ids")
-    assert len(node_ids) >= 2, "the links change at 8.66 s: nodes must be re-logged"
+    assert len(truth.link_changes) >= 2  # at 8.66 s and at 11.01 s (after a finish)
+    assert set(node_ids) == {0, *truth.link_changes}  # re-logged at the very tick
     colours = temporal(batches, "GraphNodes:colors")
     assert len(colours) == len(truth.ticks) + 1  # every tick, and the state at attach
     for tick, row in colours.items():
@@ -273,3 +279,16 @@ def test_spawn_starts_a_viewer_and_still_writes_the_file(tmp_path, monkeypatch):
     record(tmp_path / "live.rrd", duration=0.2, spawn=True)
     assert calls == [("spawn", {"connect": False}), ("sinks", ["GrpcSink", "FileSink"])]
     assert "/flo/network" in load(tmp_path / "live.rrd")
+
+
+def test_piles_logged_after_a_dump(tmp_path):
+    episode, _ = record(tmp_path / "dump.rrd", duration=54.0)  # Flo dumps at 52.73 s
+    (dump,) = [e for e in episode.trace.events if e["kind"] == "dump"]
+    entities = load(tmp_path / "dump.rrd")
+    labels = temporal(entities["/lab/piles"], "Points2D:labels")
+    centres = temporal(entities["/lab/piles"], "Points2D:positions")
+    after = [t for t in labels if t > round(dump["t"] * 100)]
+    assert after, "piles are looked for 1 s after a dump"
+    piles = episode.world.piles()
+    assert labels[after[-1]] == [str(p.count) for p in piles]
+    np.testing.assert_allclose(centres[after[-1]], [p.center for p in piles], atol=1e-5)
