@@ -33,7 +33,8 @@ def run_episode(scenario_name: str, duration_s: float, seed: int, param_flags: l
     if rerun is not None:
         from experiments.recording import Recorder
 
-        recorder = Recorder(rerun, spawn=rerun_spawn)
+        # the network changes only at spreading steps: record at that rate
+        recorder = Recorder(rerun, spawn=rerun_spawn, every=spread_every)
         recorder.attach(episode)
     complete = False
     try:
