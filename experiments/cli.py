@@ -134,7 +134,8 @@ def render_summary(summary: dict[str, Any]) -> str:
 
 # Subcommands that live in their own modules (each a Typer-annotated function of the
 # same name). Registered only once their module exists, while they are being written.
-SUBCOMMANDS = {"plan": "experiments.plan_command", "sweep": "experiments.sweep_command"}
+SUBCOMMANDS = {"plan": "experiments.plan_command", "sweep": "experiments.sweep_command",
+               "experiment": "experiments.experiment_command"}
 
 
 def _register_subcommands() -> None:
