@@ -271,8 +271,7 @@ class GoalStackSearch:
         adds = [t.instantiate(values) for t in op.add]
         for a in adds:
             world.add(a.text, a.predicate, a.args)  # type: ignore[arg-type]
-        bindings = tuple((p.name, v) for p, v in zip(op.params, values, strict=True)
-                         if not p.name.startswith("-"))
+        bindings = tuple((p.name, v) for p, v in zip(op.params, values, strict=True))
         self.plan.append(Step(len(self.plan) + 1, op.action_text(values), op.operator.name,
                               bindings, tuple(p.text for p in pres), tuple(a.text for a in adds),  # type: ignore
                               tuple(d.text for d in deletes), tuple(deleted)))  # type: ignore[misc]

@@ -142,9 +142,10 @@ class _Compiler:
     def __init__(self, declared: Iterable[str]) -> None:
         self.params: list[Param] = []
         self.index: dict[str, int] = {}
-        self.declared = sorted(dict.fromkeys(declared), key=len, reverse=True)
-        for name in self.declared:
+        for name in declared:
             self._param(name)
+        # longest first, so that a token takes the longest declared parameter it begins with
+        self.declared = sorted(self.index, key=len, reverse=True)
         self.anonymous = 0
 
     def _param(self, name: str) -> int:
