@@ -32,7 +32,7 @@ def emt_text(emt: Sequence[EMTEntry]) -> str:
         for label, attr in _EMT_FIELDS:
             conds = getattr(entry, attr)
             head = f"  {label + ':':<{pad}}"
-            lines.append(head + (conds[0] if conds else "").rstrip())
+            lines.append((head + (conds[0] if conds else "")).rstrip())
             lines += [" " * len(head) + c for c in conds[1:]]
         blocks.append("\n".join(lines))
     return "\n\n".join(blocks)
