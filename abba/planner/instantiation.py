@@ -186,7 +186,8 @@ def compile_operator(index: int, op: Operator) -> CompiledOperator:
 def compile_goal(goal: Condition) -> tuple[tuple[Param, ...], Template]:
     """The goal as a template of its own parameters (each ``*x``/``#T``/``-`` token is one)."""
     comp = _Compiler(())
-    return tuple(comp.params), comp.template(goal)
+    template = comp.template(goal)
+    return tuple(comp.params), template
 
 
 def _bind_text(var: Var, text: str, found: dict[Var, str], objects_of_type: Mapping[str, tuple[str, ...]]
