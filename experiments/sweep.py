@@ -356,8 +356,12 @@ class DaskBackend:
         method = ("forkserver" if "forkserver" in multiprocessing.get_all_start_methods()
                   else "spawn")
         with dask.config.set({"distributed.worker.multiprocessing-method": method}):
+            # on this machine only, and on any free port: the scheduler's HTTP server
+            # (health checks; the dashboard, if bokeh is installed) starts even when asked
+            # for no dashboard, and would otherwise take :8787 or warn that it is taken
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=logging.ERROR)
+                                   host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                   silence_logs=logging.ERROR)
             client = Client(cluster)
             client.wait_for_workers(workers)
         return cls(client, cluster, f"Dask LocalCluster, {workers} worker processes")

@@ -75,7 +75,7 @@ def test_a_row_is_the_episode_abba_run_runs():
 
 # ---- backends
 
-def test_serial_and_local_cluster_backends_give_identical_tables(tmp_path):
+def test_serial_local_cluster_and_scheduler_backends_give_identical_tables(tmp_path):
     experiment = lab()
     axes = sw.parse_grid(GRID, experiment)
     serial = sw.run_sweep(experiment, axes, 2, 0, tmp_path / "serial", sw.SerialBackend())
@@ -83,10 +83,17 @@ def test_serial_and_local_cluster_backends_give_identical_tables(tmp_path):
     try:
         assert backend.workers == 2
         dask = sw.run_sweep(experiment, axes, 2, 0, tmp_path / "dask", backend)
+        # the same cluster reached as `--scheduler ADDRESS` reaches one
+        remote = sw.make_backend(None, backend.client.scheduler.address)
+        try:
+            by_address = sw.run_sweep(experiment, axes, 2, 0, tmp_path / "remote", remote)
+        finally:
+            remote.close()
     finally:
         backend.close()
     assert serial.table.num_rows == dask.table.num_rows == 8
     assert sw.comparable(serial.table).equals(sw.comparable(dask.table))
+    assert sw.comparable(serial.table).equals(sw.comparable(by_address.table))
     on_disk = [pq.read_table(tmp_path / d / "results.parquet") for d in ("serial", "dask")]
     assert sw.comparable(on_disk[0]).equals(sw.comparable(on_disk[1]))
     assert sw.comparable(on_disk[0]).equals(sw.comparable(serial.table))
