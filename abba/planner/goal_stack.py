@@ -245,7 +245,7 @@ class GoalStackSearch:
                 var = value.var  # type: ignore[union-attr]
                 pool = self.objects if var.type is None else self.types.get(var.type, ())
                 return self._branch([lambda o=o, v=var: substitute(top, {v: o}) for o in pool])
-        pres = [t.instantiate(entry.values) for t in op.pre]
+        pres = [t.ground(entry.values) for t in op.pre]  # type: ignore[arg-type]
         undone = [p for p in pres if p.text not in self.world]
         if undone:
             return self._branch([lambda: self._repush(top, undone)])
@@ -262,16 +262,16 @@ class GoalStackSearch:
     def _execute(self, op: CompiledOperator, values: tuple[Token, ...], pres: list[Pattern]) -> None:
         """Seed 2.3.2 (DELETE-LIST, then ADD-LIST) and B.1.a.iii (add to the plan)."""
         world = self.world
-        deletes = [t.instantiate(values) for t in op.delete]
+        deletes = [t.ground(values) for t in op.delete]  # type: ignore[arg-type]
         deleted = []
         for d in deletes:
             for text in delete_matches(d, world):
                 world.delete(text)
                 deleted.append(text)
-        adds = [t.instantiate(values) for t in op.add]
+        adds = [t.ground(values) for t in op.add]  # type: ignore[arg-type]
         for a in adds:
             world.add(a.text, a.predicate, a.args)  # type: ignore[arg-type]
         bindings = tuple((p.name, v) for p, v in zip(op.params, values, strict=True))
-        self.plan.append(Step(len(self.plan) + 1, op.action_text(values), op.operator.name,
+        self.plan.append(Step(len(self.plan) + 1, op.action_text(values), op.operator.name,  # type: ignore
                               bindings, tuple(p.text for p in pres), tuple(a.text for a in adds),  # type: ignore
                               tuple(d.text for d in deletes), tuple(deleted)))  # type: ignore[misc]

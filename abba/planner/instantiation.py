@@ -115,6 +115,13 @@ class Template:
         return make_pattern(self.predicate, tuple(
             a if a.__class__ is str else join(values[a.index], a.suffix) for a in self.args))  # type: ignore
 
+    def ground(self, values: tuple[str, ...]) -> Pattern:
+        """`instantiate` when every value is known text: the hot path of applying a rule."""
+        if self.pattern is not None:
+            return self.pattern
+        args = tuple(a if a.__class__ is str else values[a.index] + a.suffix for a in self.args)  # type: ignore
+        return Pattern(self.predicate, args, f"{self.predicate}({','.join(args)})")
+
     def slots(self) -> set[int]:
         return {a.index for a in self.args if a.__class__ is Slot}  # type: ignore[union-attr]
 
@@ -130,10 +137,11 @@ class CompiledOperator:
     pre: tuple[Template, ...]
     delete: tuple[Template, ...]
     add: tuple[Template, ...]
+    head: Template
 
-    def action_text(self, values: tuple[Token, ...]) -> str:
-        """The plan's name of one use, e.g. ``Move-Arm(Curr-Loc,Casing1:Hover-pos)``."""
-        return pattern_text(Template(self.operator.name, self.header, None).instantiate(values))
+    def action_text(self, values: tuple[str, ...]) -> str:
+        """The plan's name of one (fully instantiated) use, e.g. ``Move-Arm(Curr-Loc,Casing1:Hover-pos)``."""
+        return self.head.ground(values).text if self.header else self.operator.name  # type: ignore[return-value]
 
 
 class _Compiler:
@@ -180,7 +188,8 @@ def compile_operator(index: int, op: Operator) -> CompiledOperator:
     pre = tuple(comp.template(c) for c in op.preconditions)
     delete = tuple(comp.template(c, in_delete=True) for c in op.delete_list)
     add = tuple(comp.template(c) for c in op.add_list)
-    return CompiledOperator(index, op, tuple(comp.params), header, pre, delete, add)
+    head = Template(op.name, header, make_pattern(op.name, header) if op.params == header else None)  # type: ignore
+    return CompiledOperator(index, op, tuple(comp.params), header, pre, delete, add, head)
 
 
 def compile_goal(goal: Condition) -> tuple[tuple[Param, ...], Template]:
