@@ -10,6 +10,8 @@ from __future__ import annotations
 from fractions import Fraction
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from abba.planner import load_example, load_problem, plan, search
 from abba.planner.operator_choice import OperatorIndex, percentages
@@ -146,3 +148,31 @@ Make-Y PRECONDITIONS: END DELETE-LIST: X END ADD-LIST: Y END
 """
     result = plan(choice_problem(tmp_path, "", rules=rules), max_steps=EFFORT)
     assert result.outcome.status == "no-plan" and result.outcome.effort < 50
+
+
+@st.composite
+def blocks_worlds(draw):
+    """A random blocks world of 3 to 6 blocks: initial towers and goal On conditions in a
+    random order (every such problem is solvable)."""
+    blocks = [chr(ord("A") + i) for i in range(draw(st.integers(3, 6)))]
+
+    def towers():
+        order = draw(st.permutations(blocks))
+        cuts = sorted(draw(st.sets(st.integers(1, len(blocks) - 1))))
+        return [list(order[a:b]) for a, b in zip([0, *cuts], [*cuts, len(blocks)], strict=True)]
+
+    goal = [(upper, lower) for t in towers() for lower, upper in zip(t, t[1:], strict=False)]
+    return towers(), draw(st.permutations(goal))
+
+
+@settings(max_examples=40, deadline=None)
+@given(blocks_worlds())
+def test_random_blocks_worlds_are_solved_with_valid_plans(world):
+    import tempfile
+    from pathlib import Path
+
+    towers, goal_on = world
+    with tempfile.TemporaryDirectory() as folder:
+        result = plan(blocks_problem(Path(folder), towers, goal_on), max_steps=EFFORT)
+    assert result.found, result.outcome.message
+    assert blocks_plan_is_valid(towers, result.actions, goal_on)
