@@ -106,7 +106,7 @@ class FloBody:
         """Odometry, whiskers, then the wall EKF with this tick's odometry and whiskers."""
         drive = self.drive
         drive.after_physics(dt)
-        self.whiskers.read(self.space, drive.last_pose)
+        self.whiskers.read(self.space, drive.last_pose, drive.last_heading_cs)
         ds, dth = drive.odometry_increment
         self.wall.predict(ds, dth)
         self.wall.update(self.whiskers.distances)

@@ -39,19 +39,21 @@ class ContactCounter:
     tick), which is what the debounce is measured against.
     """
 
-    __slots__ = ("count", "debounce_s", "_now", "_active", "_released", "__weakref__")
+    __slots__ = ("count", "debounce_s", "_now", "active", "_released", "__weakref__")
 
     def __init__(self, debounce_s: float = 0.1) -> None:
         self.count = 0
         self.debounce_s = float(debounce_s)
         self._now = 0.0
-        self._active: dict[tuple[int, int], int] = {}
+        self.active: dict[tuple[int, int], int] = {}
+        """Live arbiter count per touching obstacle key (read it, never replace it): a
+        drive tests this dict's truth every tick instead of calling `in_contact`."""
         self._released: dict[tuple[int, int], float] = {}
 
     @property
     def in_contact(self) -> bool:
         """True while at least one obstacle touches the robot."""
-        return bool(self._active)
+        return bool(self.active)
 
     def advance(self, dt: float) -> None:
         """Advance the counter's clock by one tick."""
@@ -59,8 +61,8 @@ class ContactCounter:
 
     def begin(self, key: tuple[int, int]) -> None:
         """A new arbiter with the obstacle `key` formed."""
-        n = self._active.get(key, 0)
-        self._active[key] = n + 1
+        n = self.active.get(key, 0)
+        self.active[key] = n + 1
         if n > 0:
             return
         released = self._released.pop(key, None)
@@ -69,11 +71,11 @@ class ContactCounter:
 
     def separate(self, key: tuple[int, int]) -> None:
         """An arbiter with the obstacle `key` ended."""
-        n = self._active.get(key, 0) - 1
+        n = self.active.get(key, 0) - 1
         if n > 0:
-            self._active[key] = n
+            self.active[key] = n
             return
-        self._active.pop(key, None)
+        self.active.pop(key, None)
         self._released[key] = self._now
 
 

@@ -47,6 +47,13 @@ from robots.noise import GaussianStream
 from robots.pose import Pose
 from world.physics import ALL_CATEGORIES, CAT_ROBOT, CT_ROBOT, shape_filter
 
+try:  # pymunk's private cffi binding: the C functions behind `Body.position` and friends
+    from pymunk._chipmunk_cffi import lib as _lib
+except ImportError:  # pragma: no cover - depends on the installed pymunk
+    _lib = None
+
+_NO_MOTION = (0.0, 0.0)
+
 
 @dataclass(frozen=True)
 class DriveNoise:
@@ -121,13 +128,18 @@ class DifferentialDrive:
         self._v = 0.0
         self._w = 0.0
         self._io = BodyAccess(self.body)
+        # The Chipmunk body for the per-tick reads and writes in `before_physics` and
+        # `after_physics` (pymunk's properties build Vec2d values and check types: about
+        # 0.5 us per access); None without the cffi binding, which uses the callback.
+        self._cp = self.body._body if (_lib is not None and self._io.fast) else None
         self._in_callback = False
-        self._always_callback = substeps > 1 or not self._io.fast
+        self._always_callback = substeps > 1 or self._cp is None
         # Within a tick of n substeps the body moves along n short chords; their sum points
         # (n - 1) / (2 n) of the tick's turn past the starting heading (0 for one step).
         self._mid = (substeps - 1) / (2.0 * substeps)
         space.add(self.body, self.shape)
         self.contacts: ContactCounter = watch_contacts(space, self.shape)
+        self._touching = self.contacts.active  # live view: non-empty while in contact
         self._slip = GaussianStream(rng, noise.slip_std)
         self._enc = GaussianStream(rng, noise.encoder_std)
         self._stall_ratio = float(stall_ratio)
@@ -138,6 +150,9 @@ class DifferentialDrive:
         """Last tick's odometry (ds forward in m, dtheta in rad), as the encoders saw it."""
         self.last_pose: tuple[float, float, float] = (pose.x, pose.y, pose.theta)
         """True (x, y, heading) read at the last `after_physics`: the sensors' pose."""
+        self.last_heading_cs: tuple[float, float] = (math.cos(pose.theta), math.sin(pose.theta))
+        """cos and sin of `last_pose`'s heading, computed once per tick for the drive and
+        the sensors that read at `last_pose`."""
         self.distance_m = 0.0
         """True distance travelled by the robot's centre (m)."""
         self._motion = 1.0  # smoothed ratio of actual to commanded wheel travel
@@ -173,7 +188,7 @@ class DifferentialDrive:
         self._actual = (vl, vr)
         v = self._v = 0.5 * (vl + vr)
         w = self._w = (vr - vl) / self.wheel_base
-        if self._always_callback or self.contacts.in_contact:
+        if self._always_callback or self._touching:
             if not self._in_callback:
                 self.body.velocity_func = self._velocity_func
                 self._in_callback = True
@@ -183,8 +198,9 @@ class DifferentialDrive:
         if self._in_callback:
             self.body.velocity_func = pymunk.Body.update_velocity  # pymunk's C integrator
             self._in_callback = False
-        th = self.last_pose[2]
-        self._io.set_velocity(v * math.cos(th), v * math.sin(th), w)
+        c, s = self.last_heading_cs
+        _lib.cpBodySetVelocity(self._cp, (v * c, v * s))
+        _lib.cpBodySetAngularVelocity(self._cp, w)
 
     def _velocity_func(self, body: pymunk.Body, gravity: object, damping: float, dt: float) -> None:
         """Pymunk velocity callback while in contact: the wheels set the velocity (along the
@@ -200,17 +216,36 @@ class DifferentialDrive:
         The motion is measured from `last_pose`, the pose read at the previous call
         (nothing but physics moves a robot between ticks; use `place` to move one).
         """
+        self.contacts.advance(dt)
         x0, y0, th0 = self.last_pose
-        x, y, th = self._io.pose()
+        cp = self._cp
+        if cp is None:
+            x, y, th = self._io.pose()
+        else:
+            p = _lib.cpBodyGetPosition(cp)
+            x = p.x
+            y = p.y
+            th = _lib.cpBodyGetAngle(cp)
+        vl, vr = self._cmd
+        if x == x0 and y == y0 and th == th0:
+            # Standing still (a parked robot, or one blocked dead): the encoders count
+            # nothing and no noise is drawn, exactly as the general path below would do.
+            self.odometry_increment = _NO_MOTION
+            self._update_stall(vl, vr, 0.0, dt)
+            return
         dx = x - x0
         dy = y - y0
         dth = th - th0
         if self._mid:
             th0 += self._mid * dth
-        ds = math.cos(th0) * dx + math.sin(th0) * dy
+            ds = math.cos(th0) * dx + math.sin(th0) * dy
+        else:
+            c0, s0 = self.last_heading_cs
+            ds = c0 * dx + s0 * dy
         half = 0.5 * self.wheel_base * dth
         left = ds - half
         right = ds + half
+        travel = abs(left) + abs(right)
         if left != 0.0 or right != 0.0:
             e_l, e_r = self._enc.draw_pair()
             left *= 1.0 + e_l
@@ -224,16 +259,18 @@ class DifferentialDrive:
         odo[2] += dth_o
         self.odometry_increment = (ds_o, dth_o)
         self.last_pose = (x, y, th)
+        self.last_heading_cs = (math.cos(th), math.sin(th))
         self.distance_m += math.hypot(dx, dy)
-        self.contacts.advance(dt)
-        # Stall detection: actual against commanded wheel travel, smoothed over 0.2 s so
-        # one blocked tick is not a stall.
-        vl, vr = self._cmd
+        self._update_stall(vl, vr, travel, dt)
+
+    def _update_stall(self, vl: float, vr: float, travel: float, dt: float) -> None:
+        """Stall detection: actual (`travel`, both wheels, m) against commanded wheel
+        travel, smoothed over 0.2 s so one blocked tick is not a stall."""
         wanted = (abs(vl) + abs(vr)) * dt
         if wanted <= 1e-9:
             self._motion = 1.0
         else:
-            ratio = (abs(ds - half) + abs(ds + half)) / wanted
+            ratio = travel / wanted
             self._motion += min(1.0, dt / 0.2) * ((1.0 if ratio > 1.0 else ratio) - self._motion)
 
     # --- readings -----------------------------------------------------------------
@@ -256,6 +293,7 @@ class DifferentialDrive:
         self.body.velocity = (0.0, 0.0)
         self.body.angular_velocity = 0.0
         self.last_pose = (p.x, p.y, p.theta)
+        self.last_heading_cs = (math.cos(p.theta), math.sin(p.theta))
         if self.body.space is not None:
             self.body.space.reindex_shapes_for_body(self.body)
         if reset_odometry:

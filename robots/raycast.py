@@ -73,15 +73,21 @@ class RayCaster:
         pose: tuple[float, float, float],
         rays: Sequence[tuple[float, float, float, float]],
         out: list[float],
+        heading_cs: tuple[float, float] | None = None,
     ) -> None:
         """Cast robot-frame rays (ax, ay, bx, by) for a robot at `pose` (x, y, heading).
 
         Writes each ray's hit fraction (or `NO_HIT`) into `out[i]`; one tight loop so a
         robot's whole sensor fan costs little more than the C calls themselves.
+        `heading_cs`, if given, is (cos, sin) of the heading, already computed by the
+        caller (the drive computes it once per tick).
         """
         px, py, th = pose
-        c = math.cos(th)
-        s = math.sin(th)
+        if heading_cs is None:
+            c = math.cos(th)
+            s = math.sin(th)
+        else:
+            c, s = heading_cs
         if not self._fast:
             for i, (ax, ay, bx, by) in enumerate(rays):
                 out[i] = self.alpha(

@@ -83,6 +83,7 @@ class WallEstimate(NamedTuple):
 
 _Row = tuple[float, float, float, float]
 """One accepted reading: (z, predicted h, dh/dd, dh/dalpha)."""
+_MIN_INCIDENCE = wm.MIN_INCIDENCE
 
 
 class WallEstimator:
@@ -271,31 +272,34 @@ class WallEstimator:
         """Gate at the prior, then sequential scalar EKF updates linearised at the prior.
 
         Same result as `_gated_rows` + filterpy's batch update (independent readings),
-        with `wm.whisker_measurement` inlined. Joseph form keeps P symmetric positive.
+        with `wm.whisker_measurement` inlined. Gates and linearisations use only the
+        prior, so each reading is gated and applied in one pass. Joseph form keeps P
+        symmetric positive.
         """
         d0, a0 = self.d, self.alpha
         sa = math.sin(a0)
         ca = math.cos(a0)
-        p00, p01, p11 = self._p
+        g00, g01, g11 = p00, p01, p11 = self._p  # g: the prior, for the gates
         r = self._r
         gate2 = self._gate2
-        rows = []
+        d, a = d0, a0
+        accepted = 0
         for mx, my, cb, sb, i in self._geom:
             z = distances[i]
             if z is None:
                 continue
             den = sb * ca - cb * sa  # sin(beta - alpha)
-            if den < wm.MIN_INCIDENCE:
+            if den < _MIN_INCIDENCE:
                 continue
             h = (d0 + mx * sa - my * ca) / den
             hd = 1.0 / den
             ha = (mx * ca + my * sa + h * (cb * ca + sb * sa)) / den
             y = z - h
-            if y * y <= gate2 * (hd * hd * p00 + 2.0 * hd * ha * p01 + ha * ha * p11 + r):
-                rows.append((y, hd, ha))
-        d, a = d0, a0
-        for y0, hd, ha in rows:
-            y = y0 - hd * (d - d0) - ha * (a - a0)
+            if y * y > gate2 * (hd * hd * g00 + 2.0 * hd * ha * g01 + ha * ha * g11 + r):
+                continue
+            if accepted:  # relinearise the innovation at the prior for the state moved so far
+                y = y - hd * (d - d0) - ha * (a - a0)
+            accepted += 1
             pht0 = p00 * hd + p01 * ha
             pht1 = p01 * hd + p11 * ha
             s = hd * pht0 + ha * pht1 + r
@@ -318,7 +322,7 @@ class WallEstimator:
             )
         self.d, self.alpha = d, a
         self._p = (p00, p01, p11)
-        return len(rows)
+        return accepted
 
     def _initialise(self, distances: Sequence[float | None]) -> None:
         """(Re)start the filter from the current contacts."""

@@ -154,12 +154,17 @@ class WhiskerArray:
         i = self._index[name]
         return WhiskerReading(self.deflections[i], self.distances[i])
 
-    def read(self, space: pymunk.Space, pose: Pose | tuple[float, float, float]) -> None:
-        """Read every whisker for the robot at `pose` (world frame)."""
+    def read(
+        self,
+        space: pymunk.Space,
+        pose: Pose | tuple[float, float, float],
+        heading_cs: tuple[float, float] | None = None,
+    ) -> None:
+        """Read every whisker for the robot at `pose` (world frame); `heading_cs` is
+        (cos, sin) of the heading if the caller has it already."""
         alphas = self._alpha
-        self._caster.cast_from(space, pose, self._rays, alphas)
+        self._caster.cast_from(space, pose, self._rays, alphas, heading_cs)
         noisy = self._noise.std > 0.0
-        draw = self._noise.draw
         dist = self.distances
         defl = self.deflections
         for i, length in enumerate(self._lengths):
@@ -167,13 +172,13 @@ class WhiskerArray:
             if a > 1.0:
                 dist[i] = None
                 defl[i] = 0.0
-                continue
-            r = a * length
-            if noisy:
-                r += draw()
-                r = length if r > length else (0.0 if r < 0.0 else r)
-            dist[i] = r
-            defl[i] = 1.0 - r / length
+            else:
+                r = a * length
+                if noisy:
+                    r += self._noise.draw()
+                    r = length if r > length else (0.0 if r < 0.0 else r)
+                dist[i] = r
+                defl[i] = 1.0 - r / length
 
 
 # --- Flo's whisker layout --------------------------------------------------------------

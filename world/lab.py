@@ -114,7 +114,8 @@ class World:
         for hook in self._pre_hooks:
             hook(self)
         dt = self.tick_s
-        t_next = self._time_at(self.tick + 1)
+        tick = self.tick + 1
+        t_next = self._time_at(tick)
         for person in self.people:
             person.drive(t_next, dt)
         if self.substeps == 1:
@@ -123,9 +124,9 @@ class World:
             sub = dt / self.substeps
             for _ in range(self.substeps):
                 self.space.step(sub)
-        self.tick += 1
+        self.tick = tick
         self.litter.invalidate()
-        self.doors.update(self.tick, self.time_s, self.events)
+        self.doors.update(tick, t_next, self.events)
         for hook in self._post_hooks:
             hook(self)
 

@@ -17,6 +17,11 @@ import pymunk
 from world.physics import CAT_PERSON, CT_PERSON, shape_filter
 from world.scenario import Person
 
+try:  # pymunk's private cffi binding: the C functions `Body.position` / `.velocity` call
+    from pymunk._chipmunk_cffi import lib as _lib
+except ImportError:  # pragma: no cover - depends on the installed pymunk
+    _lib = None
+
 Vec = tuple[float, float]
 
 
@@ -33,6 +38,27 @@ class WaypointPath:
         for (x0, y0), (x1, y1) in zip(pts, pts[1:], strict=False):
             self.cumulative.append(self.cumulative[-1] + math.hypot(x1 - x0, y1 - y0))
         self.length = self.cumulative[-1]
+        # Per segment: start point, extent, start arc length, length and heading, so a
+        # walker's per-tick lookup is a comparison and a few multiplications.
+        self._segments = [
+            (x0, y0, x1 - x0, y1 - y0, c0, c1 - c0, math.atan2(y1 - y0, x1 - x0))
+            for (x0, y0), (x1, y1), c0, c1 in zip(pts, pts[1:], self.cumulative,
+                                                  self.cumulative[1:], strict=False)
+        ]
+        self._last = 0  # segment of the previous lookup: walkers move on in small steps
+
+    def _segment_index(self, s: float) -> int:
+        """Segment i with cumulative[i] <= s < cumulative[i + 1], zero-length ones skipped
+        (the last one at the very end of an open path)."""
+        i = self._last
+        cum = self.cumulative
+        if cum[i] <= s < cum[i + 1]:
+            return i
+        i = min(bisect.bisect_right(cum, s) - 1, len(self.points) - 2)
+        while cum[i + 1] - cum[i] <= 0.0:
+            i -= 1
+        self._last = i
+        return i
 
     def point_at(self, time_s: float) -> tuple[Vec, float]:
         """Position and heading (radians) at `time_s` seconds after the start."""
@@ -40,14 +66,9 @@ class WaypointPath:
             return self.points[0], 0.0
         s = self.speed * time_s
         s = math.fmod(s, self.length) if self.loop else min(s, self.length)
-        # Segment i spans cumulative[i]..cumulative[i + 1]; zero-length ones are skipped.
-        i = min(bisect.bisect_right(self.cumulative, s) - 1, len(self.points) - 2)
-        while self.cumulative[i + 1] - self.cumulative[i] <= 0.0:
-            i -= 1
-        (x0, y0), (x1, y1) = self.points[i], self.points[i + 1]
-        seg = self.cumulative[i + 1] - self.cumulative[i]
-        f = (s - self.cumulative[i]) / seg
-        return (x0 + f * (x1 - x0), y0 + f * (y1 - y0)), math.atan2(y1 - y0, x1 - x0)
+        x0, y0, dx, dy, c0, seg, heading = self._segments[self._segment_index(s)]
+        f = (s - c0) / seg
+        return (x0 + f * dx, y0 + f * dy), heading
 
 
 class Walker:
@@ -63,12 +84,19 @@ class Walker:
         self.shape.collision_type, self.shape.filter = CT_PERSON, shape_filter(CAT_PERSON)
         self.shape.friction, self.shape.elasticity = 0.5, 0.0
         space.add(self.body, self.shape)
+        self._cp = self.body._body if _lib is not None else None
 
     def drive(self, time_next_s: float, tick_s: float) -> None:
         """Set the velocity that brings the person to its path point at `time_next_s`."""
         (tx, ty), self.heading = self.path.point_at(time_next_s)
-        x, y = self.body.position
-        self.body.velocity = ((tx - x) / tick_s, (ty - y) / tick_s)
+        if self._cp is None:  # pragma: no cover - no cffi binding
+            x, y = self.body.position
+            self.body.velocity = ((tx - x) / tick_s, (ty - y) / tick_s)
+            return
+        # The C calls behind `Body.position` and `Body.velocity`, without building Vec2d
+        # values or pymunk's attribute checks (a third of the cost).
+        p = _lib.cpBodyGetPosition(self._cp)
+        _lib.cpBodySetVelocity(self._cp, ((tx - p.x) / tick_s, (ty - p.y) / tick_s))
 
     @property
     def position(self) -> Vec:
