@@ -18,15 +18,16 @@ The seed's algorithm::
 Here an operator chosen in B.2 is pushed as an *apply frame* beneath its preconditions
 (the first precondition on top, so they are met in the order written); "the last goal
 needed for an operator" is then the moment that frame reaches the top, where B.1.a
-verifies all its preconditions at once. The EMT and the task tree are built from the
-finished plan (`emt.py`, `task_tree.py`).
+verifies all its preconditions at once. The EMT (Execution Monitoring Table) and the
+task tree are built from the finished plan (`emt.py`, `task_tree.py`).
 
 What the seed left out (2.3.4), our reading:
 
 - Every choice is a choice point: which world condition a goal with open parameters
-  matches (2.3.1), which rule use achieves a goal (2.3.6 gives their order), which
-  object an open parameter takes when its operator is applied with nothing having
-  bound it (objects of its type for ``#Type``, every object of the problem for ``*``).
+  matches (2.3.1; a goal true under some binding is not also achieved anew), which
+  rule use achieves a goal (2.3.6 gives their order), which object an open parameter
+  takes when its operator is applied with nothing having bound it (objects of its type
+  for ``#Type``, every object the problem names for ``*``).
 - When B.1.a finds that a precondition met earlier has been undone, those
   preconditions are pushed again to be re-achieved (STRIPS' own remedy, "an
   alternative use of the operators to achieve the preconditions"); if that fails in

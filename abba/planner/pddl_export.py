@@ -1,4 +1,5 @@
-"""Export a planning problem (and a plan) as PDDL, to cross-check with other planners.
+"""Export a planning problem (and a plan) as PDDL (the Planning Domain Definition Language),
+to cross-check with other planners and validators.
 
 The seed's language maps onto PDDL as follows:
 

@@ -1,4 +1,5 @@
-"""The planner's output as plain immutable data: plan steps, EMT entries, the task tree.
+"""The planner's output as plain immutable data: plan steps, Execution Monitoring Table
+(EMT) entries, the task tree for the Dynamic Task Allocator (DTA).
 
 Every condition here is fully instantiated text (no ``*`` or ``#`` left); ``-`` appears
 only in DELETE lists, where it means "every matching condition" (seed 2.3.2).

@@ -109,14 +109,17 @@ class Problem:
     def objects(self) -> tuple[str, ...]:
         """Every object the problem names, in first-appearance order.
 
-        The arguments of the initial conditions, then the typed objects, then the goal's
-        exact arguments: the values a parameter that nothing else binds may take.
+        The arguments of the initial conditions, then the typed objects, the goal's exact
+        arguments and those of the operators' conditions: the values a ``*`` parameter
+        that nothing else binds may take.
         """
         seen: dict[str, None] = {}
         for cond in self.initial:
             seen.update(dict.fromkeys(cond.args))
         seen.update(dict.fromkeys(obj for obj, _ in self.types))
-        seen.update(dict.fromkeys(a for a in self.goal.args if not is_parameter(a)))
+        conds = [self.goal, *(c for op in self.operators
+                              for c in (*op.preconditions, *op.delete_list, *op.add_list))]
+        seen.update(dict.fromkeys(a for c in conds for a in c.args if not is_parameter(a)))
         return tuple(seen)
 
 
