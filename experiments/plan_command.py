@@ -11,7 +11,8 @@ the task tree. `--json` prints one object instead: ``{"found", "plan": [{"step",
 also writes the domain and problem (and the plan, when found) as PDDL.
 
 Exit status: 0 with a plan; 1 when there is none (every alternative failed, or the
-search effort limit was reached: the reason is one line on stderr); 2 on a user error
+search effort limit of 500,000 goal-stack steps was reached: the reason is one line on
+stderr); 2 on a user error
 (a syntax error names file:line:column; one line on stderr, no traceback).
 """
 

@@ -62,7 +62,7 @@ from .operator_choice import OperatorIndex, Use, rank
 from .plan import SearchOutcome, Step
 from .world_model import WorldModel
 
-DEFAULT_MAX_STEPS = 1_000_000
+DEFAULT_MAX_STEPS = 500_000          # goal-stack steps; Cranfield needs 255, 1,000 parts 15,000
 
 
 class Goal(NamedTuple):

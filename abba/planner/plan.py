@@ -14,7 +14,8 @@ from dataclasses import dataclass
 class Step:
     """One action of the linear plan (seed 2.3, step B.1.a.iii).
 
-    `bindings` are the rule's parameters and their values, in the rule's order;
+    `bindings` are the rule's parameters and their values, in the rule's order (a ``-``
+    in a precondition is an anonymous parameter, named ``-1``, ``-2``...);
     `delete` is the instantiated DELETE-LIST and `deleted` what it removed from the
     planning world model at this point of the plan.
     """
