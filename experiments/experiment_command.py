@@ -17,6 +17,7 @@ Experiment = Callable[[int, "str | None"], dict[str, Any]]
 
 EXPERIMENTS: dict[str, str] = {
     # name: "module:function"; issues add theirs (vision, planning, contingency, ...)
+    "vision": "experiments.vision_experiment:run",
 }
 
 

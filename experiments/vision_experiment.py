@@ -1,0 +1,206 @@
+"""`abba experiment vision`: Joh's vision measured on rendered frames with ground truth
+(ABBA paper, section 2.2; issue 5's figures).
+
+- `free_space_accuracy` per lighting level (1.0, 0.7, 0.5): the share of grid cells whose
+  free / not-free verdict matches the label image. A cell is truly free when under 5 %
+  of its window is anything but carpet, truly occupied from 25 %; cells in between
+  (a window on an object's edge has no right answer) and masked cells are left out, and
+  `free_space_ambiguous_fraction` says how many that was.
+- `litter_recall`: piles (6-24 particles, 2.5 cm spread) placed 0.6-2.5 m ahead, visible
+  (their centre pixel is labelled litter), found within 15 cm; `litter_false_positive_rate`:
+  detections within 2.5 m that are not within 15 cm of any litter particle.
+- `flo_position_error_m`, `flo_heading_error_deg`: mean errors of the tracked pose of Flo
+  1.5 m ahead, moving and turning, with 2 of the 10 templates occluded (painted over
+  with carpet grey) after the first second.
+
+The frames are views of the scenario's room (default `lab`) with its furniture, walls,
+people and Flo, from random poses on open floor; every draw comes from the seed.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import cv2
+import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
+
+from experiments.scenarios import resolve_scenario
+from vision import marker
+from vision.camera import CameraModel
+from vision.flo_tracker import FloTracker
+from vision.freespace import STRIDE, WINDOW, FreeSpace
+from vision.interest import InterestOperator
+from vision.render import LABELS, Renderer
+from vision.scene import CARPET, FLO_HEIGHT, Scene, SceneBuilder, flo_prism
+from world import World
+
+LIGHTS = (1.0, 0.7, 0.5)
+FRAMES_PER_LIGHT = 24
+LITTER_FRAMES = 40
+RANGE_M = 2.5
+MATCH_M = 0.15
+
+
+def _open_poses(world: World, rng: np.random.Generator, n: int,
+                clearance: float = 0.5) -> list[tuple[float, float, float]]:
+    w, h = world.scenario.size
+    out = []
+    while len(out) < n:
+        p = (float(rng.uniform(0.5, w - 0.5)), float(rng.uniform(0.5, h - 0.5)),
+             float(rng.uniform(-math.pi, math.pi)))
+        if world.distance_to_obstacles(p[:2]) >= clearance and not _near_people(world, p):
+            out.append(p)
+    return out
+
+
+def _near_people(world: World, p: tuple[float, float, float]) -> bool:
+    people = world.people_positions()
+    return bool(len(people)) and bool(np.min(np.hypot(*(people - p[:2]).T)) < 0.6)
+
+
+def _piles_ahead(world: World, pose: tuple[float, float, float], rng: np.random.Generator,
+                 n: int = 3) -> list[np.ndarray]:
+    piles: list[np.ndarray] = []
+    for _ in range(n):
+        d, a = rng.uniform(0.6, RANGE_M), rng.uniform(-0.45, 0.45)
+        c = np.array(pose[:2]) + d * np.array([math.cos(pose[2] + a), math.sin(pose[2] + a)])
+        if world.distance_to_obstacles(c) < 0.3 or not world.inside_room(c):
+            continue
+        if any(np.hypot(*(q - c)) < 0.5 for q in piles):
+            continue
+        piles.append(c)
+    return piles
+
+
+def _cell_truth(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(truly free, truly occupied) per grid cell from a label image."""
+    other = ((labels != LABELS["floor"]) & (labels != 255)).astype(np.float32)
+    h, w = other.shape
+    half = cv2.resize(other, (w // 2, h // 2), interpolation=cv2.INTER_AREA)
+    frac = sliding_window_view(half, (WINDOW, WINDOW))[::STRIDE, ::STRIDE].mean(axis=(2, 3))
+    return frac < 0.05, frac >= 0.25
+
+
+def _scene(builder: SceneBuilder, world: World, flo_pose, extra: list[np.ndarray],
+           rng: np.random.Generator) -> Scene:
+    scene = builder.scene(flo_pose)
+    heaps = [rng.normal(c, 0.025, (int(rng.integers(6, 25)), 2)) for c in extra]
+    scene.litter = np.vstack([world.litter_positions(), *heaps]) if heaps \
+        else np.asarray(world.litter_positions())
+    return scene
+
+
+def free_space(world, builder, renderer, fs, rng) -> tuple[dict[str, float], float]:
+    acc, ambiguous = {}, []
+    for light in LIGHTS:
+        right = total = 0
+        for pose in _open_poses(world, rng, FRAMES_PER_LIGHT):
+            scene = _scene(builder, world, _flo_near(world, pose, rng), _piles_ahead(
+                world, pose, rng), rng)
+            frame = renderer.render(scene, pose, light=light, truth=True)
+            seg = fs.segment(frame.image)
+            free, occupied = _cell_truth(frame.labels)
+            valid = ~seg.masked & (free | occupied)
+            right += int(np.count_nonzero(seg.free[valid] == free[valid]))
+            total += int(np.count_nonzero(valid))
+            ambiguous.append(1.0 - valid.sum() / max((~seg.masked).sum(), 1))
+        acc[f"{light:.1f}"] = round(right / total, 4)
+    return acc, round(float(np.mean(ambiguous)), 4)
+
+
+def _flo_near(world: World, pose, rng) -> tuple[float, float, float] | None:
+    """Flo somewhere 1-3 m ahead on open floor, half the time."""
+    if rng.random() < 0.5:
+        return None
+    d, a = rng.uniform(1.0, 3.0), rng.uniform(-0.4, 0.4)
+    x, y = pose[0] + d * math.cos(pose[2] + a), pose[1] + d * math.sin(pose[2] + a)
+    if world.distance_to_obstacles((x, y)) < 0.3:
+        return None
+    return (x, y, float(rng.uniform(-math.pi, math.pi)))
+
+
+def litter(world, builder, renderer, fs, camera, rng) -> tuple[float, float, int]:
+    op = InterestOperator(camera, fs.grid)
+    found = missed = false = near = 0
+    for pose in _open_poses(world, rng, LITTER_FRAMES):
+        piles = _piles_ahead(world, pose, rng)
+        scene = _scene(builder, world, _flo_near(world, pose, rng), piles, rng)
+        frame = renderer.render(scene, pose, truth=True)
+        dets = op.detect(fs.segment(frame.image), fs.threshold, pose)
+        at = np.array([d.world for d in dets]).reshape(-1, 2)
+        for c in piles:
+            px, inside = camera.world_to_pixels(pose, np.array([[c[0], c[1], 0.0]]))
+            if not inside[0] or frame.labels[int(px[0, 1]), int(px[0, 0])] != LABELS["litter"]:
+                continue
+            hit = len(at) and np.min(np.hypot(*(at - c).T)) < MATCH_M
+            found, missed = found + bool(hit), missed + (not hit)
+        for d in dets:
+            if math.hypot(d.world[0] - pose[0], d.world[1] - pose[1]) > RANGE_M:
+                continue
+            near += 1
+            false += np.min(np.hypot(*(scene.litter - np.array(d.world)).T)) > MATCH_M
+    return found / max(found + missed, 1), false / max(near, 1), found + missed
+
+
+def flo_tracking(camera, rng, frames: int = 60, occlude: tuple[int, ...] = (0, 5)
+                 ) -> tuple[float, float, int]:
+    """Mean position (m) and heading (deg) errors of the tracked pose, Flo about 1.5 m
+    ahead, after the first second; frames where it was lost count in the third value."""
+    renderer = Renderer(camera, (12.0, 12.0), rng)
+    tracker = FloTracker(camera)
+    cam = (6.0, 6.0, 0.0)
+    light = 0.7
+    pos, head, lost = [], [], 0
+    phase = rng.uniform(0, 2 * math.pi)
+    for k in range(frames):
+        t = 0.1 * k
+        flo = (cam[0] + 1.5 + 0.1 * math.sin(0.5 * t + phase),
+               cam[1] + 0.4 * math.sin(0.3 * t + phase), phase + 0.25 * t)
+        scene = Scene(solids=[flo_prism(flo)], flo_pose=flo, size=(12.0, 12.0))
+        image = renderer.render(scene, cam, light=light).image
+        if k >= 10:
+            pts = marker.to_world(flo, marker.TEMPLATE_POINTS[list(occlude)])
+            px, _ = camera.world_to_pixels(cam, np.column_stack([pts, np.full(len(pts),
+                                                                              FLO_HEIGHT)]))
+            for u, v in px:
+                image[int(v) - 6:int(v) + 7, int(u) - 7:int(u) + 8] = CARPET * light
+        est = tracker.update(image, CARPET * light)
+        if k < 10:
+            continue
+        if est is None:
+            lost += 1
+            continue
+        pos.append(math.hypot(est.x - (flo[0] - cam[0]), est.y - (flo[1] - cam[1])))
+        head.append(abs(math.degrees(math.remainder(est.heading - flo[2], 2 * math.pi))))
+    return float(np.mean(pos)), float(np.mean(head)), lost
+
+
+def run(seed: int, scenario: str | None) -> dict[str, Any]:
+    """The vision figures for one seed (the scenario's room, default `lab`)."""
+    rng = np.random.default_rng(seed)
+    world_rng, cal_rng, render_rng, draw_rng, flo_rng = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(5))
+    del rng
+    world = World(resolve_scenario(scenario or "lab"), world_rng)
+    camera = CameraModel()
+    fs = FreeSpace.calibrate(camera, cal_rng)
+    renderer = Renderer(camera, world.scenario.size, render_rng)
+    builder = SceneBuilder(world)
+    accuracy, ambiguous = free_space(world, builder, renderer, fs, draw_rng)
+    recall, fp_rate, piles = litter(world, builder, renderer, fs, camera, draw_rng)
+    pos_err, head_err, lost = flo_tracking(camera, flo_rng)
+    return {
+        "seed": seed,
+        "scenario": world.scenario.name,
+        "free_space_accuracy": accuracy,
+        "free_space_ambiguous_fraction": ambiguous,
+        "free_space_threshold": round(fs.threshold, 3),
+        "litter_recall": round(recall, 4),
+        "litter_false_positive_rate": round(fp_rate, 4),
+        "litter_piles_in_view": piles,
+        "flo_position_error_m": round(pos_err, 4),
+        "flo_heading_error_deg": round(head_err, 3),
+        "flo_frames_lost": lost,
+    }

@@ -1,0 +1,182 @@
+"""Joh's camera as geometry: intrinsics, radial lens distortion, pose and plane homographies.
+
+Frames (SI units): the world is the lab's floor plane (x east, y north, z up). The camera
+sits `height` above the floor at a planar pose (x, y, heading), tilted down by `tilt`;
+its own frame has x to the right, y down and z along the optical axis, so a point in
+camera coordinates (xc, yc, zc) projects to the *ideal* pixel
+`(fx * xc / zc + cx, fy * yc / zc + cy)`.
+
+Lens distortion is radial and given the way the renderer needs it: a distorted image
+point with normalised coordinates `d` (pixels minus centre, over focal length) shows the
+ideal point `u = d * (1 + k1 |d|^2)`. `k1 > 0` is barrel distortion (the edges of the
+frame squeezed inwards). Going from a distorted pixel to the floor is then a closed form
+(`undistort`) and only the way back (`distort`, used to draw predictions and ground
+truth) needs a few fixed-point iterations.
+
+Every horizontal plane z = h maps to the ideal image by one homography
+(`plane_homography(pose, h)`): the floor (h = 0) for the carpet, the top of Flo for its
+marker pattern.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+WIDTH = 320
+HEIGHT = 240
+
+
+@dataclass(frozen=True)
+class CameraModel:
+    """A pin-hole camera with radial distortion, mounted on a robot (m, rad).
+
+    `fov` is the horizontal field of view of the ideal image; `k1` the radial distortion
+    coefficient; `height` and `tilt` (down from horizontal) of the mount; `max_range` the
+    floor distance (m) beyond which pixels are masked (the carpet there is below a pixel).
+    """
+
+    width: int = WIDTH
+    height_px: int = HEIGHT
+    fov: float = math.radians(60.0)
+    k1: float = 0.08
+    height: float = 0.60
+    tilt: float = math.radians(30.0)
+    max_range: float = 4.5
+
+    @property
+    def focal(self) -> float:
+        """Focal length in pixels (square pixels)."""
+        return 0.5 * self.width / math.tan(0.5 * self.fov)
+
+    @property
+    def centre(self) -> tuple[float, float]:
+        return 0.5 * (self.width - 1), 0.5 * (self.height_px - 1)
+
+    def intrinsics(self) -> np.ndarray:
+        """The 3 x 3 camera matrix K of the ideal image."""
+        f = self.focal
+        cx, cy = self.centre
+        return np.array([[f, 0.0, cx], [0.0, f, cy], [0.0, 0.0, 1.0]])
+
+    # -- pose ------------------------------------------------------------------------
+
+    def rotation(self, heading: float) -> np.ndarray:
+        """World-to-camera rotation (rows: camera x right, y down, z optical axis)."""
+        c, s = math.cos(heading), math.sin(heading)
+        ct, st = math.cos(self.tilt), math.sin(self.tilt)
+        forward = np.array([c, s, 0.0])
+        up = np.array([0.0, 0.0, 1.0])
+        right = np.array([s, -c, 0.0])
+        axis = ct * forward - st * up
+        down = -(st * forward + ct * up)
+        return np.vstack([right, down, axis])
+
+    def centre_3d(self, pose: tuple[float, float, float]) -> np.ndarray:
+        return np.array([pose[0], pose[1], self.height])
+
+    def plane_homography(self, pose: tuple[float, float, float], h: float = 0.0) -> np.ndarray:
+        """Homography from points (x, y) of the world plane z = h to ideal pixels."""
+        r = self.rotation(pose[2])
+        t = -r @ self.centre_3d(pose)
+        m = np.column_stack([r[:, 0], r[:, 1], r[:, 2] * h + t])
+        return self.intrinsics() @ m
+
+    def to_camera(self, pose: tuple[float, float, float], points: np.ndarray) -> np.ndarray:
+        """World points (n, 3) in camera coordinates (n, 3)."""
+        r = self.rotation(pose[2])
+        return (np.asarray(points, dtype=float) - self.centre_3d(pose)) @ r.T
+
+    def project_ideal(self, cam_points: np.ndarray) -> np.ndarray:
+        """Camera-frame points (n, 3) with z > 0 to ideal pixels (n, 2)."""
+        f = self.focal
+        cx, cy = self.centre
+        z = cam_points[:, 2]
+        return np.column_stack([f * cam_points[:, 0] / z + cx, f * cam_points[:, 1] / z + cy])
+
+    # -- distortion ------------------------------------------------------------------
+
+    def undistort(self, pixels: np.ndarray) -> np.ndarray:
+        """Distorted pixels (n, 2) to the ideal pixels they show (closed form)."""
+        f = self.focal
+        c = np.array(self.centre)
+        d = (np.asarray(pixels, dtype=float) - c) / f
+        r2 = np.sum(d * d, axis=-1, keepdims=True)
+        return d * (1.0 + self.k1 * r2) * f + c
+
+    def distort(self, ideal: np.ndarray, iterations: int = 6) -> np.ndarray:
+        """Ideal pixels (n, 2) to distorted pixels: invert `undistort` by fixed point."""
+        f = self.focal
+        c = np.array(self.centre)
+        u = (np.asarray(ideal, dtype=float) - c) / f
+        d = u.copy()
+        for _ in range(iterations):
+            r2 = np.sum(d * d, axis=-1, keepdims=True)
+            d = u / (1.0 + self.k1 * r2)
+        return d * f + c
+
+    def distortion_maps(self, margin: int) -> tuple[np.ndarray, np.ndarray]:
+        """`cv2.remap` maps: for every distorted pixel, where in an ideal canvas padded by
+        `margin` pixels on each side its value lies."""
+        v, u = np.mgrid[0:self.height_px, 0:self.width].astype(float)
+        ideal = self.undistort(np.stack([u.ravel(), v.ravel()], axis=1)) + margin
+        shape = (self.height_px, self.width)
+        return (ideal[:, 0].reshape(shape).astype(np.float32),
+                ideal[:, 1].reshape(shape).astype(np.float32))
+
+    # -- image to plane --------------------------------------------------------------
+
+    def pixels_to_plane(self, pose: tuple[float, float, float], pixels: np.ndarray,
+                        h: float = 0.0) -> np.ndarray:
+        """Distorted pixels (n, 2) to world points (n, 2) on the plane z = h; rows whose
+        ray does not meet the plane in front of the camera come out NaN."""
+        ideal = self.undistort(np.asarray(pixels, dtype=float).reshape(-1, 2))
+        hom = np.linalg.inv(self.plane_homography(pose, h))
+        p = np.column_stack([ideal, np.ones(len(ideal))]) @ hom.T
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xy = p[:, :2] / p[:, 2:3]
+        # a ray above the plane's horizon meets it behind the camera: w flips sign
+        behind = self._behind(pose, ideal, h)
+        xy[behind] = np.nan
+        return xy
+
+    def _behind(self, pose: tuple[float, float, float], ideal: np.ndarray,
+                h: float) -> np.ndarray:
+        f = self.focal
+        cx, cy = self.centre
+        rays = np.column_stack([(ideal[:, 0] - cx) / f, (ideal[:, 1] - cy) / f,
+                                np.ones(len(ideal))])
+        world_dz = rays @ self.rotation(pose[2])[:, 2]
+        # the plane lies (h - camera height) below: the ray must head towards it
+        return world_dz * (h - self.height) <= 1e-9
+
+    def horizon_mask(self) -> np.ndarray:
+        """True where a pixel's ray misses the floor or meets it beyond `max_range`
+        (the same for every pose: the camera is fixed on the robot)."""
+        v, u = np.mgrid[0:self.height_px, 0:self.width].astype(float)
+        xy = self.pixels_to_plane((0.0, 0.0, 0.0), np.column_stack([u.ravel(), v.ravel()]))
+        dist = np.hypot(xy[:, 0], xy[:, 1])
+        bad = ~np.isfinite(dist) | (dist > self.max_range)
+        return bad.reshape(self.height_px, self.width)
+
+    def world_to_pixels(self, pose: tuple[float, float, float], points: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray]:
+        """World points (n, 3) to distorted pixels (n, 2) and a mask of those in front of
+        the camera and inside the frame."""
+        cam = self.to_camera(pose, points)
+        front = cam[:, 2] > 0.05
+        px = np.full((len(cam), 2), np.nan)
+        if front.any():
+            px[front] = self.distort(self.project_ideal(cam[front]))
+        inside = front & (px[:, 0] >= 0) & (px[:, 0] <= self.width - 1) \
+            & (px[:, 1] >= 0) & (px[:, 1] <= self.height_px - 1)
+        return px, inside
+
+
+def relative(pose: tuple[float, float, float], xy: np.ndarray) -> np.ndarray:
+    """World points (n, 2) in the frame of `pose` (x forward, y left)."""
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    d = np.asarray(xy, dtype=float).reshape(-1, 2) - np.array(pose[:2])
+    return np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])

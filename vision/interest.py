@@ -1,0 +1,141 @@
+"""The interest operator: isolated, litter-coloured objects in the correlation grid
+(ABBA paper, section 2.2, Figures 4b and 5).
+
+A pile of litter has no definite shape, so no template finds it; instead, a zero-crossing
+(Laplacian of Gaussian) convolution over the normalised correlation grid responds to
+small isolated bumps of bad matching, and the blob each bump belongs to is bounded by
+the response's zero crossings. A blob is kept when:
+
+- it holds at least one window that is not free space and its response is a clear peak
+  (`min_response`): an isolated object, not the flank of a large one;
+- it is roughly litter-coloured: bright pixels (`litter_min` times the carpet's
+  brightness) are among the windows it covers;
+- its extent on the floor is right for litter (`max_size_m`): Flo's pattern, furniture,
+  people and walls are rejected as too big (books are not: the bump sensor catches them).
+
+Its position is the centroid of its litter-coloured pixels, taken from image to floor
+coordinates through the camera's floor homography (and lens model).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from vision.camera import CameraModel
+from vision.freespace import Grid, Segmentation
+
+_CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+
+
+@dataclass(frozen=True)
+class Detection:
+    """A litter candidate: image position (full-resolution, distorted pixels), floor
+    position in the world (m), in the camera's frame (x forward, y left; m), and size."""
+
+    pixel: tuple[float, float]
+    world: tuple[float, float]
+    local: tuple[float, float]
+    pixels: int
+    size_m: float
+
+
+@dataclass(frozen=True)
+class InterestParams:
+    sigma: float = 0.7
+    min_response: float = 1.0
+    litter_min: float = 1.6
+    min_pixels: int = 2
+    max_size_m: float = 0.30
+    max_cells: int = 40
+    clip: float = 4.0
+    pattern_dark: float = 0.3
+
+
+class InterestOperator:
+    """Finds litter candidates in a segmented frame."""
+
+    def __init__(self, camera: CameraModel, grid: Grid,
+                 params: InterestParams | None = None) -> None:
+        self.camera = camera
+        self.grid = grid
+        self.params = params or InterestParams()
+
+    def response(self, seg: Segmentation, threshold: float) -> np.ndarray:
+        """Negative Laplacian of Gaussian of the grid, values clipped at `clip` times the
+        threshold so a large object's interior is a flat plateau."""
+        g = np.minimum(seg.value, self.params.clip * threshold).astype(np.float32)
+        g[seg.masked] = 0.0
+        smooth = cv2.GaussianBlur(g, (0, 0), self.params.sigma)
+        return -cv2.Laplacian(smooth, cv2.CV_32F, ksize=3)
+
+    def detect(self, seg: Segmentation, threshold: float,
+               pose: tuple[float, float, float]) -> list[Detection]:
+        """Litter candidates of one frame seen from camera `pose`.
+
+        Candidates are the connected litter-coloured regions of the half-resolution image
+        under windows that are not free space; a region is kept where the LoG response
+        of its windows peaks (`min_response`) and its floor extent is litter-sized."""
+        p, g = self.params, self.grid
+        occupied = ~seg.free & ~seg.masked
+        if not occupied.any():
+            return []
+        resp = self.response(seg, threshold)
+        bright = seg.half >= p.litter_min
+        # litter-coloured pixels joined by very dark ones: Flo's pattern comes out as one
+        # region, the size of the pattern, instead of many small white pieces
+        grown = (bright | (seg.half <= p.pattern_dark)).astype(np.uint8)
+        # a pile's particles lie a pixel or two apart: one dilation makes them one region
+        grown = cv2.dilate(grown, _CROSS)
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(grown, connectivity=8)
+        out = []
+        rows, cols = g.rows - 1, g.cols - 1
+        for k in range(1, n):
+            x, y, w, h, area = stats[k].tolist()
+            if area < p.min_pixels or w * h > 4 * p.max_cells * g.stride ** 2:
+                continue
+            region = labels[y:y + h, x:x + w] == k
+            lit = region & bright[y:y + h, x:x + w]
+            vv, uu = np.nonzero(lit)
+            if len(uu) < p.min_pixels:
+                continue
+            cu, cv = uu.mean() + x, vv.mean() + y
+            i = min(max(int(round((cv - g.window / 2) / g.stride)), 0), rows)
+            j = min(max(int(round((cu - g.window / 2) / g.stride)), 0), cols)
+            cells = (slice(max(i - 1, 0), i + 2), slice(max(j - 1, 0), j + 2))
+            if not occupied[cells].any() or float(resp[cells].max()) < p.min_response:
+                continue
+            det = self._locate(pose, region, lit, x, y)
+            if det is not None:
+                out.append(det)
+        return out
+
+    def _locate(self, pose: tuple[float, float, float], region: np.ndarray, lit: np.ndarray,
+                x: int, y: int) -> Detection | None:
+        """Centroid of the litter-coloured pixels of a region and the region's floor
+        extent (half-resolution pixels, offset x, y)."""
+        vv, uu = np.nonzero(lit)
+        # half-resolution pixel centres to full-resolution pixels
+        us, vs = (uu + x) * 2.0 + 0.5, (vv + y) * 2.0 + 0.5
+        centre = np.array([[us.mean(), vs.mean()]])
+        rv, ru = np.nonzero(region)
+        ru, rv = (ru + x) * 2.0 + 0.5, (rv + y) * 2.0 + 0.5
+        ends = np.array([[ru.min(), rv.min()], [ru.max(), rv.max()],
+                         [ru.min(), rv.max()], [ru.max(), rv.min()]])
+        floor = self.camera.pixels_to_plane(pose, np.vstack([centre, ends]), 0.0)
+        if not np.isfinite(floor).all():
+            return None
+        size = float(max(np.ptp(floor[1:, 0]), np.ptp(floor[1:, 1])))
+        if size > self.params.max_size_m:
+            return None
+        local = _local(pose, floor[0])
+        return Detection((float(centre[0, 0]), float(centre[0, 1])),
+                         (float(floor[0, 0]), float(floor[0, 1])), local, len(uu), size)
+
+
+def _local(pose: tuple[float, float, float], xy: np.ndarray) -> tuple[float, float]:
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    dx, dy = float(xy[0] - pose[0]), float(xy[1] - pose[1])
+    return c * dx + s * dy, -s * dx + c * dy

@@ -1,0 +1,254 @@
+"""Rendering Joh's camera frame (320 x 240, grey levels) from a `Scene`.
+
+One frame, in order:
+
+1. the floor: litter is painted into a copy of the carpet texture (1 cm texels; only the
+   texels painted last frame are restored first), and the texture goes into an ideal
+   (undistorted) canvas padded by `MARGIN` pixels with **one floor homography**
+   (`cv2.warpPerspective`), so the carpet and the litter on it are in perspective;
+2. the solids, walls first, then the rest far to near (painter's order): each is a
+   convex prism, whose image is the convex hull of its projected corners (after cutting
+   its edges at the near plane), filled with its albedo; Flo's marker pattern is warped
+   onto its top by the homography of the plane z = `FLO_HEIGHT`;
+3. radial lens distortion (one `cv2.remap` with maps fixed per camera), vignetting and
+   the lighting level, sensor noise (a crop of a pre-drawn noise bank at a random offset,
+   so a frame costs no fresh normal draws), clipping to [0, 1];
+4. the horizon mask: pixels whose ray misses the floor or meets it beyond the camera's
+   `max_range` are set to 0 and flagged in `Renderer.mask` (they hold no carpet to match).
+
+With `truth=True` the renderer also draws a label image (0 floor, 1 litter, 2 obstacle,
+3 book, 4 Flo) through the same steps, for the ground truth of the vision experiment.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from vision import marker
+from vision.camera import CameraModel
+from vision.scene import CARPET, FLO_HEIGHT, LITTER, LITTER_RADIUS, Prism, Scene
+
+MARGIN = 16
+TEXEL = 0.01
+"""Carpet texture resolution (m per texel)."""
+TEXTURE_PAD = 1.0
+"""The carpet extends this far beyond the room (under door recesses and walls)."""
+NEAR = 0.05
+LABELS = {"floor": 0, "litter": 1, "obstacle": 2, "book": 3, "flo": 4}
+_FILL_SHIFT = 4
+
+
+def carpet_texture(size: tuple[float, float], rng: np.random.Generator,
+                   contrast: float = 0.07) -> np.ndarray:
+    """A stationary carpet texture (float32) covering the room plus `TEXTURE_PAD`: fine
+    blurred noise (fibres) over a faint coarser weave, mean `CARPET`."""
+    w = int(round((size[0] + 2 * TEXTURE_PAD) / TEXEL))
+    h = int(round((size[1] + 2 * TEXTURE_PAD) / TEXEL))
+    fine = cv2.GaussianBlur(rng.standard_normal((h, w)).astype(np.float32), (0, 0), 0.8)
+    coarse = cv2.GaussianBlur(rng.standard_normal((h, w)).astype(np.float32), (0, 0), 3.0)
+    tex = fine / fine.std() + 0.5 * coarse / coarse.std()
+    tex *= contrast / tex.std()
+    return (CARPET + tex).astype(np.float32)
+
+
+@dataclass
+class Frame:
+    """One rendered frame: `image` float32 (240, 320) in [0, 1], the camera `pose` it was
+    taken from, and (with truth) the `labels` image."""
+
+    image: np.ndarray
+    pose: tuple[float, float, float]
+    labels: np.ndarray | None = None
+
+
+class Renderer:
+    """Renders frames for one camera over one room's carpet."""
+
+    def __init__(self, camera: CameraModel, room_size: tuple[float, float],
+                 rng: np.random.Generator, noise_std: float = 0.01,
+                 vignetting: float = 0.08) -> None:
+        self.camera = camera
+        self.rng = rng
+        self.carpet = carpet_texture(room_size, rng)
+        self._floor = self.carpet.copy()
+        self._painted: np.ndarray = np.zeros(0, dtype=np.intp)
+        self._label_floor = np.zeros(self.carpet.shape, dtype=np.uint8)
+        self.canvas_size = (camera.width + 2 * MARGIN, camera.height_px + 2 * MARGIN)
+        self.map_x, self.map_y = camera.distortion_maps(MARGIN)
+        self.mask = camera.horizon_mask()
+        v, u = np.mgrid[0:camera.height_px, 0:camera.width].astype(np.float32)
+        cx, cy = camera.centre
+        r2 = ((u - cx) ** 2 + (v - cy) ** 2) / (cx * cx + cy * cy)
+        self._keep = (~self.mask).astype(np.float32)
+        self.vignette = ((1.0 - vignetting * r2) * self._keep).astype(np.float32)
+        h, w = camera.height_px, camera.width
+        self._noise = (noise_std * rng.standard_normal((2 * h, 2 * w))).astype(np.float32)
+        self._pattern = marker.texture()
+        texel = np.array([[1.0 / TEXEL, 0.0, TEXTURE_PAD / TEXEL - 0.5],
+                          [0.0, 1.0 / TEXEL, TEXTURE_PAD / TEXEL - 0.5], [0.0, 0.0, 1.0]])
+        self._world_to_texel = texel
+        self._texel_to_world = np.linalg.inv(texel)
+
+    # -- public ----------------------------------------------------------------------
+
+    def render(self, scene: Scene, pose: tuple[float, float, float], light: float = 1.0,
+               truth: bool = False) -> Frame:
+        """The frame seen from camera `pose` (x, y, heading) under lighting `light`."""
+        canvas_h = self._canvas_floor(scene, pose, self._paint_litter(scene.litter))
+        labels = self._label_canvas(scene, pose) if truth else None
+        prisms = self._draw_order(scene, pose)
+        for prism, hull in zip(prisms, self._outlines(prisms, pose), strict=True):
+            if hull is None:
+                continue
+            cv2.fillConvexPoly(canvas_h, hull, float(prism.albedo), cv2.LINE_8, _FILL_SHIFT)
+            if labels is not None:
+                cv2.fillConvexPoly(labels, hull, LABELS[prism.kind], cv2.LINE_8, _FILL_SHIFT)
+            if prism.kind == "flo" and scene.flo_pose is not None:
+                self._draw_pattern(canvas_h, scene.flo_pose, pose)
+        image = cv2.remap(canvas_h, self.map_x, self.map_y, cv2.INTER_LINEAR)
+        h, w = image.shape
+        oy, ox = self.rng.integers(0, h), self.rng.integers(0, w)
+        # light * vignetting + noise, clipped to [0, 1], masked (the keep mask is in the
+        # vignette and the noise is masked after): cv2 calls, each one pass
+        cv2.multiply(image, self.vignette, dst=image, scale=float(light))
+        cv2.add(image, self._noise[oy:oy + h, ox:ox + w], dst=image)
+        cv2.threshold(image, 1.0, 1.0, cv2.THRESH_TRUNC, dst=image)
+        cv2.max(image, 0.0, dst=image)
+        cv2.multiply(image, self._keep, dst=image)
+        if labels is not None:
+            labels = cv2.remap(labels, self.map_x, self.map_y, cv2.INTER_NEAREST)
+            labels[self.mask] = 255
+        return Frame(image, pose, labels)
+
+    # -- the floor -------------------------------------------------------------------
+
+    def _paint_litter(self, litter: np.ndarray) -> np.ndarray:
+        """Paint the particles into the floor texture (a disc of texels each), restoring
+        what was painted last frame; returns the painted texel indices."""
+        flat = self._floor.reshape(-1)
+        if len(self._painted):
+            flat[self._painted] = self.carpet.reshape(-1)[self._painted]
+        if len(litter) == 0:
+            self._painted = np.zeros(0, dtype=np.intp)
+            return self._painted
+        t = np.column_stack([litter, np.ones(len(litter))]) @ self._world_to_texel.T
+        r = LITTER_RADIUS / TEXEL
+        k = int(np.ceil(r))
+        dy, dx = np.mgrid[-k:k + 1, -k:k + 1]
+        inside = (dx * dx + dy * dy) <= (r + 0.3) ** 2
+        dx, dy = dx[inside], dy[inside]
+        cx = np.rint(t[:, 0]).astype(np.intp)[:, None] + dx
+        cy = np.rint(t[:, 1]).astype(np.intp)[:, None] + dy
+        h, w = self._floor.shape
+        ok = (cx >= 0) & (cx < w) & (cy >= 0) & (cy < h)
+        idx = (cy * w + cx)[ok]            # repeats are harmless: every one is litter
+        flat[idx] = LITTER
+        self._painted = idx
+        return idx
+
+    def _floor_homography(self, pose: tuple[float, float, float]) -> np.ndarray:
+        """Texel coordinates -> padded ideal canvas pixels."""
+        shift = np.array([[1.0, 0.0, MARGIN], [0.0, 1.0, MARGIN], [0.0, 0.0, 1.0]])
+        return shift @ self.camera.plane_homography(pose, 0.0) @ self._texel_to_world
+
+    def _canvas_floor(self, scene: Scene, pose: tuple[float, float, float],
+                      painted: np.ndarray) -> np.ndarray:
+        return cv2.warpPerspective(self._floor, self._floor_homography(pose),
+                                   self.canvas_size, flags=cv2.INTER_LINEAR,
+                                   borderMode=cv2.BORDER_CONSTANT, borderValue=CARPET)
+
+    def _label_canvas(self, scene: Scene, pose: tuple[float, float, float]) -> np.ndarray:
+        lab = self._label_floor.reshape(-1)
+        lab[:] = LABELS["floor"]
+        lab[self._painted] = LABELS["litter"]
+        return cv2.warpPerspective(self._label_floor, self._floor_homography(pose),
+                                   self.canvas_size, flags=cv2.INTER_NEAREST,
+                                   borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+
+    # -- solids ----------------------------------------------------------------------
+
+    def _draw_order(self, scene: Scene, pose: tuple[float, float, float]) -> list[Prism]:
+        """Walls first (nothing in the room is behind them), then far to near."""
+        solids = scene.solids
+        if solids:
+            d = np.array([s.centre for s in solids]) - np.array(pose[:2])
+            order = np.argsort(-(d[:, 0] ** 2 + d[:, 1] ** 2), kind="stable")
+            solids = [solids[i] for i in order.tolist()]
+        return list(scene.walls) + solids
+
+    def _outlines(self, prisms: list[Prism], pose: tuple[float, float, float]
+                  ) -> list[np.ndarray | None]:
+        """Convex hulls (k, 2) of the prisms' projections in canvas pixels (fixed point
+        for `cv2.fillConvexPoly`), None for those behind the camera or out of view. All
+        vertices go through the camera transform in one matrix product."""
+        if not prisms:
+            return []
+        counts = [len(p.vertices) for p in prisms]
+        cam = self.camera.to_camera(pose, np.vstack([p.vertices for p in prisms]))
+        z = cam[:, 2]
+        f = self.camera.focal
+        cx, cy = self.camera.centre
+        with np.errstate(divide="ignore", invalid="ignore"):
+            px = np.column_stack([f * cam[:, 0] / z + cx + MARGIN,
+                                  f * cam[:, 1] / z + cy + MARGIN])
+        w, h = self.canvas_size
+        out: list[np.ndarray | None] = []
+        start = 0
+        for n in counts:
+            sl = slice(start, start + n)
+            start += n
+            front = z[sl] > NEAR
+            if not front.any():
+                out.append(None)
+                continue
+            pts = px[sl][front]
+            if not front.all():
+                pts = np.vstack([pts, self._near_cuts(cam[sl], front)])
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            if hi[0] < 0 or lo[0] > w or hi[1] < 0 or lo[1] > h:
+                out.append(None)
+                continue
+            np.clip(pts, -4 * w, 4 * w, out=pts)
+            hull = cv2.convexHull(pts.astype(np.float32)).reshape(-1, 2)
+            out.append(np.rint(hull * (1 << _FILL_SHIFT)).astype(np.int32))
+        return out
+
+    def _near_cuts(self, cam: np.ndarray, front: np.ndarray) -> np.ndarray:
+        """Where the prism's edges cross the near plane, projected (canvas pixels)."""
+        k = len(cam) // 2
+        ring = np.arange(k)
+        a = np.concatenate([ring, ring + k, ring])
+        b = np.concatenate([(ring + 1) % k, (ring + 1) % k + k, ring + k])
+        cross = front[a] != front[b]
+        za, zb = cam[a[cross], 2], cam[b[cross], 2]
+        s = ((NEAR - za) / (zb - za))[:, None]
+        return self.camera.project_ideal(cam[a[cross]] + s * (cam[b[cross]] - cam[a[cross]])
+                                         ) + MARGIN
+
+    def _draw_pattern(self, canvas: np.ndarray, flo_pose: tuple[float, float, float],
+                      pose: tuple[float, float, float]) -> None:
+        """Warp Flo's pattern onto its top, into the bounding box it covers only."""
+        shift = np.array([[1.0, 0.0, MARGIN], [0.0, 1.0, MARGIN], [0.0, 0.0, 1.0]])
+        h_top = (shift @ self.camera.plane_homography(pose, FLO_HEIGHT)
+                 @ marker.flo_to_world(flo_pose) @ np.linalg.inv(marker.flo_to_texel()))
+        sx, sy = marker.SIZE
+        corners = marker.to_world(flo_pose, np.array(
+            [[sx / 2, sy / 2], [-sx / 2, sy / 2], [-sx / 2, -sy / 2], [sx / 2, -sy / 2]]))
+        cam = self.camera.to_camera(pose, np.column_stack([corners, np.full(4, FLO_HEIGHT)]))
+        if (cam[:, 2] <= NEAR).any():
+            return
+        px = self.camera.project_ideal(cam) + MARGIN
+        w, h = self.canvas_size
+        x0, y0 = np.floor(px.min(axis=0)).astype(int)
+        x1, y1 = np.ceil(px.max(axis=0)).astype(int) + 1
+        x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, w), min(y1, h)
+        if x1 <= x0 or y1 <= y0:
+            return
+        roi = canvas[y0:y1, x0:x1].copy()
+        move = np.array([[1.0, 0.0, -x0], [0.0, 1.0, -y0], [0.0, 0.0, 1.0]])
+        cv2.warpPerspective(self._pattern, move @ h_top, (x1 - x0, y1 - y0), dst=roi,
+                            flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_TRANSPARENT)
+        canvas[y0:y1, x0:x1] = roi
