@@ -28,6 +28,7 @@ from vision.camera import CameraModel
 from vision.freespace import Grid, Segmentation
 
 _CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+_SQUARE = np.ones((3, 3), np.uint8)
 
 
 @dataclass(frozen=True)
@@ -89,23 +90,24 @@ class InterestOperator:
         grown = (bright | (seg.half <= p.pattern_dark)).astype(np.uint8)
         # a pile's particles lie a pixel or two apart: one dilation makes them one region
         grown = cv2.dilate(grown, _CROSS)
-        n, labels, stats, _ = cv2.connectedComponentsWithStats(grown, connectivity=8)
+        n, labels, stats, cents = cv2.connectedComponentsWithStats(grown, connectivity=8)
+        if n < 2:
+            return []
+        # screen every region at once by the cells around its centre: most are single
+        # particles in free windows, or pieces of big objects, and need no closer look
+        peak = cv2.dilate(np.where(occupied, resp, -np.inf).astype(np.float32), _SQUARE)
+        i = np.clip(np.rint((cents[1:, 1] - g.window / 2) / g.stride), 0, g.rows - 1)
+        j = np.clip(np.rint((cents[1:, 0] - g.window / 2) / g.stride), 0, g.cols - 1)
+        area = stats[1:, cv2.CC_STAT_AREA]
+        box = stats[1:, cv2.CC_STAT_WIDTH] * stats[1:, cv2.CC_STAT_HEIGHT]
+        keep = (peak[i.astype(int), j.astype(int)] >= p.min_response) \
+            & (area >= p.min_pixels) & (box <= 4 * p.max_cells * g.stride ** 2)
         out = []
-        rows, cols = g.rows - 1, g.cols - 1
-        for k in range(1, n):
-            x, y, w, h, area = stats[k].tolist()
-            if area < p.min_pixels or w * h > 4 * p.max_cells * g.stride ** 2:
-                continue
+        for k in (np.flatnonzero(keep) + 1).tolist():
+            x, y, w, h, _ = stats[k].tolist()
             region = labels[y:y + h, x:x + w] == k
             lit = region & bright[y:y + h, x:x + w]
-            vv, uu = np.nonzero(lit)
-            if len(uu) < p.min_pixels:
-                continue
-            cu, cv = uu.mean() + x, vv.mean() + y
-            i = min(max(int(round((cv - g.window / 2) / g.stride)), 0), rows)
-            j = min(max(int(round((cu - g.window / 2) / g.stride)), 0), cols)
-            cells = (slice(max(i - 1, 0), i + 2), slice(max(j - 1, 0), j + 2))
-            if not occupied[cells].any() or float(resp[cells].max()) < p.min_response:
+            if np.count_nonzero(lit) < p.min_pixels:
                 continue
             det = self._locate(pose, region, lit, x, y)
             if det is not None:
