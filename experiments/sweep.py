@@ -372,7 +372,7 @@ class DaskBackend:
 
         try:
             client = Client(address, timeout="10s")
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:
             raise SweepError(f"--scheduler {address}: cannot connect: {exc}") from None
         backend = cls(client, None, f"Dask scheduler {address}")
         backend.description += f", {backend.workers} workers"
@@ -446,31 +446,45 @@ class ResultsStore:
         self.rows: dict[str, dict[str, Any]] = {}
         self.min_interval_s = min_interval_s
         self.opened = False
+        self.leading: list[str] = list(META_COLUMNS)
+        self._spec_text = ""
         self._dirty = False
         self._last_write = -math.inf
         self._write_cost = 0.0
 
     def open(self, spec: dict[str, Any], resume: bool) -> None:
-        """Start (or with `resume`, continue) the sweep `spec` in the folder; reads back
-        the rows already there. Raises SweepError if the folder holds another sweep."""
+        """Check that the folder can take the sweep `spec` (empty, or with `resume` the
+        same sweep) and read back its rows; nothing is written until `begin`. Raises
+        SweepError naming --out."""
         self.opened = True
+        self._spec_text = yaml.safe_dump(spec, sort_keys=True)
         if self.out.exists() and not self.out.is_dir():
             raise SweepError(f"--out {self.out}: exists and is not a folder")
-        text = yaml.safe_dump(spec, sort_keys=True)
-        if self.spec.exists() or self.parquet.exists():
-            if not resume:
-                raise SweepError(f"--out {self.out}: already holds a sweep; pass --resume to "
-                                 "finish it, or choose another folder")
-            if self.spec.exists() and yaml.safe_load(self.spec.read_text()) != yaml.safe_load(text):
-                raise SweepError(f"--out {self.out}: holds a different sweep (see "
-                                 f"{self.spec.name}); --resume needs the same scenario, grid, "
-                                 "seeds, duration and --seed")
-            if self.parquet.exists():
-                import pyarrow.parquet as pq
+        if not (self.spec.exists() or self.parquet.exists()):
+            return
+        if not resume:
+            raise SweepError(f"--out {self.out}: already holds a sweep; pass --resume to "
+                             "finish it, or choose another folder")
+        if not self.spec.exists():
+            raise SweepError(f"--out {self.out}: has results but no {self.spec.name}, so "
+                             "which sweep they belong to is unknown; choose another folder")
+        if yaml.safe_load(self.spec.read_text()) != yaml.safe_load(self._spec_text):
+            raise SweepError(f"--out {self.out}: holds a different sweep (see "
+                             f"{self.spec.name}); --resume needs the same scenario, grid, "
+                             "seeds, duration, --seed and --spread-every")
+        if self.parquet.exists():
+            import pyarrow.parquet as pq
 
-                for row in pq.read_table(self.parquet).to_pylist():
-                    self.rows.setdefault(row["episode_id"], row)
-        write_bytes_atomic(self.spec, text.encode())
+            for row in pq.read_table(self.parquet).to_pylist():
+                self.rows.setdefault(row["episode_id"], row)
+            self._dirty = True      # rewrite both tables once: the CSV may lag a kill
+
+    def begin(self) -> None:
+        """Record the sweep in sweep.yaml and clear temporary files a kill left behind."""
+        for name in (self.parquet.name, self.csv.name, self.spec.name):
+            for stale in self.out.glob(f".{name}.*"):
+                stale.unlink(missing_ok=True)
+        write_bytes_atomic(self.spec, self._spec_text.encode())
 
     def add(self, row: dict[str, Any]) -> None:
         self.rows[row["episode_id"]] = row
@@ -495,15 +509,27 @@ class ResultsStore:
         self._write_cost = self._last_write - start
 
     def table(self) -> pa.Table:
-        return rows_to_table(sorted(self.rows.values(), key=lambda r: r["episode"]))
+        return rows_to_table(sorted(self.rows.values(), key=lambda r: r["episode"]),
+                             self.leading)
 
 
-def rows_to_table(rows: list[dict[str, Any]]) -> pa.Table:
-    """Rows with possibly different keys -> one table; a missing figure is null."""
-    columns: dict[str, None] = {}
+def rows_to_table(rows: list[dict[str, Any]], leading: Iterable[str] = ()) -> pa.Table:
+    """Rows with possibly different keys -> one table; a missing figure is null.
+
+    Columns: `leading` first, then any others in name order, so the table is the same
+    whatever order the rows finished in and whichever were read back by --resume."""
+    present: set[str] = set()
     for row in rows:
-        columns.update(dict.fromkeys(row))
+        present.update(row)
+    first = [c for c in dict.fromkeys(leading) if c in present]
+    columns = first + sorted(present - set(first))
     return pa.table({c: pa.array([row.get(c) for row in rows]) for c in columns})
+
+
+def column_order(experiment: Experiment, axes: tuple[Axis, ...]) -> list[str]:
+    """The leading columns: identity, parameters, then the figures every run reports, in
+    the order the experiment reports them (the summary's order)."""
+    return [*META_COLUMNS, *(a.name for a in axes), *experiment.columns()]
 
 
 def write_atomic_with(path: Path, write: Callable[[str], None]) -> None:
@@ -551,6 +577,8 @@ def run_sweep(experiment: Experiment, axes: tuple[Axis, ...], seeds: int, sweep_
     store = store or ResultsStore(out)
     if not store.opened:
         store.open(sweep_spec(experiment, axes, seeds, sweep_seed), resume)
+    store.leading = column_order(experiment, axes)
+    store.begin()
     todo = [t for t in tasks if t.episode_id not in store.rows]
     done = len(tasks) - len(todo)
     if progress is not None:

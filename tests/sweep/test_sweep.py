@@ -25,8 +25,9 @@ from experiments.scenarios import resolve_scenario
 ROOT = Path(__file__).resolve().parents[2]
 GRID = ["flo.gamma=40,70", "flo.phi=10,20"]
 KILL_ARGS = ["--scenario", "small", "--grid", "flo.gamma=40,70", "--grid", "flo.phi=10,20",
-             "--seeds", "3", "--duration", "30"]
-"""12 episodes of ~0.3 s each: long enough to kill the sweep half-way."""
+             "--seeds", "3", "--duration", "20"]
+"""12 episodes of ~0.25 s each; rows are written when the first finishes and then at most
+once a second, so there is time to see some rows and kill the sweep."""
 
 
 def abba(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
@@ -102,9 +103,9 @@ def test_serial_local_cluster_and_scheduler_backends_give_identical_tables(tmp_p
 
 # ---- resume after SIGKILL and SIGINT
 
-def start_sweep(out: Path) -> subprocess.Popen:
+def start_sweep(out: Path, *extra: str) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "experiments.cli", "sweep", *KILL_ARGS,
-                             "--out", str(out)], cwd=ROOT, stdout=subprocess.PIPE,
+                             "--out", str(out), *extra], cwd=ROOT, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
 
 
@@ -124,12 +125,12 @@ def wait_for_some_rows(proc: subprocess.Popen, out: Path, total: int) -> int:
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
     """The killed sweep's table, run start to end in this process."""
-    return serial_table(lab(30.0), ["flo.gamma=40,70", "flo.phi=10,20"], 3,
+    return serial_table(lab(20.0), ["flo.gamma=40,70", "flo.phi=10,20"], 3,
                         tmp_path_factory.mktemp("reference"))
 
 
-def check_resumes_to_the_full_table(out: Path, before: int, reference) -> None:
-    proc = abba("sweep", *KILL_ARGS, "--out", str(out), "--resume")
+def check_resumes_to_the_full_table(out: Path, before: int, reference, *extra: str) -> None:
+    proc = abba("sweep", *KILL_ARGS, "--out", str(out), "--resume", *extra)
     assert proc.returncode == 0, proc.stderr
     assert f"ran {12 - before} in" in proc.stdout and f"{before} were already in" in proc.stdout
     table = pq.read_table(out / "results.parquet")
@@ -142,18 +143,18 @@ def check_resumes_to_the_full_table(out: Path, before: int, reference) -> None:
 
 def test_a_sweep_killed_part_way_resumes_with_no_row_lost_or_duplicated(tmp_path, reference):
     out = tmp_path / "sweep"
-    proc = start_sweep(out)
+    proc = start_sweep(out)                  # on a LocalCluster
     wait_for_some_rows(proc, out, 12)
     os.killpg(proc.pid, signal.SIGKILL)      # the sweep and its workers, at once
     proc.wait()
     before = pq.read_table(out / "results.parquet").num_rows
     assert 0 < before < 12
-    check_resumes_to_the_full_table(out, before, reference)
+    check_resumes_to_the_full_table(out, before, reference, "--workers", "1")
 
 
 def test_a_sweep_interrupted_by_ctrl_c_says_how_to_resume(tmp_path, reference):
     out = tmp_path / "sweep"
-    proc = start_sweep(out)
+    proc = start_sweep(out, "--workers", "1")    # serially; resumed on a LocalCluster
     wait_for_some_rows(proc, out, 12)
     os.kill(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=60)
@@ -201,12 +202,14 @@ def test_bad_grid_from_the_shell_gets_one_line_and_exit_2(tmp_path, grid):
 
 def test_a_folder_with_a_sweep_needs_resume_and_the_same_sweep(tmp_path):
     serial_table(lab(1.0), ["flo.gamma=40"], 1, tmp_path)
-    proc = abba("sweep", "--scenario", "small", "--duration", "1", "--seeds", "1",
-                "--grid", "flo.gamma=40", "--out", str(tmp_path))
-    assert proc.returncode == 2 and "pass --resume" in proc.stderr
-    proc = abba("sweep", "--scenario", "small", "--duration", "1", "--seeds", "1",
-                "--grid", "flo.gamma=50", "--out", str(tmp_path), "--resume")
-    assert proc.returncode == 2 and "different sweep" in proc.stderr
+    args = ["sweep", "--scenario", "small", "--duration", "1", "--seeds", "1", "--out",
+            str(tmp_path)]
+    result = CliRunner().invoke(app, [*args, "--grid", "flo.gamma=40"])
+    assert result.exit_code == 2 and "pass --resume" in result.stderr
+    result = CliRunner().invoke(app, [*args, "--grid", "flo.gamma=50", "--resume"])
+    assert result.exit_code == 2 and "different sweep" in result.stderr
+    result = CliRunner().invoke(app, [*args, "--grid", "flo.gamma=40", "--resume", "--workers", "1"])
+    assert result.exit_code == 0 and "ran 0 in" in result.stdout
 
 
 # ---- summaries
