@@ -32,7 +32,7 @@ import time
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Literal, Protocol
+from typing import TYPE_CHECKING, Any, Literal, Protocol
 
 import numpy as np
 import pyarrow as pa
@@ -41,6 +41,9 @@ import yaml
 
 from abba import NetworkError
 from abba.spec import Params
+
+if TYPE_CHECKING:
+    from world import Scenario
 
 MAX_EPISODES = 10_000
 """A larger sweep needs `--yes`: a typo in a grid should not start a week of work."""
@@ -227,9 +230,9 @@ class LabEpisodes:
     """Cleaning episodes, each exactly as `abba run` runs it (same summary)."""
 
     scenario_name: str
-    scenario: Any
-    """A `world.Scenario`, resolved once in the client and shipped to workers with the
-    task, so workers need no scenario files."""
+    scenario: Scenario
+    """Resolved once in the client and shipped to the workers with the tasks, so workers
+    need no scenario files."""
     duration_s: float
     spread_every: int = 5
     robots: tuple[str, ...] = ("flo",)

@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -72,6 +73,22 @@ def test_a_row_is_the_episode_abba_run_runs():
         if key not in sw.WALL_CLOCK_COLUMNS:
             assert row[key] == value, key
     assert row["litter.collected_fraction"] == summary["litter"]["collected"] / 60
+
+
+@dataclass(frozen=True)
+class Broken(MaesToy):
+    def run(self, params, seed):
+        if params:                  # columns() probes with no parameters
+            raise ZeroDivisionError("boom")
+        return super().run(params, seed)
+
+
+def test_a_failing_episode_is_named_by_its_id_and_seed(tmp_path):
+    axes = sw.parse_grid(["maes.gamma=10,20"], Broken())
+    with pytest.raises(sw.EpisodeFailed, match=r"episode maes.gamma=10,replicate=0 \(seed \d+\) "
+                       "failed: ZeroDivisionError: boom"):
+        sw.run_sweep(Broken(), axes, 1, 0, tmp_path, sw.SerialBackend())
+    assert (tmp_path / "sweep.yaml").exists() and not (tmp_path / "results.parquet").exists()
 
 
 # ---- backends
