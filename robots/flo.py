@@ -25,6 +25,7 @@ from robots.drive import DriveNoise
 from robots.flo_behaviours import flo_behaviours
 from robots.landmarks import LandmarkDetector
 from robots.networks import NETWORK_FILES, load_network
+from robots.radio import Radio
 from robots.wall_follow import WallFollower
 from robots.whiskers import FLO_FRONT_LEFT, FLO_FRONT_RIGHT
 
@@ -82,6 +83,8 @@ class FloState:
     front_blocked: bool = False
     front_clear_s: float = 0.0
     dumps: list[dict[str, Any]] = field(default_factory=list)
+    pile_odometry: tuple[float, float] | None = None
+    """Where the last load was left (scoop centre), in Flo's odometry frame."""
 
 
 class Flo:
@@ -91,8 +94,10 @@ class Flo:
                  rng: np.random.Generator, trace: EventTrace, noise: DriveNoise,
                  network_params: Mapping[str, Any] | None = None,
                  config: FloConfig | None = None, network_file: Path | None = None,
-                 dt: float = 0.01, spread_every: int = 1) -> None:
+                 dt: float = 0.01, spread_every: int = 1, radio: Radio | None = None) -> None:
         self.space = space
+        self.radio = radio
+        """Where Flo announces its dumps (None: nobody listens; Flo acts the same)."""
         self.config = config or FloConfig()
         self.body = make_flo_body(space, pose, rng, noise)
         self.follower = WallFollower()
@@ -158,3 +163,27 @@ class Flo:
         x, y, _ = self.body.drive.true_pose
         event = self.trace.record(self.t, "flo", "dump", load=load, x=round(x, 3), y=round(y, 3))
         self.state.dumps.append(event)
+        x0, x1, y0, y1 = self.body.brush.region
+        ox, oy, oth = self.body.drive.odometry_pose
+        cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+        self.state.pile_odometry = (ox + cx * math.cos(oth) - cy * math.sin(oth),
+                                    oy + cx * math.sin(oth) + cy * math.cos(oth))
+
+    # ---- radio
+    def announce_dump_start(self) -> None:
+        """Tell whoever listens that a dump begins (Joh may look for Flo now)."""
+        if self.radio is not None:
+            self.radio.send(self.t, "flo", "dump_start")
+
+    def announce_dump_done(self) -> None:
+        """Tell where the pile just left lies relative to Flo (x forward, y left, m): from
+        odometry alone, the scoop centre at the dump taken into Flo's frame now."""
+        if self.radio is None or self.state.pile_odometry is None:
+            return
+        px, py = self.state.pile_odometry
+        ox, oy, oth = self.body.drive.odometry_pose
+        dx, dy = px - ox, py - oy
+        c, s = math.cos(oth), math.sin(oth)
+        self.radio.send(self.t, "flo", "dump_done", dx=c * dx + s * dy, dy=-s * dx + c * dy,
+                        load=self.state.dumps[-1]["load"] if self.state.dumps else 0)
+        self.state.pile_odometry = None

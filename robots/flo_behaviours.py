@@ -54,6 +54,7 @@ class DumpLitter(Behaviour["Flo"]):
         # already away from any wall (resumed after an obstacle, or dumping in the open):
         # no need to turn first
         self.phase = "turn" if robot.body.wall.estimate.seen else "out"
+        robot.announce_dump_start()
         self.start_heading = robot.body.drive.odometry_pose.theta
         self.mark = robot.odometry_distance
         self.elapsed = 0.0
@@ -82,6 +83,7 @@ class DumpLitter(Behaviour["Flo"]):
                 drive.stop()
                 robot.state.sweep_s = 0.0
                 robot.state.last_dump_t = robot.t
+                robot.announce_dump_done()
                 return Status.SUCCESS
             drive.command_unicycle(-0.15, 0.0)
         return Status.RUNNING

@@ -12,7 +12,7 @@ from abba.spec import Params
 from abba.yamlfile import YamlSyntaxError, line_of, load_with_lines, read_text
 
 NETWORK_DIR = Path(__file__).parent
-NETWORK_FILES = {"flo": NETWORK_DIR / "flo.yaml"}
+NETWORK_FILES = {"flo": NETWORK_DIR / "flo.yaml", "joh": NETWORK_DIR / "joh.yaml"}
 
 
 def load_network(path: Path, overrides: Mapping[str, Any] | None = None) -> Network:

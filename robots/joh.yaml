@@ -1,0 +1,69 @@
+# Joh's watch-and-vacuum network: ABBA paper (seed 001), section 2.2 and the experiment
+# that opens section 2 (the dump hand-off), in the form of Flo's network (robots/flo.yaml).
+#
+# Joh keeps Flo in view (TrackFlo; Wander turns and roams until Flo is seen). When Flo
+# announces a dump by radio while Joh sees it, Joh works out where the pile lies
+# (PileReported), goes there (GoToPile) until it is near (NearPile), looks for litter
+# about the reported place (SearchLitter) until it sees it (LitterSeen), servos onto it,
+# driving over it since the vacuum is under Joh (ServoLitter), until it is on the pile
+# (OnPile), and Vacuums it; the goal is Clean (true just after a pile was vacuumed).
+# AvoidObstacle turns away when the floor ahead is not free (FreeAhead, from the camera's
+# free-space grid), except near a pile (piles lie close to walls and furniture). BackOff
+# is a reflex on Bumped (latched by the bump sensor until BackOff has backed away): the
+# bump fires when Joh servos onto an obstacle that looked like litter, such as a book.
+#
+# Derived links (abba inspect robots/joh.yaml) include the chain the goal feeds back:
+#   Vacuum <- ServoLitter (OnPile) <- SearchLitter (LitterSeen) <- GoToPile (NearPile),
+# and Wander -> TrackFlo (FloSeen).
+params:
+  pi: 20
+  theta: 45
+  phi: 20
+  gamma: 70
+  delta: 50
+  confidence_threshold: 0.5
+  correlation_threshold: 0.5
+  prior_strength: 4
+  dt: 0.01
+  refractory_s: 1.0
+conditions: [FreeAhead, FloSeen, Bumped, PileReported, NearPile, LitterSeen, OnPile, Clean]
+#
+# As in Flo's network, each CM learns only against what its behaviour can change (`track`);
+# that Vacuum achieves Clean is designed in (`fixed`): the goal's only way into the network.
+modules:
+  - name: BackOff
+    preconditions: [Bumped]
+    reflex: Bumped
+    correlations: {FreeAhead: 0.6}
+    track: [FreeAhead]
+  - name: AvoidObstacle
+    preconditions: [not FreeAhead, not NearPile]
+    correlations: {FreeAhead: 0.8}
+    track: [FreeAhead]
+  - name: Wander
+    preconditions: [not FloSeen, not PileReported, FreeAhead]
+    correlations: {FloSeen: 0.6}
+    track: [FloSeen]
+  - name: TrackFlo
+    preconditions: [FloSeen, not PileReported, FreeAhead]
+    correlations: {FloSeen: 0.7}
+    track: [FloSeen]
+  - name: GoToPile
+    preconditions: [PileReported, not NearPile, FreeAhead]
+    correlations: {NearPile: 0.8}
+    track: [NearPile]
+  - name: SearchLitter
+    preconditions: [NearPile, not LitterSeen, not OnPile]
+    correlations: {LitterSeen: 0.8}
+    track: [LitterSeen]
+  - name: ServoLitter
+    preconditions: [LitterSeen, not OnPile]
+    correlations: {OnPile: 0.8}
+    track: [OnPile]
+  - name: Vacuum
+    preconditions: [OnPile]
+    correlations: {Clean: 0.9}
+    fixed: [Clean]
+    track: []
+goals:
+  - {condition: Clean, kind: permanent}

@@ -1,0 +1,84 @@
+"""Joh: the pile from Flo's announcement, its network, servoing onto and vacuuming a pile."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from abba.trace import EventTrace
+from robots.drive import DriveNoise
+from robots.joh import Joh, pile_from_announcement
+from robots.networks import NETWORK_FILES, load_network
+from world import World, load_scenario_text
+
+
+def test_pile_position_from_flo_pose_and_offset() -> None:
+    # camera at (2, 1) heading north; Flo 1.5 m ahead, 0.2 m to the left, facing the camera's
+    # right (heading -90 deg relative); the pile 0.6 m behind Flo, 0.1 m to its left
+    camera = (2.0, 1.0, math.pi / 2)
+    flo = (1.5, 0.2, -math.pi / 2)
+    x, y = pile_from_announcement(camera, flo, (-0.6, 0.1))
+    # in the camera frame: Flo at (1.5, 0.2); Flo's backward is the camera's +y (left),
+    # Flo's left is the camera's +x (forward): pile at (1.6, 0.8) camera frame
+    assert (x, y) == pytest.approx((2.0 - 0.8, 1.0 + 1.6))
+
+
+def test_pile_position_identity() -> None:
+    assert pile_from_announcement((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.5, 0.0)) == \
+        pytest.approx((1.5, 0.0))
+
+
+def test_network_file_loads() -> None:
+    net = load_network(NETWORK_FILES["joh"])
+    assert set(net.modules) == {"BackOff", "AvoidObstacle", "Wander", "TrackFlo", "GoToPile",
+                                "SearchLitter", "ServoLitter", "Vacuum"}
+
+
+def _small_world(pile_at: tuple[float, float], extra: str = "") -> World:
+    grid = np.mgrid[-2:2, -2:2].reshape(2, -1).T * 0.03 + np.array(pile_at)
+    pos = ", ".join(f"[{x:.3f}, {y:.3f}]" for x, y in grid)
+    scenario = load_scenario_text(f"""
+size: [4.0, 3.0]
+{extra}
+litter: {{positions: [{pos}]}}
+robots:
+  joh: {{pose: [1.0, 1.5, 0.0]}}
+""")
+    return World(scenario, np.random.default_rng(1))
+
+
+def _run(world: World, joh: Joh, seconds: float) -> None:
+    for _ in range(int(seconds / world.tick_s)):
+        joh.before_physics()
+        world.step()
+        joh.after_physics(world.time_s)
+
+
+def _joh(world: World) -> tuple[Joh, EventTrace]:
+    trace = EventTrace()
+    joh = Joh(world, (1.0, 1.5, 0.0), np.random.default_rng(2), np.random.default_rng(4),
+              trace, DriveNoise(0.0, 0.0), None, lambda: None, {"dt": 0.05}, spread_every=5)
+    return joh, trace
+
+
+def test_joh_servos_onto_and_vacuums_a_pile_ahead() -> None:
+    world = _small_world((2.3, 1.5))
+    joh, trace = _joh(world)
+    joh.set_target((2.3, 1.5), -1)          # as if reported by Flo
+    _run(world, joh, 16.0)
+    assert world.accounting()["collected"] == 16
+    assert joh.body.vacuum.collected == 16
+    kinds = [(e["kind"], e.get("cm")) for e in trace.events]
+    assert ("cm_active", "ServoLitter") in kinds and ("cm_active", "Vacuum") in kinds
+    assert joh.state.target is None and joh.counts["piles_located"] == 1
+
+
+def test_vacuum_does_nothing_near_a_wall() -> None:
+    world = _small_world((3.85, 1.5))    # 0.15 m from the east wall: too close to vacuum
+    joh, _ = _joh(world)
+    joh.body.drive.place((3.75, 1.5, 0.0))
+    joh.body.vacuum.on()
+    _run(world, joh, 0.5)
+    assert world.accounting()["collected"] == 0
