@@ -20,6 +20,8 @@ from experiments.progress import StallMeter
 from robots.bodies import make_joh_body
 from robots.drive import DriveNoise
 from robots.flo import Flo
+from robots.joh import Joh
+from robots.radio import Radio, RadioParams
 from world import Scenario, World
 from world.scenario_file import scenario_to_dict
 
@@ -51,23 +53,40 @@ class Episode:
     def __init__(self, scenario: Scenario, config: EpisodeConfig | None = None) -> None:
         self.scenario = scenario
         self.config = config = config or EpisodeConfig()
-        unknown = set(config.params) - {"flo"}
+        joh_spec = scenario.robots.joh
+        joh_active = joh_spec is not None and joh_spec.active
+        networks = {"flo", "joh"} if joh_active else {"flo"}
+        unknown = set(config.params) - networks
         if unknown:
             raise ValueError(f"no network for robot {sorted(unknown)[0]!r} (robots with "
-                             "networks: flo)")
-        world_seed, flo_seed, joh_seed = np.random.SeedSequence(config.seed).spawn(3)
+                             f"networks: {', '.join(sorted(networks))})")
+        # the first three streams are those of Flo-only episodes, so they stay the same
+        world_seed, flo_seed, joh_seed, radio_seed, vision_seed = \
+            np.random.SeedSequence(config.seed).spawn(5)
         self.world = World(scenario, np.random.default_rng(world_seed))
         self.trace = EventTrace()
         self.dt = self.world.tick_s
         self.flo: Flo | None = None
-        self.joh = None
+        self.joh: Any = None
+        """Joh: a `robots.joh.Joh` when the scenario makes it active, else its parked body."""
+        self.radio: Radio | None = None
+        if joh_active:
+            self.radio = Radio(RadioParams(scenario.radio.latency_s, scenario.radio.loss),
+                               np.random.default_rng(radio_seed))
         if scenario.robots.flo is not None:
             flo_params = {"dt": self.dt * config.spread_every, **config.params.get("flo", {})}
             self.flo = Flo(self.world.space, scenario.robots.flo.pose,
                            np.random.default_rng(flo_seed), self.trace, config.noise,
                            flo_params, dt=self.dt,
+                           spread_every=config.spread_every, radio=self.radio)
+        if joh_active:
+            assert joh_spec is not None
+            joh_params = {"dt": self.dt * config.spread_every, **config.params.get("joh", {})}
+            self.joh = Joh(self.world, joh_spec.pose, np.random.default_rng(joh_seed),
+                           np.random.default_rng(vision_seed), self.trace, config.noise,
+                           self.radio, self._flo_pose, joh_params, dt=self.dt,
                            spread_every=config.spread_every)
-        if scenario.robots.joh is not None:
+        elif joh_spec is not None:
             # Joh's camera and behaviours arrive with their own issue: parked until then
             self.joh = make_joh_body(self.world.space, scenario.robots.joh.pose,
                                      np.random.default_rng(joh_seed), config.noise)
@@ -77,6 +96,14 @@ class Episode:
         self.observers: list[Callable[[Episode], None]] = []
         self.wall_time_s = 0.0
 
+    def _flo_pose(self) -> tuple[float, float, float] | None:
+        """Flo's true pose, for what Joh's camera renders (None without Flo)."""
+        return None if self.flo is None else tuple(self.flo.body.drive.true_pose)
+
+    @property
+    def active_joh(self) -> Joh | None:
+        return self.joh if isinstance(self.joh, Joh) else None
+
     @property
     def time_s(self) -> float:
         return self.world.time_s
@@ -85,7 +112,9 @@ class Episode:
         """One tick: physics, then each robot senses, selects and acts (DESIGN.md)."""
         if self.flo is not None:
             self.flo.before_physics()
-        if self.joh is not None:
+        if isinstance(self.joh, Joh):
+            self.joh.before_physics()
+        elif self.joh is not None:
             self.joh.before_physics(self.dt)
         self.world.step()
         t = self.world.time_s
@@ -98,8 +127,13 @@ class Episode:
                 self.stalls["flo"].update(t, x, y)
                 if self.world.tick % PATH_EVERY == 0:
                     self.paths["flo"].append((round(x, 3), round(y, 3)))
-        if self.joh is not None:
-            # parked until Joh's behaviours arrive: odometry only, no sensing to act on
+        if isinstance(self.joh, Joh):
+            self.joh.after_physics(t)
+            if self.world.tick % PATH_EVERY == 0:
+                x, y, _ = self.joh.body.drive.true_pose
+                self.paths["joh"].append((round(x, 3), round(y, 3)))
+        elif self.joh is not None:
+            # parked (the scenario does not make Joh active): odometry only
             self.joh.drive.after_physics(self.dt)
         for observer in self.observers:
             observer(self)
@@ -122,7 +156,12 @@ class Episode:
         robots: dict[str, Any] = {}
         if self.flo is not None:
             robots["flo"] = self._flo_summary()
-        if self.joh is not None:
+        if isinstance(self.joh, Joh):
+            announced = self.radio.sent_kinds.get("dump_done", 0) if self.radio else 0
+            robots["joh"] = self.joh.summary(announced)
+            if self.radio is not None:
+                robots["joh"]["radio"] = {"sent": self.radio.sent, "lost": self.radio.lost}
+        elif self.joh is not None:
             drive = self.joh.drive
             robots["joh"] = {"behaviour_switches": 0, "active_time_s": {},
                              "collisions": drive.collisions,
@@ -177,4 +216,6 @@ class Episode:
         }
         if self.flo is not None:
             out["networks"] = {"flo": self.flo.network.to_dict()}
+        if isinstance(self.joh, Joh):
+            out.setdefault("networks", {})["joh"] = self.joh.network.to_dict()
         return out

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+import cv2
 import numpy as np
 import pymunk
 
@@ -43,6 +44,7 @@ from vision.camera import relative
 from world.physics import ALL_CATEGORIES, CAT_LITTER, CAT_ROBOT, shape_filter
 
 Pose3 = tuple[float, float, float]
+_OPEN = np.ones((2, 2), np.uint8)
 
 
 @dataclass(frozen=True)
@@ -50,8 +52,13 @@ class JohConfig:
     """Joh's camera, behaviour and FD settings (SI units)."""
 
     camera_hz: float = 5.0
-    """Frames per second: 5 Hz keeps the vision (~5-8 ms a frame) affordable in a 100 Hz
-    episode; the tracker predicts with the odometry between frames."""
+    """Frames per second while a hand-off is on (from Flo's "dump_start" for
+    `busy_hold_s`, and while a pile is Joh's target)."""
+    idle_camera_hz: float = 2.0
+    """Frames per second otherwise. The vision costs ~5 ms a frame (benchmarks/
+    vision_speed.py), so the 10 Hz camera of the paper would cap an episode near 20x
+    real time; between frames the tracker predicts with Joh's odometry (ego motion)."""
+    busy_hold_s: float = 20.0
     seen_hold_s: float = 0.5
     """Flo counts as seen this long after the last frame that tracked it."""
     ahead_near_m: float = 0.45
@@ -62,7 +69,8 @@ class JohConfig:
     """FreeAhead is 0.5 at this free fraction of the strip, 1 when all of it is free."""
     litter_ignore_m: float = 0.15
     """Cells this close to a litter detection count as free (litter is not an obstacle)."""
-    track_distance_m: float = 1.6
+    track_distance_m: float = 1.3
+    """TrackFlo keeps about this far from Flo (the tracker holds Flo to ~2.5 m)."""
     near_pile_m: float = 1.0
     """GoToPile stops this far from the reported pile, so the pile is in view."""
     pile_match_m: float = 0.6
@@ -96,6 +104,8 @@ class JohState:
     flo: tuple[float, float, float] | None = None
     """Flo's last tracked pose relative to the camera (x forward, y left, heading)."""
     flo_frame_pose: Pose3 = (0.0, 0.0, 0.0)
+    flo_odometry: tuple[float, float] | None = None
+    """Where Flo was last seen, in Joh's odometry frame (Wander heads there)."""
     free_ahead: float = 1.0
     free_left: float = 1.0
     free_right: float = 1.0
@@ -188,7 +198,9 @@ class Joh:
                        "frames": 0, "frames_flo_seen": 0, "bumps": 0}
         mount = self.body.camera
         self.camera = CameraModel(fov=mount.fov, height=mount.height, tilt=mount.tilt)
-        self.frame_every = max(1, int(round(1.0 / (c.camera_hz * dt))))
+        self.busy_every = max(1, int(round(1.0 / (c.camera_hz * dt))))
+        self.idle_every = max(1, int(round(1.0 / (c.idle_camera_hz * dt))))
+        self.frame_every = self.idle_every
         self.vision = Vision(self.camera, vision_rng, frame_dt=self.frame_every * dt)
         self.renderer = Renderer(self.camera, tuple(world.scenario.size), vision_rng)
         self.scenes = SceneBuilder(world)
@@ -238,11 +250,24 @@ class Joh:
         if self.radio is not None:
             for message in self.radio.receive(t):
                 self.hear(message)
+        self._camera_rate()
         if self._ticks % self.frame_every == 0:
             self.look()
         self._ticks += 1
         self._vacuum()
         self.controller.tick(self, t)
+
+    def _camera_rate(self) -> None:
+        """The busy rate during a hand-off, the idle rate otherwise; the tracker's filters
+        are built for one frame interval, so a change of rate restarts it."""
+        s = self.state
+        busy = s.target is not None or self.t - s.dump_started_t <= self.config.busy_hold_s
+        every = self.busy_every if busy else self.idle_every
+        if every != self.frame_every:
+            self.frame_every = every
+            self._ticks = 0
+            self.vision.tracker.reset()
+            self.vision.tracker.dt = every * self.dt
 
     def look(self) -> None:
         """Render a frame from the true camera pose and run the vision on it."""
@@ -253,7 +278,14 @@ class Joh:
         px, py, pth = state.frame_pose
         d = relative((px, py, pth), np.array([pose[:2]]))[0]
         dth = math.remainder(pose[2] - pth, 2 * math.pi)
-        percept = self.vision.process(image, pose, (float(d[0]), float(d[1]), dth))
+        # the pipeline of `Vision.process`, with the interest operator only when there is
+        # a pile to look for (it is a fifth of a frame's cost)
+        vision = self.vision
+        seg = vision.freespace.segment(image)
+        litter = vision.interest.detect(seg, vision.freespace.threshold, pose) \
+            if state.target is not None else []
+        vision.tracker.ego_motion(float(d[0]), float(d[1]), dth)
+        percept = Percept(seg, litter, vision.tracker.update(image, seg.brightness))
         state.percept, state.frame_pose, self.last_image = percept, pose, image
         self.counts["frames"] += 1
         if percept.flo is not None:
@@ -261,12 +293,19 @@ class Joh:
             state.flo, state.flo_seen_t, state.flo_frame_pose = (f.x, f.y, f.heading), \
                 self.t, pose
             self.counts["frames_flo_seen"] += 1
+            fx, fy = pose[0] + math.cos(pose[2]) * f.x - math.sin(pose[2]) * f.y, \
+                pose[1] + math.sin(pose[2]) * f.x + math.cos(pose[2]) * f.y
+            state.flo_odometry = (fx, fy)
         self._free_space(percept)
         self._litter(percept)
 
     def _free_space(self, percept: Percept) -> None:
         seg = percept.segmentation
-        free = seg.free.ravel().copy()
+        # a lone litter particle spoils a window or two; an obstacle many: an opening of
+        # the occupied cells keeps only the latter
+        occupied = (~seg.free & ~seg.masked).astype(np.uint8)
+        occupied = cv2.morphologyEx(occupied, cv2.MORPH_OPEN, _OPEN)
+        free = (occupied == 0).ravel()
         if percept.litter:
             pts = np.array([d.local for d in percept.litter])
             cells = self._cell_floor

@@ -91,22 +91,39 @@ class AvoidObstacle(Behaviour["Joh"]):
 
 
 class Wander(Behaviour["Joh"]):
-    """Flo not in view: turn on the spot looking for it; after a full turn without it,
-    hop forward `wander_hop_m` (the free-space FDs stop it at anything) and look again."""
+    """Flo not in view: head for where Flo was last seen (Flo moves on, but not far), or
+    turn on the spot looking for it; after a full turn without it, hop forward
+    `wander_hop_m` (the free-space FDs stop it at anything) and look again."""
 
     name = "Wander"
 
     def initialise(self, robot: Joh) -> None:
         self.phase, self.turned, self.mark = "turn", 0.0, robot.odometry_distance
         self.last_heading = robot.odometry_pose()[2]
+        last = robot.state.flo_odometry
+        self.goal = last
+        self.sign = 1.0
+        if last is not None:
+            distance, bearing = bearing_to(robot, last)
+            self.sign = 1.0 if bearing >= 0 else -1.0
+            if distance < robot.config.track_distance_m + 0.5:
+                self.goal = None
 
     def update(self, robot: Joh, dt: float) -> Status:
         drive = robot.body.drive
         heading = robot.odometry_pose()[2]
         self.turned += abs(wrap(heading - self.last_heading))
         self.last_heading = heading
+        if self.goal is not None:
+            distance, bearing = bearing_to(robot, self.goal)
+            if distance < robot.config.track_distance_m or self.turned > 2 * math.pi:
+                self.goal, self.turned = None, 0.0
+            else:
+                v = 0.15 if abs(bearing) < 0.4 else 0.0
+                drive.command_unicycle(v, clip(1.5 * bearing, 0.8))
+                return Status.RUNNING
         if self.phase == "turn":
-            drive.command_unicycle(0.0, 0.6)
+            drive.command_unicycle(0.0, 0.6 * self.sign)
             if self.turned >= 2 * math.pi:
                 self.phase, self.mark = "hop", robot.odometry_distance
         else:

@@ -73,10 +73,13 @@ class LitterSpec:
 class RobotSpec:
     """Where a robot starts: `pose` (x m, y m, heading rad) and its disc `radius` (m;
     defaults Flo 0.18, Joh 0.20). The world only keeps litter and people off this disc;
-    the robot itself is built by `robots`."""
+    the robot itself is built by `robots`. `active` (default False) matters for Joh
+    only: Joh runs its camera and network when true and stays parked otherwise; Flo
+    always runs."""
 
     pose: tuple[float, float, float]
     radius: float
+    active: bool = False
 
 
 @dataclass(frozen=True)
@@ -134,6 +137,15 @@ class PileParams:
 
 
 @dataclass(frozen=True)
+class RadioSpec:
+    """The radio between the robots: every message arrives `latency_s` (default 0.05 s)
+    after it is sent, unless lost, with probability `loss` (default 0.0) each."""
+
+    latency_s: float = 0.05
+    loss: float = 0.0
+
+
+@dataclass(frozen=True)
 class PhysicsParams:
     """Physics settings; the defaults suit a metre-scale room at 100 Hz.
 
@@ -180,3 +192,4 @@ class Scenario:
     people: tuple[Person, ...] = ()
     piles: PileParams = field(default_factory=PileParams)
     physics: PhysicsParams = field(default_factory=PhysicsParams)
+    radio: RadioSpec = field(default_factory=RadioSpec)

@@ -29,6 +29,7 @@ from world.scenario import (
     Person,
     PhysicsParams,
     PileParams,
+    RadioSpec,
     Robots,
     RobotSpec,
     Scenario,
@@ -264,6 +265,7 @@ def parse_scenario(doc: Doc, data: Any, default_name: str = "unnamed") -> Scenar
         ),
         piles=_piles(doc, top.get("piles"), ("piles",)),
         physics=_physics(doc, top.get("physics"), ("physics",)),
+        radio=_radio(doc, top.get("radio"), ("radio",)),
     )
     check_geometry(scenario, doc.fail)
     return scenario
@@ -318,11 +320,12 @@ def _robots(doc: Doc, value: Any, path: KeyPath) -> Robots:
     specs: dict[str, RobotSpec] = {}
     for name, spec in m.items():
         p = path + (name,)
-        r = doc.mapping(spec, p, ("pose", "radius"), required=("pose",))
+        r = doc.mapping(spec, p, ("pose", "radius", "active"), required=("pose",))
         specs[name] = RobotSpec(
             pose=doc.vector(r["pose"], p + ("pose",), 3),  # type: ignore[arg-type]
             radius=doc.number(r.get("radius", DEFAULT_ROBOT_RADIUS[name]), p + ("radius",),
                               positive=True),
+            active=doc.boolean(r.get("active", False), p + ("active",)),
         )
     return Robots(**specs)
 
@@ -372,6 +375,16 @@ def _piles(doc: Doc, value: Any, path: KeyPath) -> PileParams:
                                  path + ("link_distance",), positive=True),
         clearance=doc.number(m.get("clearance", d.clearance), path + ("clearance",),
                              minimum=0),
+    )
+
+
+def _radio(doc: Doc, value: Any, path: KeyPath) -> RadioSpec:
+    m = doc.mapping(value, path, _keys(RadioSpec))
+    d = RadioSpec()
+    return RadioSpec(
+        latency_s=doc.number(m.get("latency_s", d.latency_s), path + ("latency_s",),
+                             minimum=0),
+        loss=doc.number(m.get("loss", d.loss), path + ("loss",), minimum=0, maximum=1),
     )
 
 

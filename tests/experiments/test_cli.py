@@ -79,4 +79,4 @@ def test_scenarios_lists_the_builtins():
     proc = abba("scenarios")
     assert proc.returncode == 0
     names = [line.split()[0] for line in proc.stdout.splitlines()]
-    assert names == ["lab", "small"]
+    assert names == ["handoff", "lab", "small"]

@@ -1,0 +1,44 @@
+"""The hand-off integration: Joh active only when the scenario says so; radio keys."""
+
+from __future__ import annotations
+
+import pytest
+
+from experiments.episode import Episode, EpisodeConfig
+from experiments.scenarios import resolve_scenario
+from robots.joh import Joh
+from world import ScenarioError, load_scenario_text, scenario_from_dict, scenario_to_dict
+
+ROOM = "size: [4.0, 3.0]\nrobots:\n  joh: {pose: [2.0, 1.5, 0.0]%s}\n"
+
+
+def test_scenario_keys_validated_and_round_trip() -> None:
+    s = load_scenario_text(ROOM % ", active: true" + "radio: {latency_s: 0.2, loss: 0.1}\n")
+    assert s.robots.joh.active and s.radio.latency_s == 0.2 and s.radio.loss == 0.1
+    assert scenario_from_dict(scenario_to_dict(s)) == s
+    assert not load_scenario_text(ROOM % "").robots.joh.active
+    with pytest.raises(ScenarioError, match="robots.joh.active"):
+        load_scenario_text(ROOM % ", active: 1")
+    with pytest.raises(ScenarioError, match="radio.loss"):
+        load_scenario_text(ROOM % "" + "radio: {loss: 2}\n")
+
+
+def test_lab_and_small_keep_joh_parked() -> None:
+    for name in ("lab", "small"):
+        episode = Episode(resolve_scenario(name), EpisodeConfig(seed=1))
+        assert not isinstance(episode.joh, Joh) and episode.radio is None
+
+
+def test_handoff_runs_joh_deterministically() -> None:
+    def run() -> dict:
+        episode = Episode(resolve_scenario("handoff"), EpisodeConfig(seed=3))
+        assert isinstance(episode.joh, Joh) and episode.flo.radio is episode.radio
+        s = episode.run(3.0)
+        return {k: v for k, v in s["robots"]["joh"].items()}
+
+    a, b = run(), run()
+    assert a == b
+    for key in ("piles_announced", "announced_while_seen", "piles_located", "piles_vacuumed",
+                "behaviour_switches", "active_time_s", "collisions", "distance_m"):
+        assert key in a
+    assert a["frames"] >= 6
