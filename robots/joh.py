@@ -66,20 +66,31 @@ class JohConfig:
     ahead_half_width_m: float = 0.28
     """The floor strip ahead (camera frame) whose free-space cells make FreeAhead."""
     free_needed: float = 0.8
-    """FreeAhead is 0.5 at this free fraction of the strip, 1 when all of it is free."""
+    """TrackFlo drives forward only while at least this share of the strip is free."""
+    free_on: float = 0.9
+    free_off: float = 0.7
+    """FreeAhead with hysteresis: it becomes true when the free share of the strip
+    reaches `free_on` and false when it drops below `free_off` (a share hovering about
+    one threshold would flip the FD, and the network, every frame)."""
+    flo_ignore_m: float = 0.35
+    """Cells this close to Flo's tracked position count as free: Flo is what TrackFlo
+    keeps its distance from, not an obstacle to turn away from."""
     litter_ignore_m: float = 0.15
     """Cells this close to a litter detection count as free (litter is not an obstacle)."""
-    track_distance_m: float = 1.3
+    track_distance_m: float = 1.2
     """TrackFlo keeps about this far from Flo (the tracker holds Flo to ~2.5 m)."""
     near_pile_m: float = 1.0
     """GoToPile stops this far from the reported pile, so the pile is in view."""
     pile_match_m: float = 0.6
     """LitterSeen: a detection within this of the reported pile."""
+    litter_gate_m: float = 0.25
+    """Once a pile is located, only detections this close to it update it (others
+    nearby are other litter: following them would lead Joh off the pile)."""
     clean_hold_s: float = 2.0
     goto_timeout_s: float = 60.0
     search_timeout_s: float = 15.0
     servo_timeout_s: float = 25.0
-    vacuum_s: float = 5.0
+    vacuum_s: float = 7.0
     backoff_m: float = 0.20
     backoff_turn_rad: float = math.radians(70.0)
     wander_hop_m: float = 0.6
@@ -109,6 +120,8 @@ class JohState:
     free_ahead: float = 1.0
     free_left: float = 1.0
     free_right: float = 1.0
+    free: bool = True
+    """FreeAhead, latched with hysteresis."""
     bumped: bool = False
     bump_bearing: float = 0.0
     target: tuple[float, float] | None = None
@@ -311,11 +324,21 @@ class Joh:
             cells = self._cell_floor
             d2 = ((cells[:, None, :] - pts[None, :, :]) ** 2).sum(axis=2).min(axis=1)
             free |= d2 <= self.config.litter_ignore_m ** 2
-        strip, left, right = self._ahead
         state = self.state
+        if percept.flo is not None:
+            f = percept.flo
+            cells = self._cell_floor
+            free |= (cells[:, 0] - f.x) ** 2 + (cells[:, 1] - f.y) ** 2 \
+                <= self.config.flo_ignore_m ** 2
+        strip, left, right = self._ahead
         state.free_ahead = float(free[strip].mean()) if strip.any() else 1.0
         state.free_left = float(free[left].mean()) if left.any() else 1.0
         state.free_right = float(free[right].mean()) if right.any() else 1.0
+        c = self.config
+        if state.free and state.free_ahead < c.free_off:
+            state.free = False
+        elif not state.free and state.free_ahead >= c.free_on:
+            state.free = True
 
     def _litter(self, percept: Percept) -> None:
         """Keep the litter being servoed on up to date: the detection nearest to it (or,
@@ -324,7 +347,8 @@ class Joh:
         if state.target is None or not percept.litter:
             return
         ref = state.litter if state.litter is not None else state.target
-        best, best_d = None, self.config.pile_match_m
+        best, best_d = None, self.config.pile_match_m if state.litter is None \
+            else self.config.litter_gate_m
         for det in percept.litter:
             w = det.world
             if any(math.hypot(w[0] - r[0], w[1] - r[1]) < 0.3 for r in state.rejected):
@@ -403,13 +427,11 @@ class Joh:
         if bump.pressed and not s.bumped:
             s.bumped, s.bump_bearing = True, bump.bearing or 0.0
             self.counts["bumps"] += 1
-        free = min(1.0, max(0.0, 0.5 + 0.5 * (s.free_ahead - c.free_needed)
-                            / max(1e-6, 1.0 - c.free_needed)))
         seen = self.t - s.flo_seen_t <= c.seen_hold_s
         if s.target is not None and not s.near:
             x, y, _ = self.odometry_pose()
             s.near = math.hypot(s.target[0] - x, s.target[1] - y) <= c.near_pile_m
-        return {"FreeAhead": free, "FloSeen": 1.0 if seen else 0.0,
+        return {"FreeAhead": 1.0 if s.free else 0.0, "FloSeen": 1.0 if seen else 0.0,
                 "Bumped": 1.0 if s.bumped else 0.0,
                 "PileReported": 1.0 if s.target is not None else 0.0,
                 "NearPile": 1.0 if s.near else 0.0,

@@ -266,7 +266,9 @@ class ServoLitter(Behaviour["Joh"]):
         omega = clip(2.0 * bearing + 0.1 * rate, 1.0)
         v = min(0.15, 0.5 * distance + 0.03) * max(0.0, math.cos(bearing)) \
             if abs(bearing) < 0.5 else 0.0
-        if distance < 0.3:
+        if distance < 0.5:
+            # the vacuum is under Joh: on for the whole last stretch, so the particles
+            # Joh drives over on its way onto the pile are taken in too
             robot.body.vacuum.on()
         drive.command_unicycle(v, omega)
         return Status.RUNNING
@@ -278,8 +280,8 @@ class ServoLitter(Behaviour["Joh"]):
 
 
 class Vacuum(Behaviour["Joh"]):
-    """On the pile: vacuum while rocking forward and back and turning on the spot, so the
-    nozzle covers the whole heap; then the pile is done (Clean)."""
+    """On the pile: vacuum while driving a small circle, so the nozzle covers the whole
+    heap; then the pile is done (Clean)."""
 
     name = "Vacuum"
 
@@ -291,9 +293,9 @@ class Vacuum(Behaviour["Joh"]):
         c = robot.config
         self.elapsed += dt
         robot.body.vacuum.on()
-        phase = self.elapsed % 2.0
-        v = 0.08 if phase < 0.5 or phase >= 1.5 else -0.08
-        robot.body.drive.command_unicycle(v, 1.2)
+        # a small circle (radius 0.08 m) about the pile: the nozzle (radius 0.12 m)
+        # sweeps a disc of 0.2 m, the size of a heap
+        robot.body.drive.command_unicycle(0.08, 1.0)
         if self.elapsed >= c.vacuum_s:
             robot.state.last_clean_t = robot.t
             robot.drop_target("vacuumed")

@@ -67,7 +67,7 @@ def test_joh_servos_onto_and_vacuums_a_pile_ahead() -> None:
     world = _small_world((2.3, 1.5))
     joh, trace = _joh(world)
     joh.set_target((2.3, 1.5), -1)          # as if reported by Flo
-    _run(world, joh, 16.0)
+    _run(world, joh, 18.0)
     assert world.accounting()["collected"] == 16
     assert joh.body.vacuum.collected == 16
     kinds = [(e["kind"], e.get("cm")) for e in trace.events]
