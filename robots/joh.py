@@ -58,7 +58,8 @@ class JohConfig:
     """Frames per second otherwise. The vision costs ~5 ms a frame (benchmarks/
     vision_speed.py), so the 10 Hz camera of the paper would cap an episode near 20x
     real time; between frames the tracker predicts with Joh's odometry (ego motion)."""
-    busy_hold_s: float = 20.0
+    busy_hold_s: float = 10.0
+    """A dump (turn, out, back) takes about 7 s from "dump_start" to "dump_done"."""
     seen_hold_s: float = 0.5
     """Flo counts as seen this long after the last frame that tracked it."""
     ahead_near_m: float = 0.45
@@ -81,16 +82,22 @@ class JohConfig:
     """TrackFlo keeps about this far from Flo (the tracker holds Flo to ~2.5 m)."""
     near_pile_m: float = 1.0
     """GoToPile stops this far from the reported pile, so the pile is in view."""
-    pile_match_m: float = 0.6
-    """LitterSeen: a detection within this of the reported pile."""
+    pile_match_m: float = 0.2
+    """LitterSeen: a detection within this of the reported pile (the reported place is
+    good to a few cm when Flo was tracked well; other litter lies nearer walls)."""
     litter_gate_m: float = 0.25
-    """Once a pile is located, only detections this close to it update it (others
-    nearby are other litter: following them would lead Joh off the pile)."""
+    """Once a pile is located, only detections this close to it (and within
+    `pile_match_m` of the reported place) update it: others nearby are other litter, and
+    following them would lead Joh off the pile."""
     clean_hold_s: float = 2.0
     goto_timeout_s: float = 60.0
-    search_timeout_s: float = 15.0
+    search_timeout_s: float = 6.0
+    """Then Joh servos onto the reported place itself, blind (the pile may lie where the
+    interest operator cannot single it out, against a wall or furniture)."""
     servo_timeout_s: float = 25.0
     vacuum_s: float = 7.0
+    reject_within_m: float = 0.35
+    against_backoff_m: float = 0.13
     backoff_m: float = 0.20
     backoff_turn_rad: float = math.radians(70.0)
     wander_hop_m: float = 0.6
@@ -131,6 +138,8 @@ class JohState:
     """The litter being servoed on (odometry frame), from the last detection of it."""
     litter_seen_t: float = -math.inf
     on_pile: bool = False
+    against: bool = False
+    """The pile lies against a wall or furniture (Joh bumped at it once)."""
     last_clean_t: float = -math.inf
     rejected: list[tuple[float, float]] = field(default_factory=list)
     """Litter-looking things that bumped Joh (books): never servoed on again."""
@@ -346,13 +355,15 @@ class Joh:
         state = self.state
         if state.target is None or not percept.litter:
             return
+        c = self.config
         ref = state.litter if state.litter is not None else state.target
-        best, best_d = None, self.config.pile_match_m if state.litter is None \
-            else self.config.litter_gate_m
+        best, best_d = None, c.pile_match_m if state.litter is None else c.litter_gate_m
         for det in percept.litter:
             w = det.world
             if any(math.hypot(w[0] - r[0], w[1] - r[1]) < 0.3 for r in state.rejected):
                 continue
+            if math.hypot(w[0] - state.target[0], w[1] - state.target[1]) > c.pile_match_m:
+                continue                   # not the reported pile: other litter about it
             d = math.hypot(w[0] - ref[0], w[1] - ref[1])
             if d < best_d:
                 best, best_d = w, d
@@ -398,7 +409,7 @@ class Joh:
     def set_target(self, point: tuple[float, float], index: int) -> None:
         s = self.state
         s.target, s.target_index = point, index
-        s.near, s.litter, s.on_pile = False, None, False
+        s.near, s.litter, s.on_pile, s.against = False, None, False, False
 
     def drop_target(self, why: str) -> None:
         """Give the pile up (done, not found, or a book)."""
@@ -406,6 +417,7 @@ class Joh:
         if s.target is not None:
             self.trace.record(self.t, "joh", "pile_dropped", why=why)
         s.target, s.target_index, s.near, s.litter, s.on_pile = None, -1, False, None, False
+        s.against = False
         self.body.vacuum.off()
         if s.queue:
             self.set_target(*s.queue.pop(0))
@@ -413,6 +425,13 @@ class Joh:
     def _vacuum(self) -> None:
         vac = self.body.vacuum
         if not vac.active:
+            return
+        # the clearance check costs a distance query: only when litter is under Joh
+        pos = self.world.litter_positions()
+        if not len(pos):
+            return
+        x, y = vac.body.position
+        if not (((pos[:, 0] - x) ** 2 + (pos[:, 1] - y) ** 2) <= vac.radius ** 2).any():
             return
         ids = vac.collect(self.world.litter_positions(), self.world.distance_to_obstacles,
                           self.world.litter_ids())

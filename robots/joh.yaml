@@ -17,7 +17,7 @@
 # and Wander -> TrackFlo (FloSeen).
 params:
   pi: 20
-  theta: 45
+  theta: 15
   phi: 20
   gamma: 70
   delta: 50

@@ -35,8 +35,12 @@ def bearing_to(robot: Joh, point: tuple[float, float]) -> tuple[float, float]:
 
 class BackOff(Behaviour["Joh"]):
     """The reflex on Bumped: reverse `backoff_m`, then turn away from the side that was
-    hit. A bump while servoing means the "litter" was an obstacle (a book): it is
-    remembered as such and the pile is given up."""
+    hit. A bump while servoing with the "litter" just ahead (within `reject_within_m`)
+    means it was an obstacle (a book): it is remembered as such and the pile is given
+    up; a bump farther from it (Flo, a person on the way) leaves the pile the target.
+    The first bump at the pile is taken for a wall or furniture the pile lies against:
+    Joh reverses `against_backoff_m` (to the vacuum's clearance) and vacuums from there
+    (Vacuum rocks instead of circling); a second one means a book."""
 
     name = "BackOff"
 
@@ -45,9 +49,17 @@ class BackOff(Behaviour["Joh"]):
         self.turn_sign = -1.0 if robot.state.bump_bearing >= 0 else 1.0
         self.start_heading = robot.odometry_pose()[2]
         s = robot.state
-        if robot.controller.previous in ("ServoLitter", "Vacuum") and s.litter is not None:
-            s.rejected.append(s.litter)
-            robot.drop_target("bumped")
+        self.against = False
+        if robot.controller.previous in ("ServoLitter", "Vacuum") and s.litter is not None \
+                and bearing_to(robot, s.litter)[0] < robot.config.reject_within_m:
+            if not s.against:
+                # the first such bump: the pile may lie against a wall or furniture
+                # (Flo dumps against what it meets): back away just enough for the
+                # vacuum's clearance and vacuum from there
+                s.against = self.against = True
+            else:
+                s.rejected.append(s.litter)
+                robot.drop_target("bumped")
 
     def update(self, robot: Joh, dt: float) -> Status:
         c, drive = robot.config, robot.body.drive
@@ -55,7 +67,13 @@ class BackOff(Behaviour["Joh"]):
         if self.elapsed > 8.0:
             robot.state.bumped = False
             return Status.FAILURE
-        if self.phase == "reverse":
+        if self.phase == "reverse" and self.against:
+            if robot.odometry_distance - self.mark >= c.against_backoff_m:
+                drive.stop()
+                robot.state.bumped, robot.state.on_pile = False, True
+                return Status.SUCCESS
+            drive.command_unicycle(-0.08, 0.0)
+        elif self.phase == "reverse":
             if robot.odometry_distance - self.mark >= c.backoff_m:
                 self.phase, self.start_heading = "turn", robot.odometry_pose()[2]
             drive.command_unicycle(-0.12, 0.0)
@@ -196,7 +214,7 @@ class GoToPile(Behaviour["Joh"]):
 class SearchLitter(Behaviour["Joh"]):
     """Near the reported pile: face it, then sweep the view from side to side; if no
     litter shows up, back up a little (the pile may be too close to see) and sweep again;
-    give up after `search_timeout_s`."""
+    after `search_timeout_s` the reported place itself becomes the litter to servo on."""
 
     name = "SearchLitter"
 
@@ -210,8 +228,11 @@ class SearchLitter(Behaviour["Joh"]):
         if s.target is None:
             return Status.FAILURE
         if self.elapsed > c.search_timeout_s:
-            robot.drop_target("not found")
-            return Status.FAILURE
+            # not singled out by the interest operator: servo onto the reported place
+            robot.trace.record(robot.t, "joh", "pile_blind", x=round(s.target[0], 3),
+                               y=round(s.target[1], 3))
+            s.litter, s.litter_seen_t = s.target, robot.t
+            return Status.SUCCESS
         distance, bearing = bearing_to(robot, s.target)
         if self.phase == "face":
             drive.command_unicycle(0.0, clip(1.5 * bearing, 0.6))
@@ -293,9 +314,14 @@ class Vacuum(Behaviour["Joh"]):
         c = robot.config
         self.elapsed += dt
         robot.body.vacuum.on()
-        # a small circle (radius 0.08 m) about the pile: the nozzle (radius 0.12 m)
-        # sweeps a disc of 0.2 m, the size of a heap
-        robot.body.drive.command_unicycle(0.08, 1.0)
+        if robot.state.against:
+            # against a wall: rock a little and swing from side to side
+            v = 0.04 if self.elapsed % 1.0 < 0.5 else -0.04
+            robot.body.drive.command_unicycle(v, 0.6 if self.elapsed % 4.0 < 2.0 else -0.6)
+        else:
+            # a small circle (radius 0.08 m) about the pile: the nozzle (radius 0.12 m)
+            # sweeps a disc of 0.2 m, the size of a heap
+            robot.body.drive.command_unicycle(0.08, 1.0)
         if self.elapsed >= c.vacuum_s:
             robot.state.last_clean_t = robot.t
             robot.drop_target("vacuumed")

@@ -82,3 +82,25 @@ def test_vacuum_does_nothing_near_a_wall() -> None:
     joh.body.vacuum.on()
     _run(world, joh, 0.5)
     assert world.accounting()["collected"] == 0
+
+
+def test_a_located_pile_is_not_handed_on_to_other_litter() -> None:
+    from types import SimpleNamespace
+
+    from vision.interest import Detection
+    world = _small_world((2.3, 1.5))
+    joh, _ = _joh(world)
+    joh.set_target((2.3, 1.5), -1)
+
+    def seen(*points: tuple[float, float]) -> None:
+        dets = [Detection((0.0, 0.0), p, (0.0, 0.0), 5, 0.1) for p in points]
+        joh._litter(SimpleNamespace(litter=dets))
+
+    seen((2.6, 1.5))                       # 0.3 m from the reported place: other litter
+    assert joh.state.litter is None
+    seen((2.35, 1.5))
+    assert joh.state.litter == (2.35, 1.5) and joh.counts["piles_located"] == 1
+    seen((2.5, 1.6))                       # near the pile, but too far from it: kept
+    assert joh.state.litter == (2.35, 1.5)
+    seen((2.4, 1.45), (2.5, 1.5))
+    assert joh.state.litter == (2.4, 1.45)
