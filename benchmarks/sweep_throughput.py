@@ -9,11 +9,11 @@ LocalCluster starts in <= 3 s. Printed:
   starts), with the forkserver start method the sweep uses and with Dask's default spawn;
   and the time to the first result, which adds the workers' first import of the simulator;
 - throughput of the same sweep (small scenario, `abba sweep` path: run_sweep, results
-  written) on 1 and on 2 worker processes after one warm-up episode per worker, runs
-  alternated so load from other jobs falls on both (the best of each is kept); and
-  serially in this process.
+  written) on 1 and on 2 worker processes (two clusters, warmed up by one episode per
+  worker), in rounds that alternate which goes first, so load from other jobs falls on
+  both; each round also measures the machine's ceiling; and serially in this process.
 
-    .venv/bin/python benchmarks/sweep_throughput.py [--episodes 24] [--duration 60] [--repeats 2]
+    .venv/bin/python benchmarks/sweep_throughput.py [--episodes 24] [--duration 60] [--repeats 4]
 """
 
 from __future__ import annotations
@@ -101,7 +101,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=24)
     parser.add_argument("--duration", type=float, default=60.0, help="simulated s per episode")
-    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--repeats", type=int, default=4)
     args = parser.parse_args()
 
     load = os.getloadavg()[0]
@@ -116,24 +116,31 @@ def main() -> None:
     experiment = sw.LabEpisodes("small", resolve_scenario("small"), args.duration)
     axes = sw.parse_grid(["flo.gamma=40,55,70,85", "flo.phi=10,20"], experiment)
     warm = sw.LabEpisodes("small", experiment.scenario, 1.0)
-    rates: dict[int, list[float]] = {1: [], 2: []}
-    for _ in range(args.repeats):
-        for n in (1, 2):
-            backend = sw.DaskBackend.local(n)
-            try:
-                throughput(backend, warm, sw.parse_grid(["flo.gamma=70"], warm), n)
-                rates[n].append(throughput(backend, experiment, axes, args.episodes))
-            finally:
-                backend.close()
+    backends = {n: sw.DaskBackend.local(n) for n in (1, 2)}
+    rounds = []
+    try:
+        for n, backend in backends.items():
+            throughput(backend, warm, sw.parse_grid(["flo.gamma=70"], warm), n)
+        for r in range(args.repeats):
+            ceiling = machine_scaling()
+            order = (1, 2) if r % 2 == 0 else (2, 1)
+            rate = {n: throughput(backends[n], experiment, axes, args.episodes) for n in order}
+            rounds.append((ceiling, rate[1], rate[2]))
+            print(f"round {r + 1}: machine ceiling {ceiling:.2f}x; 1 worker {rate[1]:.2f}, "
+                  f"2 workers {rate[2]:.2f} episodes/s: {rate[2] / rate[1]:.2f}x")
+    finally:
+        for n in (2, 1):        # last started, first closed: Dask restores its log level
+            backends[n].close()
     serial = throughput(sw.SerialBackend(), experiment, axes, args.episodes // 2)
-    one, two = max(rates[1]), max(rates[2])
-    print(f"throughput, {args.episodes} episodes of {args.duration:g} s on small: "
-          f"1 worker {one:.2f} episodes/s, 2 workers {two:.2f} episodes/s "
-          f"(each run: {', '.join(f'{r:.2f}' for r in rates[1])} / "
-          f"{', '.join(f'{r:.2f}' for r in rates[2])}); serial in-process {serial:.2f}")
-    print(f"speed-up, 2 workers over 1: {two / one:.2f}x (goal >= 1.7x); load average now "
-          f"{os.getloadavg()[0]:.2f}")
-
+    one = statistics.median(r[1] for r in rounds)
+    two = statistics.median(r[2] for r in rounds)
+    best = max(rounds, key=lambda r: r[2] / r[1])
+    print(f"throughput, {args.episodes} episodes of {args.duration:g} s on small (median of "
+          f"{len(rounds)} rounds): 1 worker {one:.2f} episodes/s, 2 workers {two:.2f} "
+          f"episodes/s; serial in-process {serial:.2f}")
+    print(f"speed-up, 2 workers over 1: median {two / one:.2f}x, best round "
+          f"{best[2] / best[1]:.2f}x (machine ceiling then {best[0]:.2f}x) (goal >= 1.7x); "
+          f"load average now {os.getloadavg()[0]:.2f}")
 
 if __name__ == "__main__":
     main()

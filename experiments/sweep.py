@@ -391,12 +391,21 @@ class DaskBackend:
 
         shared = self.client.scatter(experiment, broadcast=True, hash=False)
         # pure=False: random keys, so two sweeps on one scheduler never share results
-        futures = [self.client.submit(run_task, shared, task, pure=False) for task in tasks]
+        pending = {self.client.submit(run_task, shared, task, pure=False) for task in tasks}
         try:
-            for _, row in as_completed(futures, with_results=True):
-                yield row
+            # results are gathered here, one batch at a time, rather than by
+            # as_completed(with_results=True): with its concurrent per-future gathers a
+            # sweep on a loaded machine once waited forever for two results that were
+            # finished on the worker (cf. dask/distributed#7331)
+            for batch in as_completed(pending).batches():
+                rows = self.client.gather(batch)
+                pending.difference_update(batch)
+                for future in batch:
+                    future.release()        # the worker may drop the row now
+                yield from rows
         finally:
-            self.client.cancel(futures)
+            if pending:
+                self.client.cancel(list(pending))
 
     def close(self) -> None:
         self.client.close()
