@@ -119,6 +119,6 @@ def _keys(axis: Axis) -> list[Any]:
 def _colormap(metric: Metric) -> Any:
     import matplotlib
 
-    cmap = matplotlib.colormaps["viridis" if metric.goal == "max" else "viridis_r"].copy()
-    cmap.set_bad("0.85")
-    return cmap
+    # cells without a value in light grey; the better end of the scale is yellow
+    return matplotlib.colormaps["viridis" if metric.goal == "max" else "viridis_r"].with_extremes(
+        bad="0.85")

@@ -146,10 +146,13 @@ def reference(tmp_path_factory):
                         tmp_path_factory.mktemp("reference"))
 
 
-def check_resumes_to_the_full_table(out: Path, before: int, reference, *extra: str) -> None:
-    proc = abba("sweep", *KILL_ARGS, "--out", str(out), "--resume", *extra)
-    assert proc.returncode == 0, proc.stderr
-    assert f"ran {12 - before} in" in proc.stdout and f"{before} were already in" in proc.stdout
+def check_resumes_to_the_full_table(out: Path, before: int, reference) -> None:
+    """Resume (serially, in this process: quicker) and compare with the reference."""
+    result = CliRunner().invoke(app, ["sweep", *KILL_ARGS, "--out", str(out), "--resume",
+                                      "--workers", "1"])
+    assert result.exit_code == 0, result.output
+    assert f"ran {12 - before} in" in result.stdout
+    assert f"{before} were already in" in result.stdout
     table = pq.read_table(out / "results.parquet")
     ids = table["episode_id"].to_pylist()
     assert len(ids) == len(set(ids)) == 12
@@ -166,12 +169,12 @@ def test_a_sweep_killed_part_way_resumes_with_no_row_lost_or_duplicated(tmp_path
     proc.wait()
     before = pq.read_table(out / "results.parquet").num_rows
     assert 0 < before < 12
-    check_resumes_to_the_full_table(out, before, reference, "--workers", "1")
+    check_resumes_to_the_full_table(out, before, reference)
 
 
 def test_a_sweep_interrupted_by_ctrl_c_says_how_to_resume(tmp_path, reference):
     out = tmp_path / "sweep"
-    proc = start_sweep(out, "--workers", "1")    # serially; resumed on a LocalCluster
+    proc = start_sweep(out, "--workers", "1")    # serially this time
     wait_for_some_rows(proc, out, 12)
     os.kill(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=60)
@@ -276,12 +279,13 @@ def test_maes_example_gamma_over_phi_trades_goals_for_opportunism(maes_rows):
 def test_maes_example_on_the_command_line_prints_the_claim_and_writes_plots(tmp_path):
     out = tmp_path / "maes"
     t = time.monotonic()
-    proc = abba("sweep", "--example", "maes", "--grid", "maes.gamma=20,40,100",
-                "--grid", "maes.phi=5,80", "--seeds", "2", "--workers", "1", "--out", str(out))
-    assert proc.returncode == 0, proc.stderr
+    result = CliRunner().invoke(app, ["sweep", "--example", "maes", "--grid", "maes.gamma=20,40,100",
+                                      "--grid", "maes.phi=5,80", "--seeds", "2", "--workers", "1",
+                                      "--out", str(out)])
+    assert result.exit_code == 0, result.output
     assert time.monotonic() - t < 30
-    assert "gamma/phi trades goal-oriented for opportunistic" in proc.stdout
-    assert "best points by share of runs that reached both goals" in proc.stdout
+    assert "gamma/phi trades goal-oriented for opportunistic" in result.stdout
+    assert "best points by share of runs that reached both goals" in result.stdout
     pngs = sorted(out.glob("*.png"))
     assert len(pngs) == 3 * 3           # one heatmap and two single-parameter plots per metric
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in pngs)
