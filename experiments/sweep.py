@@ -19,6 +19,9 @@ The pipeline, one step per block below:
    completes with no row duplicated or lost.
 5. *Summaries*: `aggregate` (mean, spread and count of a metric per group of
    parameters), `best_points`, `per_value`; pictures in `experiments.sweep_plots`.
+
+The five steps share their types (axes, tasks, rows), so they stay in one module, each a
+labelled block; `abba sweep` itself is `experiments.sweep_command`.
 """
 
 from __future__ import annotations
