@@ -1,10 +1,16 @@
 """People walking waypoint loops through the lab.
 
 A person is a kinematic disc: it is never pushed, but it pushes litter and robots. It is
-moved by setting its velocity each tick to land exactly on its path point at the end of
-the tick (never by teleporting), so the solver sees a moving body and contacts are
-resolved properly. The path is piecewise linear at constant speed; with `loop` it closes
-back to the first waypoint and repeats, otherwise the person stops at the last waypoint.
+moved by its velocity, set to land on its path point at the end of each tick (never by
+teleporting), so the solver sees a moving body and contacts are resolved properly. The
+path is piecewise linear at constant speed; with `loop` it closes back to the first
+waypoint and repeats, otherwise the person stops at the last waypoint.
+
+Along a straight leg that velocity is the leg's constant walking velocity, so it is set
+once when the leg starts; on a tick that turns a corner (or ends an open path) it is the
+chord from where the body is to the path point, which puts the person back on the path
+exactly (between corners the position drifts from the path by float rounding only,
+about 1e-13 m per leg).
 """
 
 from __future__ import annotations
@@ -46,6 +52,14 @@ class WaypointPath:
                                                   self.cumulative[1:], strict=False)
         ]
         self._last = 0  # segment of the previous lookup: walkers move on in small steps
+        self.last_segment: int | None = None
+        """Segment of the last `point_at`, or None when that point was not inside a
+        segment (an empty path, or the end of an open one)."""
+
+    def velocity(self, segment: int) -> Vec:
+        """Walking velocity (m/s) along `segment`."""
+        _, _, dx, dy, _, seg, _ = self._segments[segment]
+        return self.speed * dx / seg, self.speed * dy / seg
 
     def _segment_index(self, s: float) -> int:
         """Segment i with cumulative[i] <= s < cumulative[i + 1], zero-length ones skipped
@@ -63,10 +77,16 @@ class WaypointPath:
     def point_at(self, time_s: float) -> tuple[Vec, float]:
         """Position and heading (radians) at `time_s` seconds after the start."""
         if self.length <= 0.0:
+            self.last_segment = None
             return self.points[0], 0.0
         s = self.speed * time_s
-        s = math.fmod(s, self.length) if self.loop else min(s, self.length)
-        x0, y0, dx, dy, c0, seg, heading = self._segments[self._segment_index(s)]
+        if self.loop:
+            s = math.fmod(s, self.length)
+        elif s >= self.length:
+            s = self.length
+        i = self._segment_index(s)
+        self.last_segment = None if s >= self.length else i
+        x0, y0, dx, dy, c0, seg, heading = self._segments[i]
         f = (s - c0) / seg
         return (x0 + f * dx, y0 + f * dy), heading
 
@@ -85,16 +105,29 @@ class Walker:
         self.shape.friction, self.shape.elasticity = 0.5, 0.0
         space.add(self.body, self.shape)
         self._cp = self.body._body if _lib is not None else None
+        self._segment = self.path.last_segment  # where the body is now
+        self._walking: int | None = None  # segment whose walking velocity is set
 
     def drive(self, time_next_s: float, tick_s: float) -> None:
         """Set the velocity that brings the person to its path point at `time_next_s`."""
-        (tx, ty), self.heading = self.path.point_at(time_next_s)
+        path = self.path
+        (tx, ty), self.heading = path.point_at(time_next_s)
+        segment = path.last_segment
+        if segment is not None and segment == self._segment:
+            # The whole tick on one straight leg: its constant walking velocity, which
+            # a kinematic body keeps until it is set again.
+            if self._walking != segment:
+                self.body.velocity = path.velocity(segment)
+                self._walking = segment
+            return
+        self._segment = segment
+        self._walking = None
         if self._cp is None:  # pragma: no cover - no cffi binding
             x, y = self.body.position
             self.body.velocity = ((tx - x) / tick_s, (ty - y) / tick_s)
             return
-        # The C calls behind `Body.position` and `Body.velocity`, without building Vec2d
-        # values or pymunk's attribute checks (a third of the cost).
+        # A corner in this tick: the chord to the path point. (The C calls behind
+        # `Body.position` and `Body.velocity`, without Vec2d values or attribute checks.)
         p = _lib.cpBodyGetPosition(self._cp)
         _lib.cpBodySetVelocity(self._cp, ((tx - p.x) / tick_s, (ty - p.y) / tick_s))
 
