@@ -28,7 +28,14 @@ from robots.drive import DifferentialDrive, DriveNoise
 from robots.pose import Pose
 from robots.tools import FLO_SCOOP, Brush, Vacuum
 from robots.wall_estimate import WallEstimator, WallEstimatorConfig
-from robots.whiskers import FLO_LEFT_FRONT, FLO_LEFT_REAR, WhiskerArray, flo_whiskers
+from robots.whiskers import (
+    FLO_FRONT_LEFT,
+    FLO_FRONT_RIGHT,
+    FLO_LEFT_FRONT,
+    FLO_LEFT_REAR,
+    WhiskerArray,
+    flo_whiskers,
+)
 
 FLO_RADIUS = 0.18
 FLO_MASS = 8.0
@@ -78,7 +85,11 @@ class FloBody:
             substeps=substeps,
         )
         self.whiskers = WhiskerArray(
-            flo_whiskers(FLO_RADIUS), self.drive.group, noise_std=whisker_std, rng=rng
+            flo_whiskers(FLO_RADIUS),
+            self.drive.group,
+            noise_std=whisker_std,
+            rng=rng,
+            seldom=(FLO_FRONT_LEFT, FLO_FRONT_RIGHT),
         )
         self._left = (self.whiskers.index(FLO_LEFT_FRONT), self.whiskers.index(FLO_LEFT_REAR))
         config = WallEstimatorConfig(
@@ -96,7 +107,8 @@ class FloBody:
     def left_distances(self) -> list[float | None]:
         """Last contact distances (m) of the left-front and left-rear whiskers."""
         d = self.whiskers.distances
-        return [d[i] for i in self._left]
+        front, rear = self._left
+        return [d[front], d[rear]]
 
     def before_physics(self, dt: float) -> None:
         """Drive: apply the wheel commands for this tick."""

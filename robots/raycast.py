@@ -23,8 +23,21 @@ except ImportError:  # pragma: no cover - depends on the installed pymunk
     _ffi = None
     _lib = None
 
+_bb_query = _lib.cpSpaceBBQuery if _lib is not None else None
+
 NO_HIT = 2.0
 """Hit fraction returned when the ray hits nothing (any value > 1 means no hit)."""
+
+Box = tuple[float, float, float, float]
+"""A robot-frame rectangle as (centre x, centre y, half length, half width), metres."""
+
+
+def fan_box(rays: Sequence[tuple[float, float, float, float]]) -> Box:
+    """The robot-frame rectangle around robot-frame rays (ax, ay, bx, by)."""
+    xs = [x for ax, _, bx, _ in rays for x in (ax, bx)]
+    ys = [y for _, ay, _, by in rays for y in (ay, by)]
+    x0, x1, y0, y1 = min(xs), max(xs), min(ys), max(ys)
+    return 0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (x1 - x0), 0.5 * (y1 - y0)
 
 
 class RayCaster:
@@ -34,7 +47,7 @@ class RayCaster:
     first shape passing the filter, or `NO_HIT`. A ray starting inside a shape returns 0.
     """
 
-    __slots__ = ("shape_filter", "_fast", "_cfilter", "_info")
+    __slots__ = ("shape_filter", "_fast", "_cfilter", "_info", "_hits", "_handle", "_bb_func")
 
     def __init__(self, shape_filter: pymunk.ShapeFilter, fast: bool = True) -> None:
         self.shape_filter = shape_filter
@@ -49,6 +62,11 @@ class RayCaster:
         else:
             self._cfilter = None
             self._info = None
+        # Box queries report into this list through pymunk's own callback and handle
+        # layout (the space slot of pymunk's (space, hits) pair is unused there).
+        self._hits: list[pymunk.Shape] = []
+        self._handle = _ffi.new_handle((None, self._hits)) if self._fast else None
+        self._bb_func = _lib.ext_cpSpaceBBQueryFunc if self._fast else None
 
     @property
     def fast(self) -> bool:
@@ -67,6 +85,43 @@ class RayCaster:
         hit = space.segment_query_first(start, end, 0.0, self.shape_filter)
         return NO_HIT if hit is None else hit.alpha
 
+    def any_in_box(
+        self,
+        space: pymunk.Space,
+        pose: tuple[float, float, float],
+        box: Box,
+        heading_cs: tuple[float, float] | None = None,
+    ) -> bool:
+        """True if a shape passing the filter has its bounding box overlapping the
+        world-axis box around the robot-frame rectangle `box` for a robot at `pose`.
+
+        False proves that no ray inside `box` can hit anything: a ray query only reports
+        shapes whose bounding box it crosses, and this box contains every such ray.
+        """
+        px, py, th = pose
+        if heading_cs is None:
+            c = math.cos(th)
+            s = math.sin(th)
+        else:
+            c, s = heading_cs
+        mx, my, hx, hy = box
+        cx = px + c * mx - s * my
+        cy = py + s * mx + c * my
+        ac = c if c >= 0.0 else -c
+        as_ = s if s >= 0.0 else -s
+        ex = ac * hx + as_ * hy + 1e-9  # a hair of margin against rounding at the edge
+        ey = as_ * hx + ac * hy + 1e-9
+        if not self._fast:
+            return bool(space.bb_query(pymunk.BB(cx - ex, cy - ey, cx + ex, cy + ey),
+                                       self.shape_filter))
+        hits = self._hits
+        _bb_query(space._space, (cx - ex, cy - ey, cx + ex, cy + ey), self._cfilter,
+                  self._bb_func, self._handle)
+        if hits:
+            hits.clear()
+            return True
+        return False
+
     def cast_from(
         self,
         space: pymunk.Space,
@@ -74,11 +129,12 @@ class RayCaster:
         rays: Sequence[tuple[float, float, float, float]],
         out: list[float],
         heading_cs: tuple[float, float] | None = None,
+        start: int = 0,
     ) -> None:
         """Cast robot-frame rays (ax, ay, bx, by) for a robot at `pose` (x, y, heading).
 
-        Writes each ray's hit fraction (or `NO_HIT`) into `out[i]`; one tight loop so a
-        robot's whole sensor fan costs little more than the C calls themselves.
+        Writes ray i's hit fraction (or `NO_HIT`) into `out[start + i]`; one tight loop
+        so a robot's whole sensor fan costs little more than the C calls themselves.
         `heading_cs`, if given, is (cos, sin) of the heading, already computed by the
         caller (the drive computes it once per tick).
         """
@@ -89,7 +145,7 @@ class RayCaster:
         else:
             c, s = heading_cs
         if not self._fast:
-            for i, (ax, ay, bx, by) in enumerate(rays):
+            for i, (ax, ay, bx, by) in enumerate(rays, start):
                 out[i] = self.alpha(
                     space,
                     (px + c * ax - s * ay, py + s * ax + c * ay),
@@ -100,7 +156,7 @@ class RayCaster:
         sp = space._space
         flt = self._cfilter
         info = self._info
-        for i, (ax, ay, bx, by) in enumerate(rays):
+        for i, (ax, ay, bx, by) in enumerate(rays, start):
             if query(
                 sp,
                 (px + c * ax - s * ay, py + s * ax + c * ay),

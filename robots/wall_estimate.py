@@ -172,8 +172,9 @@ class WallEstimator:
                     1.0 + p00 * self._inv_d_ref2 + p11 * self._inv_alpha_ref2
                 )
                 conf = 0.0 if conf < 0.0 else (1.0 if conf > 1.0 else conf)
-            est = self._estimate = WallEstimate(
-                self.d, self.alpha, seen, conf, math.sqrt(p00), math.sqrt(p11)
+            # tuple.__new__ skips the NamedTuple's Python-level __new__ (same value)
+            est = self._estimate = tuple.__new__(
+                WallEstimate, (self.d, self.alpha, seen, conf, math.sqrt(p00), math.sqrt(p11))
             )
         return est
 

@@ -26,7 +26,7 @@ import pymunk
 
 from robots.noise import GaussianStream
 from robots.pose import Pose
-from robots.raycast import RayCaster
+from robots.raycast import NO_HIT, RayCaster, fan_box
 from world.physics import obstacle_filter
 
 
@@ -109,6 +109,11 @@ class WhiskerArray:
     After `read(space, pose)`, `distances[i]` is whisker i's contact distance (m) or None
     and `deflections[i]` its deflection; `reading(name)` gives one whisker by name.
     Noise draws come from one seeded stream, one draw per whisker in contact.
+
+    `seldom`: names of trailing whiskers that are seldom in contact (Flo's front pair
+    while it follows a wall). They are cast only when one box query around all of them
+    finds an obstacle near enough to touch one; the readings are the same either way,
+    but a clear front then costs one query instead of one per whisker.
     """
 
     def __init__(
@@ -119,6 +124,7 @@ class WhiskerArray:
         noise_std: float = 0.0,
         rng: np.random.Generator | None = None,
         fast: bool = True,
+        seldom: Sequence[str] = (),
     ) -> None:
         self.whiskers = tuple(whiskers)
         self.group = int(group)
@@ -138,6 +144,14 @@ class WhiskerArray:
         ]
         self._lengths = [w.length for w in self.whiskers]
         n = len(self.whiskers)
+        k = len(seldom)
+        if k and [w.name for w in self.whiskers[n - k:]] != list(seldom):
+            raise ValueError(f"seldom whiskers {list(seldom)} must be the last ones, in order")
+        self._n_always = n - k
+        self._seldom_rays = self._rays[n - k:]
+        self._seldom_box = fan_box(self._seldom_rays) if k else None
+        self._always_rays = self._rays[: n - k]
+        self._no_hits = [NO_HIT] * k
         self._alpha = [0.0] * n
         self.distances: list[float | None] = [None] * n
         self.deflections: list[float] = [0.0] * n
@@ -163,7 +177,14 @@ class WhiskerArray:
         """Read every whisker for the robot at `pose` (world frame); `heading_cs` is
         (cos, sin) of the heading if the caller has it already."""
         alphas = self._alpha
-        self._caster.cast_from(space, pose, self._rays, alphas, heading_cs)
+        caster = self._caster
+        caster.cast_from(space, pose, self._always_rays, alphas, heading_cs)
+        if self._seldom_box is not None:
+            if caster.any_in_box(space, pose, self._seldom_box, heading_cs):
+                caster.cast_from(space, pose, self._seldom_rays, alphas, heading_cs,
+                                 self._n_always)
+            else:
+                alphas[self._n_always :] = self._no_hits
         noisy = self._noise.std > 0.0
         dist = self.distances
         defl = self.deflections

@@ -148,3 +148,26 @@ def test_fast_path_equals_public_api():
                 assert ref == pytest.approx(dist, abs=1e-12)
         hits += sum(dd is not None for dd in fast.distances)
     assert hits > 100
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_seldom_whiskers_behind_a_box_query_read_the_same(fast):
+    space = make_space()
+    add_wall(space, (-1.0, 0.5), (3.0, 0.9), radius=0.01)
+    add_wall(space, (2.0, -1.0), (2.0, 1.0), radius=0.01)
+    add_wall(space, (0.3, -0.6), (1.2, -0.2), radius=0.0)
+    rng = np.random.default_rng(1)
+    front = (FLO_FRONT_LEFT, FLO_FRONT_RIGHT)
+    boxed = WhiskerArray(flo_whiskers(), 9, fast=fast, seldom=front)
+    every = WhiskerArray(flo_whiskers(), 9, fast=fast)
+    front_hits = clear = 0
+    for _ in range(1000):
+        pose = Pose(rng.uniform(-0.5, 2.2), rng.uniform(-0.8, 0.8), rng.uniform(-math.pi, math.pi))
+        boxed.read(space, pose)
+        every.read(space, pose)
+        assert boxed.distances == every.distances
+        front_hits += sum(d is not None for d in boxed.distances[2:])
+        clear += all(d is None for d in boxed.distances[2:])
+    assert front_hits > 50 and clear > 200
+    with pytest.raises(ValueError, match="last"):
+        WhiskerArray(flo_whiskers(), 9, seldom=(FLO_LEFT_FRONT,))
