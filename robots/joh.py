@@ -53,7 +53,7 @@ class JohConfig:
 
     camera_hz: float = 5.0
     """Frames per second while a hand-off is on (from Flo's "dump_start" for
-    `busy_hold_s`, and while a pile is Joh's target)."""
+    `busy_hold_s`, and while a pile is Joh's target until Joh is on it)."""
     idle_camera_hz: float = 2.0
     """Frames per second otherwise. The vision costs ~5 ms a frame (benchmarks/
     vision_speed.py), so the 10 Hz camera of the paper would cap an episode near 20x
@@ -80,6 +80,8 @@ class JohConfig:
     """Cells this close to a litter detection count as free (litter is not an obstacle)."""
     track_distance_m: float = 1.2
     """TrackFlo keeps about this far from Flo (the tracker holds Flo to ~2.5 m)."""
+    look_within_m: float = 2.0
+    """The interest operator runs only this close to the reported pile."""
     near_pile_m: float = 1.0
     """GoToPile stops this far from the reported pile, so the pile is in view."""
     pile_match_m: float = 0.2
@@ -283,7 +285,8 @@ class Joh:
         """The busy rate during a hand-off, the idle rate otherwise; the tracker's filters
         are built for one frame interval, so a change of rate restarts it."""
         s = self.state
-        busy = s.target is not None or self.t - s.dump_started_t <= self.config.busy_hold_s
+        busy = (s.target is not None and not s.on_pile) \
+            or self.t - s.dump_started_t <= self.config.busy_hold_s
         every = self.busy_every if busy else self.idle_every
         if every != self.frame_every:
             self.frame_every = every
@@ -305,7 +308,7 @@ class Joh:
         vision = self.vision
         seg = vision.freespace.segment(image)
         litter = vision.interest.detect(seg, vision.freespace.threshold, pose) \
-            if state.target is not None else []
+            if self._looking_for_litter() else []
         vision.tracker.ego_motion(float(d[0]), float(d[1]), dth)
         percept = Percept(seg, litter, vision.tracker.update(image, seg.brightness))
         state.percept, state.frame_pose, self.last_image = percept, pose, image
@@ -320,6 +323,15 @@ class Joh:
             state.flo_odometry = (fx, fy)
         self._free_space(percept)
         self._litter(percept)
+
+    def _looking_for_litter(self) -> bool:
+        """A pile is the target, Joh is not on it yet and it is close enough to be seen
+        (the interest operator is a fifth of a frame's cost)."""
+        s = self.state
+        if s.target is None or s.on_pile:
+            return False
+        x, y, _ = self.odometry_pose()
+        return s.near or math.hypot(s.target[0] - x, s.target[1] - y) <= self.config.look_within_m
 
     def _free_space(self, percept: Percept) -> None:
         seg = percept.segmentation
