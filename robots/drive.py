@@ -51,6 +51,11 @@ try:  # pymunk's private cffi binding: the C functions behind `Body.position` an
     from pymunk._chipmunk_cffi import lib as _lib
 except ImportError:  # pragma: no cover - depends on the installed pymunk
     _lib = None
+if _lib is not None:  # bound once: a lookup on the cffi module costs as much as a float op
+    _get_position = _lib.cpBodyGetPosition
+    _get_angle = _lib.cpBodyGetAngle
+    _set_velocity = _lib.cpBodySetVelocity
+    _set_angular_velocity = _lib.cpBodySetAngularVelocity
 
 _NO_MOTION = (0.0, 0.0)
 
@@ -199,8 +204,8 @@ class DifferentialDrive:
             self.body.velocity_func = pymunk.Body.update_velocity  # pymunk's C integrator
             self._in_callback = False
         c, s = self.last_heading_cs
-        _lib.cpBodySetVelocity(self._cp, (v * c, v * s))
-        _lib.cpBodySetAngularVelocity(self._cp, w)
+        _set_velocity(self._cp, (v * c, v * s))
+        _set_angular_velocity(self._cp, w)
 
     def _velocity_func(self, body: pymunk.Body, gravity: object, damping: float, dt: float) -> None:
         """Pymunk velocity callback while in contact: the wheels set the velocity (along the
@@ -222,10 +227,10 @@ class DifferentialDrive:
         if cp is None:
             x, y, th = self._io.pose()
         else:
-            p = _lib.cpBodyGetPosition(cp)
+            p = _get_position(cp)
             x = p.x
             y = p.y
-            th = _lib.cpBodyGetAngle(cp)
+            th = _get_angle(cp)
         vl, vr = self._cmd
         if x == x0 and y == y0 and th == th0:
             # Standing still (a parked robot, or one blocked dead): the encoders count

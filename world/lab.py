@@ -115,7 +115,7 @@ class World:
             hook(self)
         dt = self.tick_s
         tick = self.tick + 1
-        t_next = self._time_at(tick)
+        t_next = tick / self._ticks_per_s if self._ticks_per_s else tick * self.tick_s
         for person in self.people:
             person.drive(t_next, dt)
         if self.substeps == 1:

@@ -105,22 +105,33 @@ class Walker:
         self.shape.friction, self.shape.elasticity = 0.5, 0.0
         space.add(self.body, self.shape)
         self._cp = self.body._body if _lib is not None else None
-        self._segment = self.path.last_segment  # where the body is now
         self._walking: int | None = None  # segment whose walking velocity is set
+        self._enter(self.path.last_segment)
+
+    def _enter(self, segment: int | None) -> None:
+        """The body is on `segment` now (None: off the segments, at the end of the path)."""
+        self._segment = segment
+        cum = self.path.cumulative
+        self._leg = (cum[segment], cum[segment + 1]) if segment is not None else None
 
     def drive(self, time_next_s: float, tick_s: float) -> None:
         """Set the velocity that brings the person to its path point at `time_next_s`."""
         path = self.path
+        segment = self._segment
+        if segment is not None:
+            # Still on the same straight leg at the end of the tick (the arc length as
+            # `point_at` computes it)? Then its constant walking velocity, which a
+            # kinematic body keeps until it is set again, lands on the path point.
+            s = path.speed * time_next_s
+            s = math.fmod(s, path.length) if path.loop else min(s, path.length)
+            start, end = self._leg
+            if start <= s < end:
+                if self._walking != segment:
+                    self.body.velocity = path.velocity(segment)
+                    self._walking = segment
+                return
         (tx, ty), self.heading = path.point_at(time_next_s)
-        segment = path.last_segment
-        if segment is not None and segment == self._segment:
-            # The whole tick on one straight leg: its constant walking velocity, which
-            # a kinematic body keeps until it is set again.
-            if self._walking != segment:
-                self.body.velocity = path.velocity(segment)
-                self._walking = segment
-            return
-        self._segment = segment
+        self._enter(path.last_segment)
         self._walking = None
         if self._cp is None:  # pragma: no cover - no cffi binding
             x, y = self.body.position
