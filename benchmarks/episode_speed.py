@@ -31,7 +31,7 @@ def timed(litter: int, duration: float, seed: int, spread_every: int, rerun: boo
     if rerun:
         from experiments.recording import Recorder
 
-        recorder = Recorder(Path(tmp.name) / "run.rrd")
+        recorder = Recorder(Path(tmp.name) / "run.rrd", every=spread_every)   # as abba run does
         recorder.attach(episode)
     start = time.perf_counter()
     episode.run(duration)
