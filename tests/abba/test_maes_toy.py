@@ -7,61 +7,15 @@ import pytest
 
 from abba import Network
 
-# name: (preconditions, add list, delete list), from Maes 1989
-MODULES = {
-    "PICK-UP-SPRAYER": (["sprayer-somewhere", "hand-is-empty"], ["sprayer-in-hand"],
-                        ["sprayer-somewhere", "hand-is-empty"]),
-    "PICK-UP-SANDER": (["sander-somewhere", "hand-is-empty"], ["sander-in-hand"],
-                       ["sander-somewhere", "hand-is-empty"]),
-    "PICK-UP-BOARD": (["board-somewhere", "hand-is-empty"], ["board-in-hand"],
-                      ["board-somewhere", "hand-is-empty"]),
-    "PUT-DOWN-SPRAYER": (["sprayer-in-hand"], ["sprayer-somewhere", "hand-is-empty"],
-                         ["sprayer-in-hand"]),
-    "PUT-DOWN-SANDER": (["sander-in-hand"], ["sander-somewhere", "hand-is-empty"],
-                        ["sander-in-hand"]),
-    "PUT-DOWN-BOARD": (["board-in-hand"], ["board-somewhere", "hand-is-empty"],
-                       ["board-in-hand"]),
-    "SAND-BOARD-IN-HAND": (["operational", "board-in-hand", "sander-in-hand"],
-                           ["board-sanded"], []),
-    "SAND-BOARD-IN-VISE": (["operational", "board-in-vise", "sander-in-hand"],
-                           ["board-sanded"], []),
-    "SPRAY-PAINT-SELF": (["operational", "sprayer-in-hand"], ["self-painted"], ["operational"]),
-    "PLACE-BOARD-IN-VISE": (["board-in-hand"], ["hand-is-empty", "board-in-vise"],
-                            ["board-in-hand"]),
-}
-CONDITIONS = sorted({c for pre, add, dele in MODULES.values() for c in pre + add + dele})
-GOALS = ("board-sanded", "self-painted")
+# The toy world (Maes 1989: modules with add and delete lists, propositions as counts so
+# `hand-is-empty` counts two free hands) is shared with the sweep example.
+from experiments.maes_toy import GOALS, ToyWorld
+from experiments.maes_toy import toy_network as _toy_network
 
 
 def toy_network(delta: float) -> Network:
-    return Network.from_dict({
-        "params": {"pi": 20, "theta": 45, "phi": 20, "gamma": 70, "delta": delta,
-                   "rules": "maes1989", "reset_on_select": True},
-        "conditions": CONDITIONS,
-        "modules": [{"name": n, "preconditions": pre, "add": add, "delete": dele}
-                    for n, (pre, add, dele) in MODULES.items()],
-        "goals": [{"condition": g, "kind": "permanent"} for g in GOALS],
-    })
-
-
-class ToyWorld:
-    """Propositions as counts, so `hand-is-empty` can count two free hands."""
-
-    def __init__(self) -> None:
-        self.count = dict.fromkeys(CONDITIONS, 0)
-        for c in ("sander-somewhere", "sprayer-somewhere", "board-somewhere", "operational"):
-            self.count[c] = 1
-        self.count["hand-is-empty"] = 2
-
-    def confidences(self) -> dict[str, float]:
-        return {c: 1.0 if n > 0 else 0.0 for c, n in self.count.items()}
-
-    def act(self, module: str) -> None:
-        pre, add, dele = MODULES[module]
-        for c in dele:
-            self.count[c] = max(0, self.count[c] - 1)
-        for c in add:
-            self.count[c] += 1
+    return _toy_network({"pi": 20, "theta": 45, "phi": 20, "gamma": 70, "delta": delta,
+                         "rules": "maes1989", "reset_on_select": True})
 
 
 def run(delta: float, steps: int) -> tuple[list[tuple[int, str]], list[str]]:
