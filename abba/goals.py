@@ -61,9 +61,16 @@ def goal_step(index: GoalIndex, corr: np.ndarray, goal_literal: np.ndarray,
     """This step's goal actions from the current correlations and truths."""
     signed = corr[index.pair] * index.sign
     goal_true = literal_true[goal_literal]
-    wants = (~retired & ~goal_true)[index.goal] & (signed > threshold)
-    guards = (permanent & goal_true)[index.goal] & (signed < -threshold)
-    return GoalStep(goal_actions(wants, index.goal, index.cm, signed, goal_literal),
-                    goal_actions(guards, index.goal, index.cm, signed, goal_literal),
-                    None if index.in_d is None else index.in_d[wants],
-                    None if index.in_e is None else index.in_e[guards])
+    activating, inhibiting = NO_GOAL_ACTIONS, NO_GOAL_ACTIONS
+    in_d = in_e = None
+    pulling = ~retired & ~goal_true
+    if pulling.any():
+        wants = pulling[index.goal] & (signed > threshold)
+        activating = goal_actions(wants, index.goal, index.cm, signed, goal_literal)
+        in_d = None if index.in_d is None else index.in_d[wants]
+    guarding = permanent & goal_true
+    if guarding.any():
+        guards = guarding[index.goal] & (signed < -threshold)
+        inhibiting = goal_actions(guards, index.goal, index.cm, signed, goal_literal)
+        in_e = None if index.in_e is None else index.in_e[guards]
+    return GoalStep(activating, inhibiting, in_d, in_e)
