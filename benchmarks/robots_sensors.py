@@ -119,7 +119,7 @@ def phases(ticks: int, backend: str) -> dict[str, float]:
         t2 = CLOCK()
         drive.after_physics(DT)
         t3 = CLOCK()
-        whiskers.read(space, drive.last_pose)
+        whiskers.read(space, drive.last_pose, drive.last_heading_cs)
         t4 = CLOCK()
         ds, dth = drive.odometry_increment
         wall.predict(ds, dth)
