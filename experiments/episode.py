@@ -18,6 +18,7 @@ import numpy as np
 from abba.trace import EventTrace
 from experiments.progress import StallMeter
 from robots.bodies import make_joh_body
+from robots.controller import behaviour_summary
 from robots.drive import DriveNoise
 from robots.flo import Flo
 from robots.joh import Joh
@@ -185,11 +186,7 @@ class Episode:
         swept = self.world.count_far_from_walls(self.near_wall_ids, 0.5)
         near = len(self.near_wall_ids)
         return {
-            "behaviour_switches": ctl.switches,
-            "active_time_s": {m: round(s, 4) for m, s in ctl.active_time_s.items()},
-            "finished": ctl.finished,
-            "collisions": drive.collisions,
-            "distance_m": round(drive.distance_m, 4),
+            **behaviour_summary(ctl, drive),
             "near_wall_initial": near,
             "swept_from_walls": swept,
             "swept_fraction": round(swept / near, 4) if near else None,

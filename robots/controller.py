@@ -11,7 +11,7 @@ every finish goes to the event trace.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 from abba import Network
 from abba.trace import EventTrace
@@ -79,3 +79,14 @@ class NetworkController(Generic[Robot]):
         self.trace.record(t, self.name, "cm_active", cm=new)
         if new is not None:
             self.behaviours[new].initialise(robot)
+
+
+def behaviour_summary(controller: NetworkController, drive: Any) -> dict[str, Any]:
+    """The summary figures every robot with a network shares (DESIGN.md, `abba run`)."""
+    return {
+        "behaviour_switches": controller.switches,
+        "active_time_s": {m: round(s, 4) for m, s in controller.active_time_s.items()},
+        "finished": controller.finished,
+        "collisions": drive.collisions,
+        "distance_m": round(drive.distance_m, 4),
+    }

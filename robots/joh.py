@@ -34,7 +34,7 @@ import pymunk
 
 from abba.trace import EventTrace
 from robots.bodies import JOH_RADIUS, make_joh_body
-from robots.controller import NetworkController
+from robots.controller import NetworkController, behaviour_summary
 from robots.drive import DriveNoise
 from robots.joh_behaviours import joh_behaviours
 from robots.networks import NETWORK_FILES, load_network
@@ -476,11 +476,7 @@ class Joh:
         vacuumed = self.ledger.vacuumed(self.world)
         seen = [p["seen"] for p in self.ledger.piles]
         return {
-            "behaviour_switches": ctl.switches,
-            "active_time_s": {m: round(s, 4) for m, s in ctl.active_time_s.items()},
-            "finished": ctl.finished,
-            "collisions": drive.collisions,
-            "distance_m": round(drive.distance_m, 4),
+            **behaviour_summary(ctl, drive),
             "piles_announced": piles_announced,
             "announcements_received": self.counts["announcements"],
             "announced_while_seen": self.counts["announced_while_seen"],
