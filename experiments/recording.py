@@ -60,6 +60,7 @@ import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
+from experiments.recording_camera import CameraTrack
 from robots.pose import Pose, to_robot
 
 COLOURS = {
@@ -72,14 +73,17 @@ COLOURS = {
 }
 WALL_SEGMENT_M = 0.6
 """Length of the drawn wall estimate, centred on the foot of the perpendicular."""
-LINKS_CHECK_TICKS = 100
-"""Ticks between routine checks of doors and links (besides the event-driven ones)."""
-PILES_AFTER_DUMP_TICKS = (100, 300)
-"""Piles are looked for this many ticks after each dump (and every `piles_every`)."""
+LINKS_CHECK_TICKS = 500
+"""Ticks between routine checks of doors and links, a safety net: links change with an
+event (a CM deactivated or finished) and are checked then."""
+PILES_AFTER_EVENT_TICKS = {"dump": (100, 300), "pile_dropped": (1,)}
+"""Piles are looked for this many ticks after these events (and every `piles_every`):
+Flo's dump makes a pile, Joh gives one up when it has vacuumed it (or cannot)."""
 _GREY = np.array([110.0, 110.0, 130.0])
 _CM_FULL = np.array([80.0, 150.0, 255.0])
 _FD_FULL = np.array([90.0, 230.0, 110.0])
 _STRIP_TYPE = rr.components.LineStrip2DBatch([[(0.0, 0.0), (1.0, 1.0)]]).as_arrow_array().type
+_EDGE_TYPE = rr.components.GraphEdgeBatch([("a", "b")]).as_arrow_array().type
 
 
 def _drive(robot: Any) -> Any:
@@ -116,6 +120,17 @@ def _strips(points: np.ndarray) -> pa.Array:
     return pa.ListArray.from_arrays(offsets, inner, type=_STRIP_TYPE)
 
 
+def _texts(values: list[str]) -> pa.Array:
+    """Strings as an Arrow array: Rerun's own conversion builds an object per string."""
+    return pa.array(values, type=pa.utf8())
+
+
+def _edges(edges: list[tuple[str, str]]) -> pa.Array:
+    """Graph edges (source, target) as the Arrow array GraphEdges stores."""
+    return pa.StructArray.from_arrays([_texts([a for a, _ in edges]), _texts([b for _, b in edges])],
+                                      fields=list(_EDGE_TYPE))
+
+
 def _take(buf: array, width: int) -> np.ndarray:
     """The rows (n, width) of a flat float buffer, without copying."""
     return np.frombuffer(buf, dtype=float).reshape(-1, width)
@@ -125,6 +140,31 @@ def _index(times: Any, ticks: Any) -> list[rr.TimeColumn]:
     """Time columns from numpy arrays (rerun converts a list of durations one by one)."""
     return [rr.TimeColumn("sim_time", duration=np.asarray(times, dtype=float)),
             rr.TimeColumn("tick", sequence=np.asarray(ticks, dtype=np.int64))]
+
+
+def _next(tick: int, every: int) -> int:
+    """The first multiple of `every` after `tick`."""
+    return tick - tick % every + every
+
+
+class _Index:
+    """Times and ticks of buffered samples, flat (no per-tick Python objects)."""
+
+    def __init__(self) -> None:
+        self.times, self.ticks = array("d"), array("q")
+
+    def add(self, t: float, tick: int) -> None:
+        self.times.append(t)
+        self.ticks.append(tick)
+
+    def __len__(self) -> int:
+        return len(self.ticks)
+
+    def take(self) -> list[rr.TimeColumn]:
+        """The time columns of the buffered samples; the buffer starts again empty."""
+        index = _index(self.times, self.ticks)
+        self.times, self.ticks = array("d"), array("q")
+        return index
 
 
 def _level(event: dict[str, Any]) -> rr.TextLogLevel:
@@ -303,18 +343,18 @@ class _NetworkTrack:
         self.link_labels = labels
         self.segments.append((len(self.rows) // self.width,
                               np.array(colours, dtype=np.uint8).reshape(-1, 3)))
-        fixed = list(self.pos)
         rec.log(self.path, rr.GraphNodes(
-            [*fixed, *ids], positions=[*self.pos.values(), *positions], labels=self._labels(),
-            radii=self._radii(), show_labels=True), rr.GraphEdges(edges, graph_type="directed"))
+            _texts([*self.pos, *ids]), positions=np.array([*self.pos.values(), *positions]),
+            labels=self._labels(), radii=self._radii(), show_labels=True),
+            rr.GraphEdges(_edges(edges), graph_type="directed"))
 
-    def _labels(self) -> list[str]:
+    def _labels(self) -> pa.Array:
         cms = [f"> {m}" if m == self.active else m for m in self.modules]
-        return [*cms, *self.conditions, *self.link_labels]
+        return _texts([*cms, *self.conditions, *self.link_labels])
 
-    def _radii(self) -> list[float]:
+    def _radii(self) -> np.ndarray:
         cms = [26.0 if m == self.active else 16.0 for m in self.modules]
-        return [*cms, *[11.0] * len(self.conditions), *[3.0] * len(self.link_labels)]
+        return np.array([*cms, *[11.0] * len(self.conditions), *[3.0] * len(self.link_labels)])
 
     def active_changed(self) -> bool:
         active = self.network.active
@@ -374,24 +414,32 @@ def _series_colours(n: int) -> np.ndarray:
             ).astype(np.uint8)
 
 
+
 class Recorder:
     """Logs an episode to a Rerun recording (an `.rrd` file; a viewer only if `spawn`).
 
-    `every`: log one tick in `every`. `litter_every`: ticks between litter snapshots
-    (the world's batched read of 400 particles costs ~100 us). `piles_every`: ticks between routine pile
-    detections (~0.8 ms each), besides those 1 s and 3 s after each dump. `batch`: logged
-    ticks buffered before they are sent as columns (Rerun's cost is per entity and send).
+    Rates, in ticks: `every` between samples of the networks (activations, threshold,
+    confidences, node colours); `lab_every` between samples of the moving lab (robot
+    poses, Flo's sensors, people); `litter_every` between litter snapshots (a batched read
+    of 400 particles costs ~75 us); `piles_every` between routine pile detections (~0.85 ms
+    each), besides those after each dump and each pile Joh is done with; `camera_every`
+    at least between two of Joh's camera frames logged. `batch`: ticks between sends of the
+    buffered columns (Rerun's cost is per entity and send). A sample falls on the ticks
+    that are multiples of its rate.
     """
 
     def __init__(self, path: Path | str, spawn: bool = False, every: int = 1, *,
-                 litter_every: int = 50, piles_every: int = 1000, batch: int = 1000,
+                 lab_every: int = 10, litter_every: int = 100, piles_every: int = 2000,
+                 camera_every: int = 50, batch: int = 5000,
                  application_id: str = "abba") -> None:
-        if min(every, litter_every, piles_every, batch) < 1:
-            raise ValueError("every, litter_every, piles_every and batch must be >= 1")
+        rates = (every, lab_every, litter_every, piles_every, camera_every, batch)
+        if min(rates) < 1:
+            raise ValueError("every, lab_every, litter_every, piles_every, camera_every and "
+                             "batch must be >= 1")
         self.path = Path(path)
         self.spawn = spawn
-        self.every, self.litter_every, self.piles_every = every, litter_every, piles_every
-        self.batch = batch
+        self.every, self.lab_every, self.litter_every = every, lab_every, litter_every
+        self.piles_every, self.camera_every, self.batch = piles_every, camera_every, batch
         # A fresh recording id: by default every stream of a process shares one.
         self.rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
         self.rec.set_log_tick_enabled(False)  # sim_time and tick are the timelines
@@ -399,17 +447,22 @@ class Recorder:
         self.episode: Any = None
         self.bodies: list[_BodyTrack] = []
         self.networks: list[_NetworkTrack] = []
+        self.camera: CameraTrack | None = None
         self.closed = False
-        self._times = array("d")
-        self._ticks = array("q")
+        self._net_index = _Index()
+        self._lab_index = _Index()
+        self._camera_index = _Index()
         self._people = array("d")
         self._litter: list[tuple[float, int, np.ndarray]] = []
+        self._events: dict[str, tuple[_Index, list[str], list[str]]] = {}
         self._events_seen = 0
         self._doors: list[bool] | None = None
         self._piles: list[tuple] | None = None
         self._pile_ticks: list[int] = []  # pile detections due after dumps
-        self._piles_due = 0
-        self._samplers: list[Any] = []
+        # the tick of the next sample of each kind; `_due` is the earliest of them
+        self._net_due = self._lab_due = self._litter_due = self._links_due = 0
+        self._piles_due = self._flush_due = self._due = 0
+        self._rechecking = False  # a network waits for the step after a finish
 
     # ---- lifecycle
     def attach(self, episode: Any) -> Recorder:
@@ -430,16 +483,23 @@ class Recorder:
             self.bodies.append(_FloTrack(robot) if name == "flo" else _BodyTrack(name, robot))
             if getattr(robot, "network", None) is not None:
                 self.networks.append(_NetworkTrack(name, robot))
-        self._samplers = [*self.bodies, *self.networks]
+            if name == "joh":
+                self.camera = CameraTrack.of(robot, self.camera_every)
         rec.send_blueprint(self.blueprint())
         rec.send_recording_name(f"{episode.scenario.name} seed {episode.config.seed}")
         self._log_scene()
-        self._record(episode, force=True)
+        self._flush_due = episode.world.tick + self.batch
+        self._record(episode, episode.world.tick, force=True)
         episode.observers.append(self)
         return self
 
     def __call__(self, episode: Any) -> None:
-        self._record(episode, force=False)
+        """After every tick: most ticks log nothing, and return here."""
+        tick = episode.world.tick
+        if tick < self._due and len(episode.trace.events) == self._events_seen \
+                and not self._rechecking and (self.camera is None or not self.camera.fresh()):
+            return
+        self._record(episode, tick, force=False)
 
     def close(self) -> None:
         """Send what is buffered, flush, and finish the file; idempotent."""
@@ -461,12 +521,15 @@ class Recorder:
 
     # ---- layout
     def blueprint(self) -> rrb.Blueprint:
-        """Lab over events on the left; per robot its graph over its time series."""
+        """Lab (and Joh's camera beside it) over events on the left; per robot its graph
+        over its time series."""
         w, h = self.episode.world.scenario.size
         lab = rrb.Spatial2DView(name="Lab", origin="/", contents="lab/**",
                                 visual_bounds=rrb.VisualBounds2D(x_range=[-0.3, w + 0.3],
                                                                  y_range=[-0.3, h + 0.3]))
-        left = rrb.Vertical(lab, rrb.TextLogView(name="Events", origin="events"),
+        top = rrb.Horizontal(lab, self.camera.view(), column_shares=[3, 2]) \
+            if self.camera is not None else lab
+        left = rrb.Vertical(top, rrb.TextLogView(name="Events", origin="events"),
                             row_shares=[3, 1])
         robots = [rrb.Vertical(
             rrb.GraphView(name=f"{n.name} network", origin=n.path),
@@ -504,40 +567,54 @@ class Recorder:
                 static=True)
         for track in [*self.bodies, *self.networks]:
             track.log_static(rec)
+        if self.camera is not None:
+            self.camera.log_static(rec)
 
-    def _record(self, episode: Any, force: bool) -> None:
-        """One tick. Runs 100 times a simulated second: the common path is kept short."""
+    def _record(self, episode: Any, tick: int, force: bool) -> None:
+        """Whatever is due at this tick (all of it when `force`)."""
         world = episode.world
-        tick = world.tick
         news = len(episode.trace.events) > self._events_seen
-        if force or news or tick % LINKS_CHECK_TICKS == 0:
+        sample_nets = force or tick >= self._net_due
+        check = force or news or tick >= self._links_due
+        if not check and self._rechecking:
+            check = any(n.recheck_after is not None and n.network.steps > n.recheck_after
+                        for n in self.networks)
+        if not check and sample_nets:  # an active CM changes with an event: a safety net
+            check = any(n.network.active != n.active for n in self.networks)
+        if check:
             self._check(episode, tick, news)
-        else:
-            for net in self.networks:
-                if net.network.active != net.active or (
-                        net.recheck_after is not None and net.network.steps > net.recheck_after):
-                    self._check(episode, tick, False)
-                    break
-        if force or tick % self.litter_every == 0:
+            if tick >= self._links_due:
+                self._links_due = _next(tick, LINKS_CHECK_TICKS)
+        if force or tick >= self._litter_due:
             self._litter.append((world.time_s, tick, np.array(world.litter_positions())))
+            self._litter_due = _next(tick, self.litter_every)
         if force or tick >= self._piles_due:
             self._log_piles(world, tick)
-        if not force and tick % self.every:
-            return
-        self._times.append(world.time_s)
-        self._ticks.append(tick)
-        for person in world.people:
-            self._people.extend(person.body.position)
-        for track in self._samplers:
-            track.sample()
-        if len(self._times) >= self.batch:
+        if sample_nets:
+            self._net_index.add(world.time_s, tick)
+            for net in self.networks:
+                net.sample()
+            self._net_due = _next(tick, self.every)
+        if force or tick >= self._lab_due:
+            self._lab_index.add(world.time_s, tick)
+            for person in world.people:
+                self._people.extend(person.body.position)
+            for body in self.bodies:
+                body.sample()
+            self._lab_due = _next(tick, self.lab_every)
+        if self.camera is not None and self.camera.fresh() and self.camera.sample(tick):
+            self._camera_index.add(world.time_s, tick)
+        if tick >= self._flush_due:
             self._flush()
+            self._flush_due = tick + self.batch
+        self._due = min(self._net_due, self._lab_due, self._litter_due, self._links_due,
+                        self._piles_due, self._flush_due)
 
     def _check(self, episode: Any, tick: int, news: bool) -> None:
         """Events, doors, links and the active CM: whatever is logged when it changes."""
         world, rec = episode.world, self.rec
         if news:
-            self._log_events(episode.trace.since(self._events_seen))
+            self._buffer_events(episode.trace.since(self._events_seen))
             self._events_seen = len(episode.trace.events)
         for net in self.networks:
             # Correlations (so links) are learned when a CM is deactivated, or at the first
@@ -553,22 +630,28 @@ class Recorder:
             elif active_changed:
                 self._set_time(world.time_s, tick)
                 net.log_active(rec)
+        self._rechecking = any(n.recheck_after is not None for n in self.networks)
         self._log_doors(world, tick)  # doors change at world events, drained into the trace
 
     def _set_time(self, t: float, tick: int) -> None:
         self.rec.set_time("sim_time", duration=t)
         self.rec.set_time("tick", sequence=tick)
 
-    def _log_events(self, events: list[dict[str, Any]]) -> None:
+    def _buffer_events(self, events: list[dict[str, Any]]) -> None:
+        """Events as text-log rows, sent with the other columns (a `rr.log` each would
+        cost ~100 us); a dump or a pile Joh is done with asks for pile detections."""
         for event in events:
             tick = int(round(event["t"] / self.episode.dt))
-            if event["kind"] == "dump":
-                self._pile_ticks = sorted({*self._pile_ticks, *(tick + k for k in PILES_AFTER_DUMP_TICKS)})
+            delays = PILES_AFTER_EVENT_TICKS.get(event["kind"])
+            if delays:
+                self._pile_ticks = sorted({*self._pile_ticks, *(tick + k for k in delays)})
                 self._piles_due = min(self._piles_due, self._pile_ticks[0])
-            self._set_time(event["t"], tick)
+            source = str(event["source"])
+            index, texts, levels = self._events.setdefault(source, (_Index(), [], []))
+            index.add(event["t"], tick)
             data = " ".join(f"{k}={v}" for k, v in event.items() if k not in ("t", "source", "kind"))
-            self.rec.log(f"events/{event['source']}", rr.TextLog(
-                f"{event['source']}: {event['kind']} {data}".rstrip(), level=_level(event)))
+            texts.append(f"{source}: {event['kind']} {data}".rstrip())
+            levels.append(_level(event))
 
     def _log_doors(self, world: Any, tick: int) -> None:
         doors = world.door_states()
@@ -581,8 +664,7 @@ class Recorder:
 
     def _log_piles(self, world: Any, tick: int) -> None:
         self._pile_ticks = [t for t in self._pile_ticks if t > tick]
-        self._piles_due = min([tick - tick % self.piles_every + self.piles_every,
-                               *self._pile_ticks])
+        self._piles_due = min([_next(tick, self.piles_every), *self._pile_ticks])
         piles = [(tuple(map(float, p.center)), int(p.count)) for p in world.piles()]
         if piles == self._piles:
             return
@@ -595,19 +677,30 @@ class Recorder:
             labels=[str(int(n)) for n in counts], show_labels=True))
 
     def _flush(self) -> None:
-        """Send the buffered ticks as columns: one chunk per entity."""
+        """Send the buffered samples as columns: one chunk per entity."""
         rec = self.rec
-        if self._times:
-            index = _index(self._times, self._ticks)
-            for track in [*self.bodies, *self.networks]:
-                track.send(rec, index)
+        if self._net_index:
+            index = self._net_index.take()
+            for net in self.networks:
+                net.send(rec, index)
+        if self._lab_index:
+            n = len(self._lab_index)
+            index = self._lab_index.take()
+            for body in self.bodies:
+                body.send(rec, index)
             if self._people:
-                n = len(self._times)
                 rec.send_columns("lab/people", index, rr.Ellipses2D.columns(
                     centers=_take(self._people, 2)).partition(np.full(n, len(self._people) // 2 // n)))
-            self._times, self._ticks, self._people = array("d"), array("q"), array("d")
+            self._people = array("d")
         if self._litter:
             times, ticks, snaps = zip(*self._litter, strict=True)
             rec.send_columns("lab/litter", _index(times, ticks), rr.Points2D.columns(
                 positions=np.concatenate(snaps)).partition([len(s) for s in snaps]))
             self._litter = []
+        for source, (index, texts, levels) in self._events.items():
+            if index:
+                rec.send_columns(f"events/{source}", index.take(),
+                                 rr.TextLog.columns(text=texts, level=levels))
+        self._events = {}
+        if self.camera is not None and self._camera_index:
+            self.camera.send(rec, self._camera_index.take())

@@ -199,7 +199,8 @@ def test_robots_doors_and_sensors(recorded):
     # Flo starts 0.25 m from the west wall (face x = 0) heading north, following it:
     # the estimated wall, drawn in the world, lies on that face
     early = [np.array(row[0]) for tick, row in wall.items() if row and tick <= 300]
-    assert len(early) > 250
+    assert sorted(wall)[:31] == list(range(0, 301, 10))  # the lab at 10 Hz by default
+    assert len(early) >= 28  # seen at nearly every one of those 31 samples
     np.testing.assert_allclose(np.concatenate(early)[:, 0], 0.0, atol=0.03)
     panels = temporal(entities["/lab/doors/panels"], "LineStrips2D:strips")
     assert [len(panels[t]) for t in sorted(panels)] == [1, 0]  # closed; opens at 5 s
