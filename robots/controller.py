@@ -11,7 +11,7 @@ every finish goes to the event trace.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, Protocol, TypeVar
 
 from abba import Network
 from abba.trace import EventTrace
@@ -21,12 +21,22 @@ Robot = TypeVar("Robot")
 Detectors = Callable[[Robot], dict[str, float]]
 
 
+class LifecycleListener(Protocol):
+    """Told when CMs start and end and after each network step (map learning notes the
+    location at each: navigation.Navigator)."""
+
+    def cm_started(self, cm: str) -> object: ...
+    def cm_ended(self, cm: str) -> object: ...
+    def after_step(self) -> object: ...
+
+
 class NetworkController(Generic[Robot]):
     """Runs one robot's network and behaviours; keeps per-CM active time and switches."""
 
     def __init__(self, name: str, network: Network, detectors: Detectors,
                  behaviours: Mapping[str, Behaviour[Robot]], trace: EventTrace,
-                 dt: float, spread_every: int = 1) -> None:
+                 dt: float, spread_every: int = 1,
+                 listener: LifecycleListener | None = None) -> None:
         missing = set(network.modules) - set(behaviours)
         if missing:
             raise ValueError(f"{name}: no behaviour for CM(s) {', '.join(sorted(missing))}")
@@ -44,29 +54,34 @@ class NetworkController(Generic[Robot]):
         """The CM active before the current one (behaviours may ask how they were reached)."""
         self.ticks = 0
         self.switches = 0
-        self.active_time_s = {m: 0.0 for m in network.modules}
+        self.active_time_s: dict[str, float] = {m: 0.0 for m in network.modules}
         self.finished: dict[str, dict[str, int]] = {m: {"success": 0, "failure": 0}
                                                     for m in network.modules}
         self.confidences: dict[str, float] = {}
+        self.listener = listener
 
     def tick(self, robot: Robot, t: float) -> None:
         """Sense (FDs), select (network step), act (the active behaviour) for one tick."""
         self.confidences = self.detectors(robot)
         if self.ticks % self.spread_every == 0:   # the FDs' latest values are what it sees
             result = self.network.step(self.confidences)
+            if self.listener is not None:
+                self.listener.after_step()
             self._switch(robot, result.active, t)
         self.ticks += 1
         if self.active is None:
             return
-        self.active_time_s[self.active] += self.dt
+        self.active_time_s[self.active] = self.active_time_s.get(self.active, 0.0) + self.dt
         status = self.behaviours[self.active].update(robot, self.dt)
         if status is not Status.RUNNING:
             name = self.active
             self.network.finish(name, success=status is Status.SUCCESS)
-            self.finished[name][status.value] += 1
+            self.finished.setdefault(name, {"success": 0, "failure": 0})[status.value] += 1
             self.behaviours[name].terminate(robot, status)
             self.trace.record(t, self.name, "cm_finished", cm=name, status=status.value)
             self.previous, self.active = name, None
+            if self.listener is not None:
+                self.listener.cm_ended(name)
 
     def _switch(self, robot: Robot, new: str | None, t: float) -> None:
         if new == self.active:
@@ -74,10 +89,14 @@ class NetworkController(Generic[Robot]):
         if self.active is not None:
             self.behaviours[self.active].terminate(robot, Status.RUNNING)
             self.previous = self.active
+            if self.listener is not None:
+                self.listener.cm_ended(self.active)
         self.active = new
         self.switches += 1
         self.trace.record(t, self.name, "cm_active", cm=new)
         if new is not None:
+            if self.listener is not None:
+                self.listener.cm_started(new)
             self.behaviours[new].initialise(robot)
 
 

@@ -110,8 +110,12 @@ class Flo:
         self.network = load_network(network_file or NETWORK_FILES["flo"], network_params)
         self._front = (self.body.whiskers.index(FLO_FRONT_LEFT),
                        self.body.whiskers.index(FLO_FRONT_RIGHT))
-        self.controller = NetworkController("flo", self.network, Flo.detect, flo_behaviours(),
-                                            trace, dt, spread_every)
+        self.controller = self.make_controller(spread_every)
+
+    def make_controller(self, spread_every: int) -> NetworkController:
+        """The controller of Flo's network and behaviours (subclasses bring their own)."""
+        return NetworkController("flo", self.network, Flo.detect, flo_behaviours(),
+                                 self.trace, self.dt, spread_every)
 
     # ---- the tick
     def before_physics(self) -> None:

@@ -1,0 +1,160 @@
+"""Landmark corrections: odometry and the map pulled toward each other at known landmarks.
+
+ABBA paper section 4.1 and spec section 7: "when both a landmark type FD and a location
+FD have true conditions and are correlated with the same CM, we can assume we have
+detected a landmark. In this case, we adjust the robot's odometry and the odometry
+coordinates of the location FD's associated SOM node to a position between the current
+odometry reading and the SOM coordinates. The actual position depends on the confidence
+of the location FD's condition and the current error bounds on the odometry readings."
+
+Here the error bounds are variances. Odometry's grow with travel (encoder noise on each
+wheel, and heading error turning into position error); a node inherits the odometry
+variance it was created with. At a landmark (the rising edge of a landmark FD) the two
+positions are fused as two estimates of one point: odometry moves by
+`w = C * var_odo / (var_odo + var_node)` of the gap, the node by
+`C * var_node / (var_odo + var_node)` of it (C: the location FD's confidence), and both
+variances shrink accordingly.
+
+Position-only correction lets heading error grow, and heading error is what makes
+position error grow, so heading is corrected too, along straight walls: a node learnt
+while a wall was on the left holds the wall's direction in the robot's frame (the wall
+estimate's relative angle) and the robot's heading; the wall now, seen from the odometry
+heading, should run the same way. The same fusion applies to the heading, at most once
+per `heading_every_m` of travel (successive readings of one wall are not independent).
+This part is ours: the paper names "straight walls" as landmarks without details.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from navigation.navigator import Navigator
+from navigation.state import SENSING, X, Y, heading_of
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+@dataclass
+class Correction:
+    """What one correction did (for the event trace and the odometry experiment)."""
+
+    kind: str
+    landmark: str
+    location: str
+    shift: float
+    """Metres (position) or radians (heading) the odometry moved."""
+
+
+class LandmarkCorrector:
+    """Keeps odometry's error bounds and corrects odometry and nodes at landmarks."""
+
+    def __init__(self, navigator: Navigator, landmarks: tuple[str, ...], encoder_std: float,
+                 wheel_base: float = 0.30, wall_seen: str = "wall_seen",
+                 wall_alpha: str = "wall_alpha", heading_every_m: float = 0.5,
+                 max_heading_error_rad: float = math.radians(15.0)) -> None:
+        self.navigator = navigator
+        self.landmarks = landmarks
+        self.encoder_std = max(encoder_std, 1e-4)
+        self.wheel_base = wheel_base
+        sensing = navigator.layout.sensing
+        self._seen = SENSING + sensing.index(wall_seen) if wall_seen in sensing else None
+        self._alpha = SENSING + sensing.index(wall_alpha) if wall_alpha in sensing else None
+        self.heading_every_m = heading_every_m
+        self.max_heading_error = max_heading_error_rad
+        self.var_xy = 1e-4
+        self.var_theta = 1e-5
+        self.node_var_xy = np.zeros(0)
+        self.node_var_theta = np.zeros(0)
+        self._was_true = dict.fromkeys(landmarks, False)
+        self._since_heading_m = 0.0
+        self.corrections: list[Correction] = []
+
+    def advance(self, ds: float, dtheta: float) -> None:
+        """Grow the error bounds by one odometry increment."""
+        wheel = (self.encoder_std * abs(ds)) ** 2
+        self.var_theta += 2.0 * wheel / self.wheel_base ** 2 + (self.encoder_std * dtheta) ** 2
+        self.var_xy += wheel + self.var_theta * ds * ds
+        self._since_heading_m += abs(ds)
+
+    def update(self, pose: tuple[float, float, float], confidences: dict[str, float],
+               wall_seen: bool, wall_alpha: float) -> tuple[float, float, float] | None:
+        """After the navigator observed this tick: the corrected odometry pose, if a
+        landmark or a straight wall corrected it."""
+        self._adopt_new_nodes()
+        nav = self.navigator
+        truth = nav.network.params.confidence_threshold
+        risen = [m for m in self.landmarks
+                 if confidences.get(m, 0.0) > truth and not self._was_true[m]]
+        for m in self.landmarks:
+            self._was_true[m] = confidences.get(m, 0.0) > truth
+        if nav.current is None or nav.current_confidence <= truth or nav.current_node < 0:
+            return None
+        x, y, theta = pose
+        changed = False
+        for landmark in risen:
+            if self._shares_cm(landmark, nav.current):
+                x, y = self._fuse_position(landmark, x, y)
+                changed = True
+        if wall_seen and self._since_heading_m >= self.heading_every_m:
+            new_theta = self._fuse_heading(theta, wall_alpha)
+            if new_theta is not None:
+                theta, changed = new_theta, True
+        return (x, y, theta) if changed else None
+
+    # ------------------------------------------------------------------ internals
+    def _adopt_new_nodes(self) -> None:
+        n = self.navigator.som.size
+        if n > len(self.node_var_xy):
+            k = n - len(self.node_var_xy)
+            self.node_var_xy = np.append(self.node_var_xy, np.full(k, self.var_xy))
+            self.node_var_theta = np.append(self.node_var_theta, np.full(k, self.var_theta))
+
+    def _shares_cm(self, landmark: str, location: str) -> bool:
+        """Is some CM correlated with both the landmark FD and the location FD?"""
+        net, r = self.navigator.network, self.navigator.network.params.correlation_threshold
+        for cm in net.modules:
+            corr = net.correlations_of(cm)
+            if corr.get(landmark, 0.0) > r and corr.get(location, 0.0) > r:
+                return True
+        return False
+
+    def _fuse_position(self, landmark: str, x: float, y: float) -> tuple[float, float]:
+        nav = self.navigator
+        k = nav.current_node
+        node = nav.som.nodes[k].copy()
+        c = nav.current_confidence
+        v_o, v_n = self.var_xy, self.node_var_xy[k]
+        w_o, w_n = c * v_o / (v_o + v_n), c * v_n / (v_o + v_n)
+        gx, gy = node[X] - x, node[Y] - y
+        node[X] -= w_n * gx
+        node[Y] -= w_n * gy
+        nav.som.move_node(k, node)
+        self.var_xy *= 1.0 - w_o
+        self.node_var_xy[k] *= 1.0 - w_n
+        self.corrections.append(Correction("position", landmark, nav.current or "",
+                                           w_o * math.hypot(gx, gy)))
+        return x + w_o * gx, y + w_o * gy
+
+    def _fuse_heading(self, theta: float, alpha: float) -> float | None:
+        nav = self.navigator
+        if self._seen is None or self._alpha is None:
+            return None
+        k = nav.current_node
+        node = nav.som.nodes[k]
+        if node[self._seen] < 0.9:
+            return None
+        error = _wrap(theta + alpha - (heading_of(node) + node[self._alpha]))
+        if abs(error) > self.max_heading_error:
+            return None
+        self._since_heading_m = 0.0
+        c = nav.current_confidence
+        v_o, v_n = self.var_theta, self.node_var_theta[k]
+        w_o = c * v_o / (v_o + v_n)
+        self.var_theta *= 1.0 - w_o
+        self.corrections.append(Correction("heading", "wall", nav.current or "", -w_o * error))
+        return theta - w_o * error

@@ -1,0 +1,122 @@
+"""Location feature detectors (FDs): groups of SOM nodes by odometry x, y.
+
+ABBA paper section 4.1: "SOM nodes with vectors differing significantly in the 2D-
+odometry coordinates are assigned to different location FDs. SOM nodes differing only in
+the other elements are assigned to the same location FD", and "a location FD's condition
+is set when its associated SOM node becomes activated by the current state". Spec
+section 7: its confidence reflects how certain that is.
+
+Grouping: a new node joins the location whose centre is nearest in x, y if that is
+within the location spacing, otherwise it founds a new location. The spacing is smaller
+where the node's sensing shows contact (near walls and furniture, where routes are
+constrained and landmarks are), so locations are denser where needed. A node keeps its
+location for life (the location's CMs and correlations refer to it); the location's
+centre is the mean x, y of its nodes, so it follows landmark corrections.
+
+Confidence: with `d1` the distance of the state to the best node (location `L1`) and `d2`
+to the best node of any other location (`L2`), `C(L1) = d2 / (d1 + d2)` (above 0.5:
+true) and `C(L2) = d1 / (d1 + d2)` (at most 0.5: false); every other location 0. On the
+border between two locations both approach 0.5; deep inside one, its confidence nears 1.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from navigation.som import GrowingSOM
+from navigation.state import SENSING, X, Y
+
+LOCATION_PREFIX = "At:"
+
+
+class LocationMap:
+    """The location FDs over a growing SOM: node -> location, centres, confidences."""
+
+    def __init__(self, som: GrowingSOM, spacing_m: float = 1.0, near_spacing_m: float = 0.6,
+                 contact_elements: tuple[int, ...] = ()) -> None:
+        """`contact_elements`: indices (into the sensing part of a state vector) whose
+        value above 0.5 means the robot touches or sees something close."""
+        self.som = som
+        self.spacing_m = spacing_m
+        self.near_spacing_m = near_spacing_m
+        self.contact_elements = tuple(SENSING + k for k in contact_elements)
+        self.node_location = np.zeros(0, dtype=np.int64)
+        self.names: list[str] = []
+        self._sum_xy = np.zeros((0, 2))
+        self._count = np.zeros(0)
+
+    # ------------------------------------------------------------------ structure
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def name(self, location: int) -> str:
+        return self.names[location]
+
+    def index(self, name: str) -> int:
+        return self.names.index(name)
+
+    def centres(self) -> np.ndarray:
+        """(n_locations, 2) mean x, y of each location's nodes."""
+        nodes = self.som.nodes
+        out = np.zeros((len(self.names), 2))
+        np.add.at(out, self.node_location, nodes[: len(self.node_location), [X, Y]])
+        return out / np.maximum(self._count, 1)[:, None]
+
+    def centre(self, location: int) -> tuple[float, float]:
+        members = self.node_location == location
+        xy = self.som.nodes[: len(self.node_location)][members][:, [X, Y]].mean(axis=0)
+        return float(xy[0]), float(xy[1])
+
+    def assign_new_nodes(self) -> list[str]:
+        """Give every node the SOM grew since the last call a location; returns the names
+        of locations founded on the way."""
+        founded: list[str] = []
+        nodes = self.som.nodes
+        for k in range(len(self.node_location), self.som.size):
+            xy = nodes[k, [X, Y]]
+            near = any(nodes[k, e] > 0.5 for e in self.contact_elements)
+            spacing = self.near_spacing_m if near else self.spacing_m
+            location = -1
+            if self.names:
+                centres = self._sum_xy / self._count[:, None]
+                d = np.hypot(*(centres - xy).T)
+                nearest = int(np.argmin(d))
+                if d[nearest] <= spacing:
+                    location = nearest
+            if location < 0:
+                location = len(self.names)
+                self.names.append(f"{LOCATION_PREFIX}L{location}")
+                self._sum_xy = np.vstack([self._sum_xy, np.zeros((1, 2))])
+                self._count = np.append(self._count, 0.0)
+                founded.append(self.names[-1])
+            self.node_location = np.append(self.node_location, location)
+            self._sum_xy[location] += xy
+            self._count[location] += 1
+        return founded
+
+    # ------------------------------------------------------------------ the FDs
+    def winner(self, state: np.ndarray) -> tuple[int, int, float]:
+        """(winning node, its location, the location's confidence)."""
+        conf, node = self.confidences(state)
+        location = int(self.node_location[node])
+        return node, location, float(conf[location])
+
+    def confidences(self, state: np.ndarray) -> tuple[np.ndarray, int]:
+        """Every location FD's confidence for `state`, and the winning node."""
+        n = len(self.node_location)
+        d = self.som.distances(state)[:n]
+        best = np.full(len(self.names), np.inf)
+        np.minimum.at(best, self.node_location, d)
+        conf = np.zeros(len(self.names))
+        node = int(np.argmin(d))
+        if len(self.names) == 1:
+            conf[0] = 1.0
+            return conf, node
+        first, second = np.argpartition(best, 1)[:2]
+        if best[second] < best[first]:
+            first, second = second, first
+        d1, d2 = best[first], best[second]
+        total = d1 + d2
+        conf[first] = d2 / total if total > 0 else 0.5
+        conf[second] = d1 / total if total > 0 else 0.5
+        return conf, node

@@ -1,0 +1,44 @@
+# Flo exploring and navigating: the network the navigation experiments run
+# (`abba experiment planning|contingency|shortcut|odometry|rendezvous`), ABBA paper
+# section 4 and spec section 7.
+#
+# While exploring (`not Navigating`), Flo drives Forward across open floor toward the
+# least-known direction, and every `explore_open_s` seconds (Timer) Follows a wall for a
+# spell (FindWall finds one first). Stop and ReverseTurn are the reflexes of flo.yaml.
+# Every CM that takes Flo from one location to another leaves an instance behind
+# (`Forward@A>B`, `Follow@A>C`, added at run time by navigation.Navigator) whose
+# preconditions are its start location and `Navigating`. With a goal on a location FD,
+# Navigating turns true once the goal has had `plan_settle_s` to spread: the exploring
+# CMs and reflexes stand down and spreading activation over the instances is the plan.
+params:
+  pi: 20
+  theta: 45
+  phi: 20
+  gamma: 70
+  delta: 50
+  confidence_threshold: 0.5
+  correlation_threshold: 0.5
+  prior_strength: 4
+  dt: 0.05
+  refractory_s: 1.0
+conditions: [ObstacleOnLeft, Timer, FrontHit, FrontBlocked, Navigating, Corner, DoorGap, Pole]
+modules:
+  - name: Forward
+    preconditions: [not Timer, not Navigating]
+    track: []
+  - name: Follow
+    preconditions: [ObstacleOnLeft, Timer, not Navigating]
+    track: []
+  - name: FindWall
+    preconditions: [not ObstacleOnLeft, Timer, not FrontBlocked, not Navigating]
+    correlations: {ObstacleOnLeft: 0.7}
+    track: [ObstacleOnLeft]
+  - name: Stop
+    preconditions: [FrontHit, not Navigating]
+    reflex: FrontHit
+    track: []
+  - name: ReverseTurn
+    preconditions: [FrontBlocked, not Navigating]
+    reflex: FrontBlocked
+    correlations: {ObstacleOnLeft: 0.8}
+    track: [ObstacleOnLeft]

@@ -1,0 +1,185 @@
+"""Behaviours of navigating competence modules (CMs): exploring and driving to locations.
+
+- `ExploreForward`: the generic Forward while exploring: drive toward a point about one
+  location away in the direction the map knows least (fewest stored samples nearby).
+- `ForwardTo`: a Forward instance: drive toward the SOM coordinates of the location it is
+  most correlated with (spec section 7), with local obstacle avoidance; success when that
+  location FD (feature detector) is the winning one, failure on timeout or stall.
+- `FollowTo`: a Follow instance (a topological link): follow the wall, turning away from
+  what the front whiskers hit, until the target location FD wins.
+- `TimedFollow`: the generic Follow while exploring, finished after a spell of following.
+
+They read odometry, whiskers and the robot's `Navigator`, never ground truth.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from robots.behaviour import Behaviour, Status
+from robots.flo_behaviours import Follow, wrap
+
+if TYPE_CHECKING:
+    from robots.flo_navigation import NavigatingFlo
+
+
+class Avoider:
+    """Local obstacle avoidance on Flo's whiskers: on a front hit, back off, turn right
+    and drive a little before resuming; a close left contact steers right."""
+
+    def __init__(self) -> None:
+        self.phase = "go"
+        self.mark = 0.0
+        self.heading = 0.0
+
+    def steer(self, robot: NavigatingFlo, target: tuple[float, float], speed: float) -> None:
+        drive = robot.body.drive
+        x, y, theta = drive.odometry_pose
+        c = robot.nav_config
+        if self.phase == "go" and robot.front_deflection() > robot.config.front_hit_on:
+            self.phase, self.mark = "back", robot.odometry_distance
+        if self.phase == "back":
+            if robot.odometry_distance - self.mark >= c.avoid_back_m:
+                self.phase, self.heading = "turn", theta
+            drive.command_unicycle(-0.12, 0.0)
+            return
+        if self.phase == "turn":
+            if -wrap(theta - self.heading) >= c.avoid_turn_rad:
+                self.phase, self.mark = "clear", robot.odometry_distance
+            drive.command_unicycle(0.0, -1.2)
+            return
+        if self.phase == "clear":
+            if robot.odometry_distance - self.mark >= c.avoid_clear_m:
+                self.phase = "go"
+            drive.command_unicycle(speed, 0.6 if robot.left_contact() < 0.1 else 0.0)
+            return
+        error = wrap(math.atan2(target[1] - y, target[0] - x) - theta)
+        omega = max(-1.2, min(1.2, 2.0 * error))
+        if robot.left_contact() > 0.3:
+            omega = min(omega, -0.6)
+        drive.command_unicycle(speed * max(0.0, math.cos(error)) ** 2, omega)
+
+
+class _Timed(Behaviour["NavigatingFlo"]):
+    """Timeout and stall bookkeeping shared by the navigating behaviours."""
+
+    def start_clock(self, robot: NavigatingFlo, timeout_s: float) -> None:
+        self.elapsed, self.timeout_s, self.stalled_s = 0.0, timeout_s, 0.0
+
+    def tick_clock(self, robot: NavigatingFlo, dt: float) -> bool:
+        """True when this run has timed out or stalled."""
+        self.elapsed += dt
+        self.stalled_s = self.stalled_s + dt if robot.body.drive.stalled else 0.0
+        return self.elapsed > self.timeout_s or self.stalled_s > robot.config.stall_s
+
+    def terminate(self, robot: NavigatingFlo, status: Status) -> None:
+        robot.body.drive.stop()
+
+
+class ExploreForward(_Timed):
+    """Head for the least-known direction; done on reaching another location (so each
+    run can leave a Forward instance between neighbouring locations) or the aim point."""
+
+    name = "Forward"
+
+    def initialise(self, robot: NavigatingFlo) -> None:
+        self.start = robot.navigator.current
+        self.target = robot.exploration_target()
+        x, y, _ = robot.body.drive.odometry_pose
+        distance = math.hypot(self.target[0] - x, self.target[1] - y)
+        self.start_clock(robot, distance / robot.nav_config.speed * 2.5 + 4.0)
+        self.avoider = Avoider()
+
+    def update(self, robot: NavigatingFlo, dt: float) -> Status:
+        x, y, _ = robot.body.drive.odometry_pose
+        nav = robot.navigator
+        elsewhere = nav.current != self.start and nav.current_confidence > robot.truth + 0.05
+        if elsewhere or math.hypot(self.target[0] - x, self.target[1] - y) < robot.nav_config.arrive_m:
+            return Status.SUCCESS
+        if self.tick_clock(robot, dt):
+            return Status.FAILURE
+        self.avoider.steer(robot, self.target, robot.nav_config.speed)
+        return Status.RUNNING
+
+
+class ForwardTo(_Timed):
+    """Drive to the location this instance is most correlated with."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def initialise(self, robot: NavigatingFlo) -> None:
+        self.location, self.target = robot.navigator.target_xy(self.name)
+        x, y, _ = robot.body.drive.odometry_pose
+        distance = math.hypot(self.target[0] - x, self.target[1] - y)
+        self.start_clock(robot, distance / robot.nav_config.speed * 2.5 + 6.0)
+        self.avoider = Avoider()
+
+    def update(self, robot: NavigatingFlo, dt: float) -> Status:
+        nav = robot.navigator
+        if nav.current == self.location and nav.current_confidence > robot.truth:
+            return Status.SUCCESS
+        if self.tick_clock(robot, dt):
+            return Status.FAILURE
+        self.avoider.steer(robot, self.target, robot.nav_config.speed)
+        return Status.RUNNING
+
+
+class FollowTo(_Timed):
+    """Follow the wall on the left to the location this instance is correlated with."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self.follow = Follow()
+
+    def initialise(self, robot: NavigatingFlo) -> None:
+        self.location, target = robot.navigator.target_xy(self.name)
+        x, y, _ = robot.body.drive.odometry_pose
+        distance = math.hypot(target[0] - x, target[1] - y)
+        self.start_clock(robot, distance / 0.08 * 2.0 + 20.0)
+        self.follow.initialise(robot)
+        self.turning: float | None = None
+
+    def update(self, robot: NavigatingFlo, dt: float) -> Status:
+        nav, drive = robot.navigator, robot.body.drive
+        if nav.current == self.location and nav.current_confidence > robot.truth:
+            return Status.SUCCESS
+        if self.tick_clock(robot, dt):
+            return Status.FAILURE
+        theta = drive.odometry_pose.theta
+        if self.turning is None and robot.front_deflection() > robot.config.front_hit_on:
+            self.turning = theta                # inner corner or obstacle: turn right
+        if self.turning is not None:
+            if -wrap(theta - self.turning) >= robot.config.reverse_turn_rad \
+                    and robot.front_deflection() == 0.0:
+                self.turning = None
+                robot.body.wall.reset()
+            drive.command_unicycle(-0.02, -1.2)
+            return Status.RUNNING
+        self.follow.update(robot, dt)           # Follow's own stall check is ours too
+        return Status.RUNNING
+
+
+class TimedFollow(_Timed):
+    """The generic Follow while exploring: follow the wall for `follow_s`, then done."""
+
+    name = "Follow"
+
+    def __init__(self) -> None:
+        self.follow = Follow()
+
+    def initialise(self, robot: NavigatingFlo) -> None:
+        self.follow.initialise(robot)
+        self.start_clock(robot, math.inf)
+
+    def update(self, robot: NavigatingFlo, dt: float) -> Status:
+        robot.nav_state.follow_s += dt
+        if robot.nav_state.follow_s >= robot.nav_config.follow_s:
+            robot.nav_state.follow_s = 0.0
+            robot.nav_state.explore_s = 0.0
+            return Status.SUCCESS
+        return self.follow.update(robot, dt)
+
+    def terminate(self, robot: NavigatingFlo, status: Status) -> None:
+        self.follow.terminate(robot, status)
