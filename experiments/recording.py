@@ -73,7 +73,7 @@ COLOURS = {
 }
 WALL_SEGMENT_M = 0.6
 """Length of the drawn wall estimate, centred on the foot of the perpendicular."""
-LINKS_CHECK_TICKS = 500
+LINKS_CHECK_TICKS = 1000
 """Ticks between routine checks of doors and links, a safety net: links change with an
 event (a CM deactivated or finished) and are checked then."""
 PILES_AFTER_EVENT_TICKS = {"dump": (100, 300), "pile_dropped": (1,)}
@@ -179,14 +179,17 @@ def _level(event: dict[str, Any]) -> rr.TextLogLevel:
 
 
 class _BodyTrack:
-    """A robot body: its true pose at every logged tick."""
+    """A robot body: its true pose at every lab sample where it moved (a parked robot
+    gives one row)."""
 
     def __init__(self, name: str, robot: Any) -> None:
         self.name = name
         self.drive = _drive(robot)
         self.radius = float(self.drive.radius)
         self.width = 3
+        self.index = _Index()
         self.rows = array("d")  # flat rows: no per-tick Python objects (and no GC work)
+        self._last: Any = None
 
     def log_static(self, rec: rr.RecordingStream) -> None:
         r, colour = self.radius, [COLOURS[self.name]]
@@ -194,14 +197,19 @@ class _BodyTrack:
                 rr.Ellipses2D.from_fields(half_sizes=[(r, r)], colors=colour, labels=[self.name]),
                 rr.Arrows2D.from_fields(colors=colour), static=True)
 
-    def sample(self) -> None:
+    def sample(self, t: float, tick: int) -> None:
         # The pose the drive read from the body after this tick's physics (what the
         # whiskers use): the true pose, without another round trip to pymunk.
-        self.rows.extend(self.drive.last_pose)
+        pose = tuple(self.drive.last_pose)
+        if pose != self._last:
+            self._last = pose
+            self.index.add(t, tick)
+            self.rows.extend(pose)
 
-    def send(self, rec: rr.RecordingStream, index: list[rr.TimeColumn]) -> None:
-        data, self.rows = _take(self.rows, self.width), array("d")
-        self._send(rec, index, data)
+    def send(self, rec: rr.RecordingStream) -> None:
+        if self.index:
+            data, self.rows = _take(self.rows, self.width), array("d")
+            self._send(rec, self.index.take(), data)
 
     def _send(self, rec: rr.RecordingStream, index: list[rr.TimeColumn], data: np.ndarray) -> None:
         poses = data[:, :3]
@@ -233,9 +241,10 @@ class _FloTrack(_BodyTrack):
         rec.log("lab/flo/whiskers", rr.LineStrips2D.from_fields(radii=[0.004]), static=True)
         rec.log("lab/flo/wall_estimate", rr.LineStrips2D.from_fields(radii=[0.008]), static=True)
 
-    def sample(self) -> None:
+    def sample(self, t: float, tick: int) -> None:
         b, drive = self.body, self.drive
         est = b.wall.estimate
+        self.index.add(t, tick)
         self.rows.extend((*drive.last_pose, *drive.odometry_pose, *b.whiskers.deflections,
                           est.d, est.alpha, est.seen, est.confidence))
 
@@ -288,6 +297,9 @@ class _NetworkTrack:
         self.segments: list[tuple[int, np.ndarray]] = []
         self.width = len(self.modules) + 2 + len(self.conditions)
         self.rows = array("d")  # activations, threshold, active index, confidences
+        self.graphs, self.marks = _Index(), _Index()  # when the graph, the marks changed
+        self.graph_rows: list[tuple[list[str], list[tuple[float, float]], list]] = []
+        self.mark_rows: list[tuple[list[str], list[float]]] = []
         conds = tuple(self.conditions)  # itemgetter of one key gives a value, not a tuple
         self._confidences = (operator.itemgetter(*conds) if len(conds) > 1
                              else lambda conf: tuple(conf[c] for c in conds))
@@ -307,8 +319,10 @@ class _NetworkTrack:
             names=[*self.modules, "threshold"], colors=[*colours, COLOURS["threshold"]],
             widths=[1.5] * len(self.modules) + [2.5]), static=True)
         rec.log(f"{self.name}/confidence", rr.SeriesLines(names=self.conditions), static=True)
+        rec.log(self.path, rr.GraphNodes.from_fields(show_labels=True),
+                rr.GraphEdges.from_fields(graph_type="directed"), static=True)
 
-    # ---- graph: re-logged only when the links change
+    # ---- graph: a row only when the links or the active CM change
     def changed_links(self) -> bool:
         links = self.network.links()
         if links == self.links:
@@ -316,7 +330,7 @@ class _NetworkTrack:
         self.links = links
         return True
 
-    def log_graph(self, rec: rr.RecordingStream) -> None:
+    def log_graph(self, t: float, tick: int) -> None:
         """Nodes (CMs, conditions, one per link) and the edges through the link nodes."""
         assert self.links is not None
         ids, positions, labels, colours, edges = [], [], [], [], []
@@ -343,18 +357,22 @@ class _NetworkTrack:
         self.link_labels = labels
         self.segments.append((len(self.rows) // self.width,
                               np.array(colours, dtype=np.uint8).reshape(-1, 3)))
-        rec.log(self.path, rr.GraphNodes(
-            _texts([*self.pos, *ids]), positions=np.array([*self.pos.values(), *positions]),
-            labels=self._labels(), radii=self._radii(), show_labels=True),
-            rr.GraphEdges(_edges(edges), graph_type="directed"))
+        self.graphs.add(t, tick)
+        self.graph_rows.append(([*self.pos, *ids], [*self.pos.values(), *positions], edges))
+        self.log_active(t, tick)
 
-    def _labels(self) -> pa.Array:
+    def log_active(self, t: float, tick: int) -> None:
+        """Mark the active CM by label and size (its colour follows in the columns)."""
+        self.marks.add(t, tick)
+        self.mark_rows.append((self._labels(), self._radii()))
+
+    def _labels(self) -> list[str]:
         cms = [f"> {m}" if m == self.active else m for m in self.modules]
-        return _texts([*cms, *self.conditions, *self.link_labels])
+        return [*cms, *self.conditions, *self.link_labels]
 
-    def _radii(self) -> np.ndarray:
+    def _radii(self) -> list[float]:
         cms = [26.0 if m == self.active else 16.0 for m in self.modules]
-        return np.array([*cms, *[11.0] * len(self.conditions), *[3.0] * len(self.link_labels)])
+        return [*cms, *[11.0] * len(self.conditions), *[3.0] * len(self.link_labels)]
 
     def active_changed(self) -> bool:
         active = self.network.active
@@ -364,20 +382,18 @@ class _NetworkTrack:
         self._active_index = self.modules.index(active) if active is not None else -1
         return True
 
-    def log_active(self, rec: rr.RecordingStream) -> None:
-        """Mark the active CM by label and size (its colour follows in the columns)."""
-        rec.log(self.path, rr.GraphNodes.from_fields(labels=self._labels(), radii=self._radii()))
-
     # ---- per tick
     def sample(self) -> None:
-        net = self.network
         conf = self.controller.confidences if self.controller is not None else {}
         try:
             values = self._confidences(conf)
         except KeyError:  # an FD that gave nothing this tick
             values = [conf.get(c, math.nan) for c in self.conditions]
-        self.rows.extend((*net.activation_array().tolist(), net.threshold, self._active_index,
-                          *values))
+        rows = self.rows
+        rows.frombytes(self.network.activation_array().tobytes())
+        rows.append(self.network.threshold)
+        rows.append(self._active_index)
+        rows.extend(values)
 
     def send(self, rec: rr.RecordingStream, index: list[rr.TimeColumn]) -> None:
         n_cm, n_c = len(self.modules), len(self.conditions)
@@ -405,6 +421,25 @@ class _NetworkTrack:
         self.segments[0] = (0, self.segments[0][1])
         rec.send_columns(self.path, index, rr.GraphNodes.columns(
             colors=np.concatenate(parts)).partition(np.concatenate(lengths)))
+        self.send_graph(rec)
+
+    def send_graph(self, rec: rr.RecordingStream) -> None:
+        """The buffered graphs (nodes, positions, edges) and marks (labels, radii)."""
+        if self.graph_rows:
+            ids, positions, edges = zip(*self.graph_rows, strict=True)
+            rec.send_columns(self.path, self.graphs.take(), [
+                *rr.GraphNodes.columns(node_ids=_texts([i for row in ids for i in row]),
+                                       positions=np.concatenate(positions)
+                                       ).partition([len(row) for row in ids]),
+                *rr.GraphEdges.columns(edges=_edges([e for row in edges for e in row])
+                                       ).partition([len(row) for row in edges])])
+            self.graph_rows = []
+        if self.mark_rows:
+            labels, radii = zip(*self.mark_rows, strict=True)
+            rec.send_columns(self.path, self.marks.take(), rr.GraphNodes.columns(
+                labels=_texts([lab for row in labels for lab in row]),
+                radii=np.concatenate(radii)).partition([len(row) for row in labels]))
+            self.mark_rows = []
 
 
 def _series_colours(n: int) -> np.ndarray:
@@ -429,9 +464,11 @@ class Recorder:
     """
 
     def __init__(self, path: Path | str, spawn: bool = False, every: int = 1, *,
-                 lab_every: int = 10, litter_every: int = 100, piles_every: int = 2000,
-                 camera_every: int = 50, batch: int = 5000,
+                 lab_every: int = 10, litter_every: int = 100, piles_every: int = 3000,
+                 camera_every: int = 50, batch: int | None = None,
                  application_id: str = "abba") -> None:
+        if batch is None:  # a file is read at the end; a viewer wants to follow along
+            batch = 100 if spawn else 5000
         rates = (every, lab_every, litter_every, piles_every, camera_every, batch)
         if min(rates) < 1:
             raise ValueError("every, lab_every, litter_every, piles_every, camera_every and "
@@ -450,7 +487,7 @@ class Recorder:
         self.camera: CameraTrack | None = None
         self.closed = False
         self._net_index = _Index()
-        self._lab_index = _Index()
+        self._people_index = _Index()
         self._camera_index = _Index()
         self._people = array("d")
         self._litter: list[tuple[float, int, np.ndarray]] = []
@@ -573,46 +610,50 @@ class Recorder:
     def _record(self, episode: Any, tick: int, force: bool) -> None:
         """Whatever is due at this tick (all of it when `force`)."""
         world = episode.world
+        t = world.time_s
         news = len(episode.trace.events) > self._events_seen
+        routine = force or tick >= self._links_due
         sample_nets = force or tick >= self._net_due
-        check = force or news or tick >= self._links_due
-        if not check and self._rechecking:
-            check = any(n.recheck_after is not None and n.network.steps > n.recheck_after
-                        for n in self.networks)
-        if not check and sample_nets:  # an active CM changes with an event: a safety net
-            check = any(n.network.active != n.active for n in self.networks)
+        check = news or routine
+        for net in self.networks:
+            if check:
+                break
+            # links are learned at the step after a finish; an active CM changes with an
+            # event, so that comparison is only a safety net, at the sampling rate
+            check = (net.recheck_after is not None and net.network.steps > net.recheck_after) \
+                or (sample_nets and net.network.active != net.active)
         if check:
-            self._check(episode, tick, news)
-            if tick >= self._links_due:
-                self._links_due = _next(tick, LINKS_CHECK_TICKS)
+            self._check(episode, t, tick, news, routine)
+        if routine:
+            self._links_due = _next(tick, LINKS_CHECK_TICKS)
         if force or tick >= self._litter_due:
-            self._litter.append((world.time_s, tick, np.array(world.litter_positions())))
+            self._litter.append((t, tick, np.array(world.litter_positions())))
             self._litter_due = _next(tick, self.litter_every)
         if force or tick >= self._piles_due:
-            self._log_piles(world, tick)
+            self._log_piles(world, t, tick)
         if sample_nets:
-            self._net_index.add(world.time_s, tick)
+            self._net_index.add(t, tick)
             for net in self.networks:
                 net.sample()
             self._net_due = _next(tick, self.every)
         if force or tick >= self._lab_due:
-            self._lab_index.add(world.time_s, tick)
-            for person in world.people:
-                self._people.extend(person.body.position)
+            if world.people:
+                self._people_index.add(t, tick)
+                for person in world.people:
+                    self._people.extend(person.body.position)
             for body in self.bodies:
-                body.sample()
+                body.sample(t, tick)
             self._lab_due = _next(tick, self.lab_every)
         if self.camera is not None and self.camera.fresh() and self.camera.sample(tick):
-            self._camera_index.add(world.time_s, tick)
+            self._camera_index.add(t, tick)
         if tick >= self._flush_due:
             self._flush()
             self._flush_due = tick + self.batch
         self._due = min(self._net_due, self._lab_due, self._litter_due, self._links_due,
                         self._piles_due, self._flush_due)
 
-    def _check(self, episode: Any, tick: int, news: bool) -> None:
+    def _check(self, episode: Any, t: float, tick: int, news: bool, routine: bool) -> None:
         """Events, doors, links and the active CM: whatever is logged when it changes."""
-        world, rec = episode.world, self.rec
         if news:
             self._buffer_events(episode.trace.since(self._events_seen))
             self._events_seen = len(episode.trace.events)
@@ -625,13 +666,12 @@ class Recorder:
             elif net.recheck_after is not None and net.network.steps > net.recheck_after:
                 net.recheck_after = None
             if net.changed_links():
-                self._set_time(world.time_s, tick)
-                net.log_graph(rec)
+                net.log_graph(t, tick)
             elif active_changed:
-                self._set_time(world.time_s, tick)
-                net.log_active(rec)
+                net.log_active(t, tick)
         self._rechecking = any(n.recheck_after is not None for n in self.networks)
-        self._log_doors(world, tick)  # doors change at world events, drained into the trace
+        if news or routine:  # doors change at world events, drained into the trace
+            self._log_doors(episode.world, t, tick)
 
     def _set_time(self, t: float, tick: int) -> None:
         self.rec.set_time("sim_time", duration=t)
@@ -653,23 +693,23 @@ class Recorder:
             texts.append(f"{source}: {event['kind']} {data}".rstrip())
             levels.append(_level(event))
 
-    def _log_doors(self, world: Any, tick: int) -> None:
+    def _log_doors(self, world: Any, t: float, tick: int) -> None:
         doors = world.door_states()
         if doors == self._doors:
             return
         self._doors = doors
-        self._set_time(world.time_s, tick)
+        self._set_time(t, tick)
         self.rec.log("lab/doors/panels", rr.LineStrips2D(
             [_closed(b) for b in world.door_panel_boxes()], colors=[COLOURS["panel"]], radii=0.02))
 
-    def _log_piles(self, world: Any, tick: int) -> None:
+    def _log_piles(self, world: Any, t: float, tick: int) -> None:
         self._pile_ticks = [t for t in self._pile_ticks if t > tick]
         self._piles_due = min([_next(tick, self.piles_every), *self._pile_ticks])
         piles = [(tuple(map(float, p.center)), int(p.count)) for p in world.piles()]
         if piles == self._piles:
             return
         self._piles = piles
-        self._set_time(world.time_s, tick)
+        self._set_time(t, tick)
         counts = np.array([n for _, n in piles], dtype=float)
         self.rec.log("lab/piles", rr.Points2D(
             np.array([c for c, _ in piles], dtype=float).reshape(-1, 2),
@@ -683,14 +723,12 @@ class Recorder:
             index = self._net_index.take()
             for net in self.networks:
                 net.send(rec, index)
-        if self._lab_index:
-            n = len(self._lab_index)
-            index = self._lab_index.take()
-            for body in self.bodies:
-                body.send(rec, index)
-            if self._people:
-                rec.send_columns("lab/people", index, rr.Ellipses2D.columns(
-                    centers=_take(self._people, 2)).partition(np.full(n, len(self._people) // 2 // n)))
+        for body in self.bodies:
+            body.send(rec)
+        if self._people:
+            n = len(self._people_index)
+            rec.send_columns("lab/people", self._people_index.take(), rr.Ellipses2D.columns(
+                centers=_take(self._people, 2)).partition(np.full(n, len(self._people) // 2 // n)))
             self._people = array("d")
         if self._litter:
             times, ticks, snaps = zip(*self._litter, strict=True)
