@@ -8,6 +8,7 @@ import subprocess
 from collections import defaultdict
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pyarrow as pa
 import pytest
@@ -293,3 +294,153 @@ def test_piles_logged_after_a_dump(tmp_path):
     piles = episode.world.piles()
     assert labels[after[-1]] == [str(p.count) for p in piles]
     np.testing.assert_allclose(centres[after[-1]], [p.center for p in piles], atol=1e-5)
+
+
+# ---- Joh's camera (handoff: Joh active, with a camera)
+
+CAMERA_S = 5.0
+
+
+class CameraTruth:
+    """Each of Joh's frames and what its vision made of it, by tick (an observer)."""
+
+    def __init__(self, joh) -> None:
+        self.joh, self.last = joh, joh.last_image
+        self.frames: dict[int, dict] = {}
+
+    def __call__(self, episode: Episode) -> None:
+        joh = self.joh
+        if joh.last_image is self.last:
+            return
+        self.last = joh.last_image
+        percept, tracker = joh.state.percept, joh.vision.tracker
+        self.frames[episode.world.tick] = {
+            "image": joh.last_image.copy(), "free": percept.segmentation.free.copy(),
+            "masked": percept.segmentation.masked.copy(),
+            "litter": [d.pixel for d in percept.litter],
+            "templates": np.asarray(tracker.points(), dtype=float).reshape(-1, 2).copy(),
+            "matched": np.asarray(tracker.matched, dtype=bool).copy()}
+
+
+def blueprint_layout(path: Path) -> tuple[dict[str, tuple[str, str]], list[tuple[int, list[str]]]]:
+    """The recording's blueprint: {view name: (view path, origin)} and its containers as
+    (kind, contents)."""
+    reader = RrdReader(path)
+    views, containers = {}, []
+    for chunk in reader.stream(store=reader.blueprints()[0]):
+        b = chunk.to_record_batch()
+        names = b.schema.names
+        if "ViewBlueprint:display_name" in names:
+            (name,) = b.column("ViewBlueprint:display_name").to_pylist()[-1]
+            (origin,) = b.column("ViewBlueprint:space_origin").to_pylist()[-1]
+            views[name] = (chunk.entity_path.lstrip("/"), origin)
+        if "ContainerBlueprint:contents" in names:
+            (kind,) = b.column("ContainerBlueprint:container_kind").to_pylist()[-1]
+            containers.append((kind, b.column("ContainerBlueprint:contents").to_pylist()[-1]))
+    return views, containers
+
+
+@pytest.fixture(scope="module")
+def camera_recorded(tmp_path_factory):
+    """A short handoff recorded twice at once: every frame, and at the default rate."""
+    folder = tmp_path_factory.mktemp("camera")
+    episode = Episode(resolve_scenario("handoff"), EpisodeConfig(seed=1))
+    joh = episode.joh
+    # a pile reported 1 m ahead (as Flo's announcement would set it) makes the interest
+    # operator run from the first frame, so the litter overlay has something to show
+    x, y, th = joh.odometry_pose()
+    joh.set_target((x + np.cos(th), y + np.sin(th)), -1)
+    every = Recorder(folder / "every.rrd", every=5, camera_every=1).attach(episode)
+    default = Recorder(folder / "default.rrd", every=5).attach(episode)
+    truth = CameraTruth(joh)
+    episode.observers.append(truth)
+    episode.run(CAMERA_S)
+    every.close()
+    default.close()
+    return folder, truth.frames, load(folder / "every.rrd"), load(folder / "default.rrd")
+
+
+def test_camera_image_is_every_frame(camera_recorded):
+    _, frames, entities, _ = camera_recorded
+    assert len(frames) >= 20  # 5 Hz while a pile is reported
+    blobs = temporal(entities["/joh/camera/image"], "EncodedImage:blob")
+    assert sorted(blobs) == sorted(frames)
+    media = temporal(entities["/joh/camera/image"], "EncodedImage:media_type")
+    assert {m for (m,) in media.values()} == {"image/jpeg"}
+    for tick, frame in frames.items():
+        (blob,) = blobs[tick]
+        image = cv2.imdecode(np.frombuffer(bytes(blob), np.uint8), cv2.IMREAD_GRAYSCALE)
+        assert image.shape == frame["image"].shape == (240, 320)
+        # a JPEG of the frame: within a few grey levels of it on average
+        assert np.abs(image / 255.0 - frame["image"]).mean() < 0.02
+
+
+def test_camera_free_space_grid_over_the_image(camera_recorded):
+    _, frames, entities, _ = camera_recorded
+    batches = entities["/joh/camera/free_space"]
+    first = next(iter(frames.values()))
+    shown = ~first["masked"].ravel()
+    centres = np.array(static(batches, "Boxes2D:centers"))
+    assert len(centres) == shown.sum() < shown.size  # the horizon mask's cells left out
+    # window centres in full-resolution pixels: 8 px apart, inside the 320 x 240 frame
+    assert np.all((centres >= 0) & (centres < [320, 240]))
+    np.testing.assert_allclose(np.unique(np.diff(np.unique(centres[:, 0]))), [8.0])
+    colours = temporal(batches, "Boxes2D:colors")
+    assert sorted(colours) == sorted(frames)
+    green, red = (0x3CD23C6E, 0xF03C3CAA)  # FREE_RGBA, OCCUPIED_RGBA packed
+    both = set()
+    for tick, frame in frames.items():
+        free = frame["free"].ravel()[shown]
+        np.testing.assert_array_equal(np.array(colours[tick]), np.where(free, green, red))
+        both |= set(free.tolist())
+    assert both == {True, False}  # the carpet and something on it
+
+
+def test_camera_litter_detections(camera_recorded):
+    _, frames, entities, _ = camera_recorded
+    positions = temporal(entities["/joh/camera/litter"], "Points2D:positions")
+    labels = temporal(entities["/joh/camera/litter"], "Points2D:labels")
+    assert sorted(positions) == sorted(frames)
+    for tick, frame in frames.items():
+        np.testing.assert_allclose(np.array(positions[tick]).reshape(-1, 2),
+                                   np.array(frame["litter"]).reshape(-1, 2), atol=1e-3)
+        assert len(labels.get(tick, [])) == len(frame["litter"])
+        assert all(lab.endswith(" cm") for lab in labels.get(tick, []))
+    assert sum(1 for f in frames.values() if f["litter"]) >= 10
+
+
+def test_camera_tracked_flo_templates(camera_recorded):
+    _, frames, entities, _ = camera_recorded
+    batches = entities["/joh/camera/flo"]
+    assert static(batches, "Points2D:labels") == [str(i) for i in range(10)]
+    positions = temporal(batches, "Points2D:positions")
+    colours = temporal(batches, "Points2D:colors")
+    assert sorted(positions) == sorted(frames)
+    tracked = 0
+    for tick, frame in frames.items():
+        points = np.array(positions[tick]).reshape(-1, 2)
+        np.testing.assert_allclose(points, frame["templates"], atol=1e-3)
+        if len(points):
+            tracked += 1
+            matched = np.array(colours[tick]) == 0x3CE63CFF  # MATCHED_RGB, opaque
+            np.testing.assert_array_equal(matched, frame["matched"])
+    assert tracked >= 10 and any(f["matched"].sum() >= 4 for f in frames.values())
+
+
+def test_camera_default_rate_and_layout(camera_recorded):
+    folder, frames, _, entities = camera_recorded
+    ticks = sorted(temporal(entities["/joh/camera/image"], "EncodedImage:blob"))
+    assert set(ticks) <= set(frames) and ticks[0] == min(frames)
+    assert min(np.diff(ticks)) >= 50  # at most 2 frames a second by default
+    assert len(ticks) >= CAMERA_S * 100 // 60
+    views, containers = blueprint_layout(folder / "default.rrd")
+    lab, camera = views["Lab"], views["Joh's camera"]
+    assert camera[1] == "joh/camera"
+    kind, contents = next(c for c in containers if lab[0] in c[1])
+    assert kind == 2 and contents == [lab[0], camera[0]]  # Horizontal: the camera beside the lab
+
+
+def test_no_camera_when_joh_is_parked(recorded):
+    path, _, _, entities = recorded
+    assert not any(e.startswith("/joh/camera") for e in entities)
+    assert "Joh's camera" not in blueprint_layout(path)[0]
