@@ -101,12 +101,19 @@ class LocationMap:
         location = int(self.node_location[node])
         return node, location, float(conf[location])
 
-    def confidences(self, state: np.ndarray) -> tuple[np.ndarray, int]:
-        """Every location FD's confidence for `state`, and the winning node."""
+    def confidences(self, state: np.ndarray, incumbent: int | None = None,
+                    hysteresis: float = 0.0) -> tuple[np.ndarray, int]:
+        """Every location FD's confidence for `state`, and the winning node.
+
+        `incumbent` (the location that won last time) has its distance shortened by the
+        fraction `hysteresis`, so the winner does not flicker on a border: another
+        location takes over once it is clearly nearer."""
         n = len(self.node_location)
         d = self.som.distances(state)[:n]
         best = np.full(len(self.names), np.inf)
         np.minimum.at(best, self.node_location, d)
+        if incumbent is not None and hysteresis > 0.0:
+            best[incumbent] *= 1.0 - hysteresis
         conf = np.zeros(len(self.names))
         node = int(np.argmin(d))
         if len(self.names) == 1:

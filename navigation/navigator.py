@@ -35,6 +35,8 @@ class NavigatorConfig:
     near_spacing_m: float = 0.6
     contact_elements: tuple[int, ...] = ()
     """Sensing elements (indices) meaning contact: locations are denser there."""
+    hysteresis: float = 0.2
+    """The last winning location's distance counts this much less (no border flicker)."""
     sample_spacing_m: float = 0.05
     replay_every: int = 200
     replay_batch: int = 1000
@@ -47,7 +49,7 @@ class NavigatorConfig:
     """CM types that make instances (None: all)."""
     neighbour_type: str | None = "Forward"
     """The CM type joining neighbouring locations both ways (None: only learnt moves)."""
-    neighbour_prior: float = 0.8
+    neighbour_prior: float = 1.0
     gwr: GWRParams = field(default_factory=GWRParams)
 
 
@@ -103,7 +105,8 @@ class Navigator:
                 self._add_locations()
         out = {NAVIGATING: 1.0 if self.goal is not None else 0.0}
         if self.som.size >= 2 and len(self.locations):
-            conf, node = self.locations.confidences(state)
+            incumbent = None if self.current is None else self.locations.index(self.current)
+            conf, node = self.locations.confidences(state, incumbent, self.config.hysteresis)
             self.current_node = node
             loc = int(np.argmax(conf))
             self.current, self.current_confidence = self.locations.name(loc), float(conf[loc])

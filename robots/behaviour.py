@@ -33,5 +33,11 @@ class Behaviour(Generic[Robot]):
         """Called every tick while the CM is active."""
         return Status.RUNNING
 
+    def done(self, robot: Robot) -> Status | None:
+        """Called every tick, right after the FDs and before the network step, while the
+        CM is active: SUCCESS or FAILURE if the FDs show the behaviour has finished (a
+        Forward that reached its location reports it before leaving its precondition)."""
+        return None
+
     def terminate(self, robot: Robot, status: Status) -> None:
         """Called when the CM stops being active (RUNNING here means pre-empted)."""

@@ -63,6 +63,10 @@ class NetworkController(Generic[Robot]):
     def tick(self, robot: Robot, t: float) -> None:
         """Sense (FDs), select (network step), act (the active behaviour) for one tick."""
         self.confidences = self.detectors(robot)
+        if self.active is not None:
+            finished = self.behaviours[self.active].done(robot)
+            if finished is not None:
+                self._finish(robot, finished, t)
         if self.ticks % self.spread_every == 0:   # the FDs' latest values are what it sees
             result = self.network.step(self.confidences)
             if self.listener is not None:
@@ -74,14 +78,18 @@ class NetworkController(Generic[Robot]):
         self.active_time_s[self.active] = self.active_time_s.get(self.active, 0.0) + self.dt
         status = self.behaviours[self.active].update(robot, self.dt)
         if status is not Status.RUNNING:
-            name = self.active
-            self.network.finish(name, success=status is Status.SUCCESS)
-            self.finished.setdefault(name, {"success": 0, "failure": 0})[status.value] += 1
-            self.behaviours[name].terminate(robot, status)
-            self.trace.record(t, self.name, "cm_finished", cm=name, status=status.value)
-            self.previous, self.active = name, None
-            if self.listener is not None:
-                self.listener.cm_ended(name)
+            self._finish(robot, status, t)
+
+    def _finish(self, robot: Robot, status: Status, t: float) -> None:
+        name = self.active
+        assert name is not None
+        self.network.finish(name, success=status is Status.SUCCESS)
+        self.finished.setdefault(name, {"success": 0, "failure": 0})[status.value] += 1
+        self.behaviours[name].terminate(robot, status)
+        self.trace.record(t, self.name, "cm_finished", cm=name, status=status.value)
+        self.previous, self.active = name, None
+        if self.listener is not None:
+            self.listener.cm_ended(name)
 
     def _switch(self, robot: Robot, new: str | None, t: float) -> None:
         if new == self.active:

@@ -10,11 +10,15 @@
 # preconditions are its start location and `Navigating`. With a goal on a location FD,
 # Navigating turns true once the goal has had `plan_settle_s` to spread: the exploring
 # CMs and reflexes stand down and spreading activation over the instances is the plan.
+#
+# gamma/phi = 14 (flo.yaml: 3.5): goal-oriented. With phi = 20, gamma = 70 the
+# situation input of the location just left pulls Flo back to it (ping-pong between two
+# locations); lab seed 1 reached 2 of 20 goals that way, 20 of 20 with these values.
 params:
   pi: 20
   theta: 45
-  phi: 20
-  gamma: 70
+  phi: 10
+  gamma: 140
   delta: 50
   confidence_threshold: 0.5
   correlation_threshold: 0.5

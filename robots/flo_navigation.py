@@ -54,6 +54,8 @@ class NavFloConfig:
     avoid_turn_rad: float = math.radians(60.0)
     avoid_clear_m: float = 0.35
     landmark_correction: bool = True
+    arrive_margin: float = 0.08
+    """A Forward has arrived when its location's confidence exceeds T by this much."""
 
 
 @dataclass
@@ -123,6 +125,12 @@ class NavigatingFlo(Flo):
     def stop_navigating(self) -> None:
         self.navigator.clear_goal()
         self.nav_state.goal_set_t = math.inf
+
+    def arrived(self, location: str) -> bool:
+        """The location FD is clearly the winner (not just across the border)."""
+        nav = self.navigator
+        return nav.current == location and \
+            nav.current_confidence > self.truth + self.nav_config.arrive_margin
 
     # ---- sensing
     def left_contact(self) -> float:

@@ -116,10 +116,10 @@ class ForwardTo(_Timed):
         self.start_clock(robot, distance / robot.nav_config.speed * 2.5 + 6.0)
         self.avoider = Avoider()
 
+    def done(self, robot: NavigatingFlo) -> Status | None:
+        return Status.SUCCESS if robot.arrived(self.location) else None
+
     def update(self, robot: NavigatingFlo, dt: float) -> Status:
-        nav = robot.navigator
-        if nav.current == self.location and nav.current_confidence > robot.truth:
-            return Status.SUCCESS
         if self.tick_clock(robot, dt):
             return Status.FAILURE
         self.avoider.steer(robot, self.target, robot.nav_config.speed)
@@ -141,10 +141,11 @@ class FollowTo(_Timed):
         self.follow.initialise(robot)
         self.turning: float | None = None
 
+    def done(self, robot: NavigatingFlo) -> Status | None:
+        return Status.SUCCESS if robot.arrived(self.location) else None
+
     def update(self, robot: NavigatingFlo, dt: float) -> Status:
-        nav, drive = robot.navigator, robot.body.drive
-        if nav.current == self.location and nav.current_confidence > robot.truth:
-            return Status.SUCCESS
+        drive = robot.body.drive
         if self.tick_clock(robot, dt):
             return Status.FAILURE
         theta = drive.odometry_pose.theta
