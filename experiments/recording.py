@@ -2,31 +2,38 @@
 
 `Recorder(path)` writes an `.rrd` file (with `spawn=True` it also starts a Rerun Viewer
 and streams to it). `recorder.attach(episode)` sends the blueprint and the static scene
-and joins the episode's observers; the episode then calls the recorder after every tick,
-and it logs one tick in `every`; `recorder.close()` sends what is buffered and finishes
-the file. A recorder owns its `rr.RecordingStream` (no global state), so recorders of
-several episodes never mix.
+and joins the episode's observers; the episode then calls the recorder after every tick;
+`recorder.close()` sends what is buffered and finishes the file. A recorder owns its
+`rr.RecordingStream` (no global state), so recorders of several episodes never mix. The
+robots' bodies, Flo's sensors and Joh's camera are `experiments.recording_robots`.
 
 Entity paths (lab geometry in world metres, x east, y north; CM = competence module,
-FD = feature detector, whose confidence is a condition's):
+FD = feature detector, whose confidence is a condition's; rates in ticks of 10 ms):
 
     lab                          static transform turning y up for the 2D view
     lab/walls, lab/furniture     closed line strips (static)
     lab/doors/doorways           doorways (static); lab/doors/panels: the closed panels
-    lab/people                   circles (Ellipses2D)
-    lab/litter                   one Points2D batch every `litter_every` ticks
-    lab/piles                    Points2D sized by pile size and labelled with it
-    lab/<robot>/body             circle (Ellipses2D) and heading arrow (Arrows2D), true pose
-    lab/flo/odometry             where Flo's odometry thinks it is (a point)
-    lab/flo/whiskers             whisker rays coloured by deflection (grey 0 .. red 1)
-    lab/flo/brush                the brush scoop region
-    lab/flo/wall_estimate        the wall the EKF (Kalman filter) estimates, while seen
-    <robot>/network              GraphNodes + GraphEdges of the robot's network
-    <robot>/activation           Scalars: one series per CM, then the threshold
-    <robot>/confidence           Scalars: one series per condition (FD confidence)
-    events/<source>              TextLog per event-trace entry
+    lab/people                   circles (Ellipses2D), every `lab_every`
+    lab/litter                   one Points2D batch every `litter_every`
+    lab/piles                    Points2D sized by pile size and labelled with it: every
+                                 `piles_every`, 1 s and 3 s after a dump, after Joh drops one
+    lab/<robot>/body             circle (Ellipses2D) and heading arrow (Arrows2D), true
+                                 pose, every `lab_every` (a parked robot: when it moves)
+    lab/flo/odometry             where Flo's odometry thinks it is (a point), every `lab_every`
+    lab/flo/whiskers             whisker rays coloured by deflection (grey 0 .. red 1), same
+    lab/flo/brush                the brush scoop region, same
+    lab/flo/wall_estimate        the wall the EKF (Kalman filter) estimates, while seen, same
+    joh/camera/...               Joh's camera frame and its vision's overlays, beside the
+                                 lab when Joh has a camera (`recording_robots.CameraTrack`)
+    <robot>/network              GraphNodes + GraphEdges of the robot's network; node
+                                 colours every `every`
+    <robot>/activation           Scalars: one series per CM, then the threshold, every `every`
+    <robot>/confidence           Scalars: one series per condition (FD confidence), same
+    events/<source>              TextLog per event-trace entry, at the entry's time
 
-Time: the `sim_time` timeline (simulated seconds) and the `tick` sequence.
+Time: the `sim_time` timeline (simulated seconds) and the `tick` sequence. `abba run
+--rerun` records with `every` = the spreading rate (5 ticks: the network changes only
+at its steps); the lab is drawn at 10 Hz, litter at 1 Hz, the camera at <= 2 Hz.
 
 The network graph has a node per CM (colour: activation over the threshold, grey to
 blue; the active CM orange, larger, labelled "> name") and per condition (named "FD x";
@@ -34,16 +41,20 @@ colour: confidence, grey to green). Rerun's graph edges carry neither colour nor
 so every link runs through a small link node coloured by kind (successor teal,
 predecessor violet, conflictor red, precondition grey) and labelled with its literal and
 weight. Links are re-read only when they can have changed (correlations are learned when
-a CM is deactivated, or at the first step after it finished: both show in the trace or the
-active CM; and once a second), and nodes and edges are re-logged only when
+a CM is deactivated, or at the first step after it finished: both show in the trace; and
+every 10 s as a safety net), and nodes and edges get a new row only when
 `network.links()` differs.
 
-Cost: one `rr.log` row costs 50-100 us and a tick of the lab about 60 us, so every
-per-tick quantity is appended to a flat float buffer (no per-tick Python objects) and
-sent with `send_columns` every `batch` ticks, as a few entities with many instances
-rather than many entities (Rerun's cost is per entity and send). Rare things (events,
-doors, piles, the active CM's marker) are logged as they happen. Recording every tick
-costs about 25-30 us a tick, `every=4` about 15 us (`benchmarks/recording_overhead.py`).
+Cost: one `rr.log` row costs 50-100 us, up to 300 us amid the physics (cold caches), and
+a plain tick of `lab` about 50 us. So nothing is logged per tick: samples go to flat
+buffers (no per-tick Python objects) and are sent with `send_columns` every `batch`
+ticks, as a few entities with many instances (Rerun's cost is per entity and send);
+events, graph rows and active-CM marks are buffered the same way; only doors and piles
+are `rr.log`ged as they change. On most ticks nothing is due and the recorder returns
+after one comparison. Measured with `benchmarks/recording_overhead.py` (`lab`, Flo
+active, 400 litter, `every=5`, 2 cores shared with other work, best of 7): the recorder
+itself costs ~7 us a tick (was ~14 us), and the run 14-17 % more wall time (was 28-37 %):
+60 s simulated 0.31 -> 0.36 s, 600 s 3.0 -> 3.4 s.
 """
 
 from __future__ import annotations
@@ -60,19 +71,26 @@ import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
-from experiments.recording_camera import CameraTrack
-from robots.pose import Pose, to_robot
+from experiments.recording_robots import (
+    ROBOT_COLOURS,
+    BodyTrack,
+    CameraTrack,
+    FloTrack,
+    TimeIndex,
+    closed,
+    flat_rows,
+    lerp,
+    time_columns,
+)
 
 COLOURS = {
+    **ROBOT_COLOURS,
     "wall": (150, 150, 150), "furniture": (170, 120, 70), "doorway": (90, 200, 90),
     "panel": (220, 170, 60), "person": (240, 120, 200), "litter": (200, 200, 120),
-    "pile": (255, 220, 0), "flo": (80, 170, 255), "joh": (120, 230, 120),
-    "odometry": (255, 255, 255), "brush": (80, 220, 220), "wall_estimate": (255, 230, 0),
-    "successor": (0, 190, 190), "predecessor": (170, 120, 255), "conflictor": (230, 70, 70),
+    "pile": (255, 220, 0), "successor": (0, 190, 190), "predecessor": (170, 120, 255),
+    "conflictor": (230, 70, 70),
     "precondition": (190, 190, 190), "active": (255, 150, 0), "threshold": (255, 255, 255),
 }
-WALL_SEGMENT_M = 0.6
-"""Length of the drawn wall estimate, centred on the foot of the perpendicular."""
 LINKS_CHECK_TICKS = 1000
 """Ticks between routine checks of doors and links, a safety net: links change with an
 event (a CM deactivated or finished) and are checked then."""
@@ -82,42 +100,12 @@ Flo's dump makes a pile, Joh gives one up when it has vacuumed it (or cannot).""
 _GREY = np.array([110.0, 110.0, 130.0])
 _CM_FULL = np.array([80.0, 150.0, 255.0])
 _FD_FULL = np.array([90.0, 230.0, 110.0])
-_STRIP_TYPE = rr.components.LineStrip2DBatch([[(0.0, 0.0), (1.0, 1.0)]]).as_arrow_array().type
 _EDGE_TYPE = rr.components.GraphEdgeBatch([("a", "b")]).as_arrow_array().type
 
 
-def _drive(robot: Any) -> Any:
-    """A robot's drive: Flo keeps its body under `.body`; Joh (a body) has it directly."""
-    return getattr(robot, "body", robot).drive
-
-
-def _closed(corners: np.ndarray) -> np.ndarray:
-    return np.vstack([corners, corners[:1]])
-
-
-def _lerp(t: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Colours (..., 3) uint8 from `lo` (t <= 0) to `hi` (t >= 1); NaN counts as 0."""
-    t = np.clip(np.nan_to_num(t), 0.0, 1.0)[..., None]
-    return (lo + t * (hi - lo)).astype(np.uint8)
-
-
-def _to_world(poses: np.ndarray, local: np.ndarray) -> np.ndarray:
-    """Robot-frame points (K, 2), or (T, K, 2) one set per pose, at poses (T, 3): (T, K, 2)."""
-    c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])
-    x, y = local[..., 0], local[..., 1]
-    return np.stack([c * x - s * y + poses[:, 0:1], s * x + c * y + poses[:, 1:2]], axis=-1)
-
-
-def _strips(points: np.ndarray) -> pa.Array:
-    """Line strips (S, P, 2), P points each, as the Arrow array LineStrips2D stores.
-
-    Rerun's own conversion walks the strips in Python; an Arrow array of the component's
-    type is taken as it is (`rerun._baseclasses.BaseBatch`)."""
-    s, p = points.shape[:2]
-    flat = pa.array(np.ascontiguousarray(points, dtype=np.float32).reshape(-1))
-    inner = pa.FixedSizeListArray.from_arrays(flat, type=_STRIP_TYPE.value_type)
-    offsets = pa.array(np.arange(0, s * p + 1, p, dtype=np.int32))
-    return pa.ListArray.from_arrays(offsets, inner, type=_STRIP_TYPE)
+def _next(tick: int, every: int) -> int:
+    """The first multiple of `every` after `tick`."""
+    return tick - tick % every + every
 
 
 def _texts(values: list[str]) -> pa.Array:
@@ -131,42 +119,6 @@ def _edges(edges: list[tuple[str, str]]) -> pa.Array:
                                       fields=list(_EDGE_TYPE))
 
 
-def _take(buf: array, width: int) -> np.ndarray:
-    """The rows (n, width) of a flat float buffer, without copying."""
-    return np.frombuffer(buf, dtype=float).reshape(-1, width)
-
-
-def _index(times: Any, ticks: Any) -> list[rr.TimeColumn]:
-    """Time columns from numpy arrays (rerun converts a list of durations one by one)."""
-    return [rr.TimeColumn("sim_time", duration=np.asarray(times, dtype=float)),
-            rr.TimeColumn("tick", sequence=np.asarray(ticks, dtype=np.int64))]
-
-
-def _next(tick: int, every: int) -> int:
-    """The first multiple of `every` after `tick`."""
-    return tick - tick % every + every
-
-
-class _Index:
-    """Times and ticks of buffered samples, flat (no per-tick Python objects)."""
-
-    def __init__(self) -> None:
-        self.times, self.ticks = array("d"), array("q")
-
-    def add(self, t: float, tick: int) -> None:
-        self.times.append(t)
-        self.ticks.append(tick)
-
-    def __len__(self) -> int:
-        return len(self.ticks)
-
-    def take(self) -> list[rr.TimeColumn]:
-        """The time columns of the buffered samples; the buffer starts again empty."""
-        index = _index(self.times, self.ticks)
-        self.times, self.ticks = array("d"), array("q")
-        return index
-
-
 def _level(event: dict[str, Any]) -> rr.TextLogLevel:
     """A TextLog level for an event-trace entry."""
     kind = str(event.get("kind", ""))
@@ -176,107 +128,6 @@ def _level(event: dict[str, Any]) -> rr.TextLogLevel:
             w in kind for w in ("fail", "fault", "stall", "collision", "lost")):
         return rr.TextLogLevel.WARN
     return rr.TextLogLevel.INFO
-
-
-class _BodyTrack:
-    """A robot body: its true pose at every lab sample where it moved (a parked robot
-    gives one row)."""
-
-    def __init__(self, name: str, robot: Any) -> None:
-        self.name = name
-        self.drive = _drive(robot)
-        self.radius = float(self.drive.radius)
-        self.width = 3
-        self.index = _Index()
-        self.rows = array("d")  # flat rows: no per-tick Python objects (and no GC work)
-        self._last: Any = None
-
-    def log_static(self, rec: rr.RecordingStream) -> None:
-        r, colour = self.radius, [COLOURS[self.name]]
-        rec.log(f"lab/{self.name}/body",
-                rr.Ellipses2D.from_fields(half_sizes=[(r, r)], colors=colour, labels=[self.name]),
-                rr.Arrows2D.from_fields(colors=colour), static=True)
-
-    def sample(self, t: float, tick: int) -> None:
-        # The pose the drive read from the body after this tick's physics (what the
-        # whiskers use): the true pose, without another round trip to pymunk.
-        pose = tuple(self.drive.last_pose)
-        if pose != self._last:
-            self._last = pose
-            self.index.add(t, tick)
-            self.rows.extend(pose)
-
-    def send(self, rec: rr.RecordingStream) -> None:
-        if self.index:
-            data, self.rows = _take(self.rows, self.width), array("d")
-            self._send(rec, self.index.take(), data)
-
-    def _send(self, rec: rr.RecordingStream, index: list[rr.TimeColumn], data: np.ndarray) -> None:
-        poses = data[:, :3]
-        heading = 1.6 * self.radius * np.stack([np.cos(poses[:, 2]), np.sin(poses[:, 2])], axis=1)
-        rec.send_columns(f"lab/{self.name}/body", index, [
-            *rr.Ellipses2D.columns(centers=poses[:, :2]),
-            *rr.Arrows2D.columns(origins=poses[:, :2], vectors=heading)])
-
-
-class _FloTrack(_BodyTrack):
-    """Flo's body and sensors: odometry, whiskers, brush region, wall estimate."""
-
-    def __init__(self, flo: Any) -> None:
-        super().__init__("flo", flo)
-        self.body = body = flo.body
-        origin = Pose(0.0, 0.0, 0.0)
-        self.whiskers = np.array([w.segment(origin) for w in body.whiskers.whiskers], dtype=float)
-        pose = self.drive.true_pose  # the scoop in Flo's frame, from where it is now
-        self.brush = _closed(np.array([to_robot(pose, x, y)
-                                       for x, y in body.brush.region_polygon()], dtype=float))
-        self.width = 6 + len(self.whiskers) + 4
-
-    def log_static(self, rec: rr.RecordingStream) -> None:
-        super().log_static(rec)
-        rec.log("lab/flo/odometry", rr.Points2D.from_fields(
-            radii=[0.02], colors=[COLOURS["odometry"]]), static=True)
-        rec.log("lab/flo/brush", rr.LineStrips2D.from_fields(
-            colors=[COLOURS["brush"]], radii=[0.005]), static=True)
-        rec.log("lab/flo/whiskers", rr.LineStrips2D.from_fields(radii=[0.004]), static=True)
-        rec.log("lab/flo/wall_estimate", rr.LineStrips2D.from_fields(radii=[0.008]), static=True)
-
-    def sample(self, t: float, tick: int) -> None:
-        b, drive = self.body, self.drive
-        est = b.wall.estimate
-        self.index.add(t, tick)
-        self.rows.extend((*drive.last_pose, *drive.odometry_pose, *b.whiskers.deflections,
-                          est.d, est.alpha, est.seen, est.confidence))
-
-    def _send(self, rec: rr.RecordingStream, index: list[rr.TimeColumn], data: np.ndarray) -> None:
-        """`data` rows: true pose (3), odometry pose (3), deflections, d, alpha, seen, conf."""
-        super()._send(rec, index, data)
-        n_w, t, poses = len(self.whiskers), len(data), data[:, :3]
-        rec.send_columns("lab/flo/odometry", index, rr.Points2D.columns(positions=data[:, 3:5]))
-        rays = _to_world(poses, self.whiskers.reshape(-1, 2)).reshape(t * n_w, 2, 2)
-        colours = _lerp(data[:, 6:6 + n_w].reshape(-1), np.array([170.0, 170.0, 170.0]),
-                        np.array([255.0, 40.0, 40.0]))
-        rec.send_columns("lab/flo/whiskers", index, rr.LineStrips2D.columns(
-            strips=_strips(rays), colors=colours).partition(np.full(t, n_w)))
-        rec.send_columns("lab/flo/brush", index,
-                         rr.LineStrips2D.columns(strips=_strips(_to_world(poses, self.brush))))
-        seen = data[:, -2] > 0.5
-        d, alpha, conf = data[seen, -4], data[seen, -3], data[seen, -1]
-        rec.send_columns("lab/flo/wall_estimate", index, self._wall(
-            poses[seen], d, alpha, conf).partition(seen.astype(np.int64)))
-
-    @staticmethod
-    def _wall(poses: np.ndarray, d: np.ndarray, alpha: np.ndarray,
-              conf: np.ndarray) -> rr.ComponentColumnList:
-        """The estimated wall {p : n . p = d}, n = (-sin alpha, cos alpha) in Flo's frame
-        (robots.wall_model), as a segment in the world; opacity grows with confidence."""
-        foot = d[:, None] * np.stack([-np.sin(alpha), np.cos(alpha)], axis=1)
-        along = 0.5 * WALL_SEGMENT_M * np.stack([np.cos(alpha), np.sin(alpha)], axis=1)
-        world = _to_world(poses, np.stack([foot - along, foot + along], axis=1))
-        rgba = np.empty((len(conf), 4), dtype=np.uint8)
-        rgba[:, :3] = COLOURS["wall_estimate"]
-        rgba[:, 3] = (80 + 175 * np.clip(conf, 0.0, 1.0)).astype(np.uint8)
-        return rr.LineStrips2D.columns(strips=_strips(world), colors=rgba)
 
 
 class _NetworkTrack:
@@ -297,7 +148,7 @@ class _NetworkTrack:
         self.segments: list[tuple[int, np.ndarray]] = []
         self.width = len(self.modules) + 2 + len(self.conditions)
         self.rows = array("d")  # activations, threshold, active index, confidences
-        self.graphs, self.marks = _Index(), _Index()  # when the graph, the marks changed
+        self.graphs, self.marks = TimeIndex(), TimeIndex()  # when the graph, the marks changed
         self.graph_rows: list[tuple[list[str], list[tuple[float, float]], list]] = []
         self.mark_rows: list[tuple[list[str], list[float]]] = []
         conds = tuple(self.conditions)  # itemgetter of one key gives a value, not a tuple
@@ -397,7 +248,7 @@ class _NetworkTrack:
 
     def send(self, rec: rr.RecordingStream, index: list[rr.TimeColumn]) -> None:
         n_cm, n_c = len(self.modules), len(self.conditions)
-        data, self.rows = _take(self.rows, self.width), array("d")
+        data, self.rows = flat_rows(self.rows, self.width), array("d")
         t = len(data)
         acts, thr, conf = data[:, :n_cm], data[:, n_cm], data[:, n_cm + 2:]
         active = data[:, n_cm + 1].astype(np.int64)
@@ -405,10 +256,10 @@ class _NetworkTrack:
             scalars=data[:, :n_cm + 1].reshape(-1)).partition(np.full(t, n_cm + 1)))
         rec.send_columns(f"{self.name}/confidence", index, rr.Scalars.columns(
             scalars=conf.reshape(-1)).partition(np.full(t, n_c)))
-        cm_rgb = _lerp(acts / np.maximum(thr, 1e-9)[:, None], _GREY, _CM_FULL)
+        cm_rgb = lerp(acts / np.maximum(thr, 1e-9)[:, None], _GREY, _CM_FULL)
         on = np.flatnonzero(active >= 0)
         cm_rgb[on, active[on]] = COLOURS["active"]
-        nodes = np.concatenate([cm_rgb, _lerp(conf, _GREY, _FD_FULL)], axis=1)
+        nodes = np.concatenate([cm_rgb, lerp(conf, _GREY, _FD_FULL)], axis=1)
         # Node colours row by row, each row as wide as the nodes logged for it.
         parts, lengths = [], []
         bounds = [start for start, _ in self.segments[1:]] + [t]
@@ -482,16 +333,15 @@ class Recorder:
         self.rec.set_log_tick_enabled(False)  # sim_time and tick are the timelines
         self.rec.set_log_time_enabled(False)
         self.episode: Any = None
-        self.bodies: list[_BodyTrack] = []
+        self.bodies: list[BodyTrack] = []
         self.networks: list[_NetworkTrack] = []
         self.camera: CameraTrack | None = None
         self.closed = False
-        self._net_index = _Index()
-        self._people_index = _Index()
-        self._camera_index = _Index()
+        self._net_index = TimeIndex()
+        self._people_index = TimeIndex()
         self._people = array("d")
         self._litter: list[tuple[float, int, np.ndarray]] = []
-        self._events: dict[str, tuple[_Index, list[str], list[str]]] = {}
+        self._events: dict[str, tuple[TimeIndex, list[str], list[str]]] = {}
         self._events_seen = 0
         self._doors: list[bool] | None = None
         self._piles: list[tuple] | None = None
@@ -517,7 +367,7 @@ class Recorder:
             robot = getattr(episode, name, None)
             if robot is None:
                 continue
-            self.bodies.append(_FloTrack(robot) if name == "flo" else _BodyTrack(name, robot))
+            self.bodies.append(FloTrack(robot) if name == "flo" else BodyTrack(name, robot))
             if getattr(robot, "network", None) is not None:
                 self.networks.append(_NetworkTrack(name, robot))
             if name == "joh":
@@ -586,12 +436,12 @@ class Recorder:
             translation=[0.0, float(world.scenario.size[1]), 0.0],
             rotation_axis_angle=rr.RotationAxisAngle(axis=[1.0, 0.0, 0.0], angle=math.pi)),
             static=True)
-        rec.log("lab/walls", rr.LineStrips2D([_closed(b) for b in world.wall_boxes()],
+        rec.log("lab/walls", rr.LineStrips2D([closed(b) for b in world.wall_boxes()],
                                              colors=[COLOURS["wall"]], radii=0.01), static=True)
         boxes = world.furniture_boxes()
         names = [getattr(f, "name", "") for f in world.scenario.furniture]
         rec.log("lab/furniture", rr.LineStrips2D(
-            [_closed(b) for b in boxes], colors=[COLOURS["furniture"]], radii=0.01,
+            [closed(b) for b in boxes], colors=[COLOURS["furniture"]], radii=0.01,
             labels=names if len(names) == len(boxes) and any(names) else None), static=True)
         rec.log("lab/doors/doorways", rr.LineStrips2D(
             world.door_segments(), colors=[COLOURS["doorway"]], radii=0.015), static=True)
@@ -644,8 +494,8 @@ class Recorder:
             for body in self.bodies:
                 body.sample(t, tick)
             self._lab_due = _next(tick, self.lab_every)
-        if self.camera is not None and self.camera.fresh() and self.camera.sample(tick):
-            self._camera_index.add(t, tick)
+        if self.camera is not None and self.camera.fresh():
+            self.camera.sample(t, tick)
         if tick >= self._flush_due:
             self._flush()
             self._flush_due = tick + self.batch
@@ -687,7 +537,7 @@ class Recorder:
                 self._pile_ticks = sorted({*self._pile_ticks, *(tick + k for k in delays)})
                 self._piles_due = min(self._piles_due, self._pile_ticks[0])
             source = str(event["source"])
-            index, texts, levels = self._events.setdefault(source, (_Index(), [], []))
+            index, texts, levels = self._events.setdefault(source, (TimeIndex(), [], []))
             index.add(event["t"], tick)
             data = " ".join(f"{k}={v}" for k, v in event.items() if k not in ("t", "source", "kind"))
             texts.append(f"{source}: {event['kind']} {data}".rstrip())
@@ -700,7 +550,7 @@ class Recorder:
         self._doors = doors
         self._set_time(t, tick)
         self.rec.log("lab/doors/panels", rr.LineStrips2D(
-            [_closed(b) for b in world.door_panel_boxes()], colors=[COLOURS["panel"]], radii=0.02))
+            [closed(b) for b in world.door_panel_boxes()], colors=[COLOURS["panel"]], radii=0.02))
 
     def _log_piles(self, world: Any, t: float, tick: int) -> None:
         self._pile_ticks = [t for t in self._pile_ticks if t > tick]
@@ -728,11 +578,11 @@ class Recorder:
         if self._people:
             n = len(self._people_index)
             rec.send_columns("lab/people", self._people_index.take(), rr.Ellipses2D.columns(
-                centers=_take(self._people, 2)).partition(np.full(n, len(self._people) // 2 // n)))
+                centers=flat_rows(self._people, 2)).partition(np.full(n, len(self._people) // 2 // n)))
             self._people = array("d")
         if self._litter:
             times, ticks, snaps = zip(*self._litter, strict=True)
-            rec.send_columns("lab/litter", _index(times, ticks), rr.Points2D.columns(
+            rec.send_columns("lab/litter", time_columns(times, ticks), rr.Points2D.columns(
                 positions=np.concatenate(snaps)).partition([len(s) for s in snaps]))
             self._litter = []
         for source, (index, texts, levels) in self._events.items():
@@ -740,5 +590,5 @@ class Recorder:
                 rec.send_columns(f"events/{source}", index.take(),
                                  rr.TextLog.columns(text=texts, level=levels))
         self._events = {}
-        if self.camera is not None and self._camera_index:
-            self.camera.send(rec, self._camera_index.take())
+        if self.camera is not None:
+            self.camera.send(rec)
