@@ -7,8 +7,10 @@ registered in `EXPERIMENTS` by name; the command prints them (or one JSON object
 from __future__ import annotations
 
 import importlib
+import inspect
 import json
 from collections.abc import Callable
+from pathlib import Path
 from typing import Annotated, Any
 
 import typer
@@ -18,6 +20,10 @@ Experiment = Callable[[int, "str | None"], dict[str, Any]]
 EXPERIMENTS: dict[str, str] = {
     # name: "module:function"; issues add theirs (vision, planning, contingency, ...)
     "vision": "experiments.vision_experiment:run",
+    "planning": "experiments.navigation:planning",
+    "contingency": "experiments.navigation:contingency",
+    "shortcut": "experiments.navigation:shortcut",
+    "odometry": "experiments.navigation:odometry",
 }
 
 
@@ -35,6 +41,8 @@ def experiment(
     seed: Annotated[int, typer.Option(help="seed of every random draw")] = 1,
     scenario: Annotated[str | None, typer.Option(help="scenario, where the experiment takes one")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    out: Annotated[str | None, typer.Option(help="directory for the experiment's files (maps, "
+                                            "plots), where it writes any")] = None,
 ) -> None:
     """Run one of the papers' claims as an experiment and print its figures."""
     from experiments.cli import fail
@@ -42,7 +50,11 @@ def experiment(
     if name not in EXPERIMENTS:
         known = ", ".join(experiment_names()) or "none yet"
         fail(f"unknown experiment {name!r} (known: {known})")
-    figures = load_experiment(name)(seed, scenario)
+    function = load_experiment(name)
+    if out is not None and "out" in inspect.signature(function).parameters:
+        figures = function(seed, scenario, out=Path(out))
+    else:
+        figures = function(seed, scenario)
     if as_json:
         typer.echo(json.dumps(figures))
     else:

@@ -81,11 +81,13 @@ class Navigator:
         self.confidences: dict[str, float] = {}
         self.goal: str | None = None
         self.learning = True
-        self._starts: dict[str, str | None] = {}
+        self._starts: dict[str, tuple[str | None, tuple[float, float, float] | None]] = {}
         self._to_prune: list[str] = []
         self._connected: set[tuple[int, int]] = set()
         self.on_instance: list[Callable[[Instance], None]] = []
         self.on_removed: list[Callable[[str], None]] = []
+        self.start_poses: dict[str, tuple[float, float, float]] = {}
+        """Instance -> the odometry pose at the start of the run it was learnt from."""
         self.labels: dict[str, str] = {}
         """Shared label -> this robot's location FD (rendezvous)."""
 
@@ -179,12 +181,17 @@ class Navigator:
 
     # ------------------------------------------------------------------ CM lifecycle
     def cm_started(self, cm: str) -> None:
-        self._starts[cm] = self.current if self.current_confidence > self._truth else None
+        here = self.current if self.current_confidence > self._truth else None
+        pose = None
+        if self.state is not None:
+            pose = (float(self.state[0]), float(self.state[1]),
+                    float(np.arctan2(self.state[3], self.state[2])))
+        self._starts[cm] = (here, pose)
 
     def cm_ended(self, cm: str) -> Instance | None:
         """`cm` was deactivated (finished or pre-empted): learn an instance if it moved the
         robot to another location; check it for pruning after the next step."""
-        start = self._starts.pop(cm, None)
+        start, pose = self._starts.pop(cm, (None, None))
         if cm in self.registry:
             self._to_prune.append(cm)
         end = self.current if self.current_confidence > self._truth else None
@@ -193,6 +200,8 @@ class Navigator:
             return None
         instance = self.registry.learn_move(cm, start, end)
         if instance is not None:
+            if pose is not None:
+                self.start_poses[instance.name] = pose
             for callback in self.on_instance:
                 callback(instance)
         return instance

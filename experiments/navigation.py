@@ -1,0 +1,191 @@
+"""The navigation claims as experiments (`abba experiment planning|contingency|shortcut|odometry`).
+
+ABBA paper section 4 and spec section 7, run on a navigating Flo in the lab
+(experiments.navigation_run). Each function takes (seed, scenario) and returns its
+figures; none reads ground truth to decide anything, only to measure.
+
+- `planning`: explore 10 simulated minutes, then 20 random goal locations one after the
+  other: how many are reached, and how many routes are within 10 % of the fewest
+  instances (edges) from start to goal in the learnt graph when the goal was set.
+- `contingency`: a learnt Forward A->D with an alternative A->B->D; Flo goes to A, a box
+  is put across A-D, and Flo is sent to D: the failures before it detours, and whether and
+  when it reaches D.
+- `shortcut`: for learnt Follow A->C links that also have a route of two or more
+  Forward instances, Flo is put back where the Follow run started and sent to C: does it
+  take the Follow (one link) rather than the Forward chain?
+- `odometry`: 30 simulated minutes of exploring with 2 % encoder noise, with and without
+  landmark correction (same seed): the largest localisation error of each, and a plot.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import networkx as nx
+import numpy as np
+
+from experiments.navigation_run import NavRun, Trip
+from robots.drive import DriveNoise
+from robots.flo_navigation import NavFloConfig
+
+EXPLORE_S = 600.0
+TRIP_S = 150.0
+
+
+def _scenario(scenario: str | None) -> str:
+    return scenario or "lab"
+
+
+def _map_figures(run: NavRun) -> dict[str, Any]:
+    nav = run.flo.navigator
+    samples = nav.samples
+    take = run.rng.choice(len(samples), size=min(2000, len(samples)), replace=False)
+    return {"locations": len(nav.locations), "som_nodes": nav.som.size,
+            "instances": len(nav.registry), "instances_removed": nav.registry.removed,
+            "quantisation_error": round(nav.som.quantisation_error(samples[take]), 4),
+            "topographic_error": round(nav.som.topographic_error(samples[take]), 4)}
+
+
+def write_map(run: NavRun, out: Path) -> None:
+    """The learnt map as GraphML and a PNG (`--out DIR`)."""
+    from experiments.navigation_plots import plot_map, write_graphml
+    graph = run.flo.navigator.graph()
+    write_graphml(graph, out / "map.graphml")
+    plot_map(graph, out / "map.png", f"learnt map: {graph.number_of_nodes()} locations, "
+             f"{graph.number_of_edges()} instances")
+
+
+def planning(seed: int, scenario: str | None, out: Path | None = None) -> dict[str, Any]:
+    run = NavRun(_scenario(scenario), seed)
+    run.explore(EXPLORE_S)
+    figures = _map_figures(run)
+    if out is not None:
+        write_map(run, out)
+    names = list(run.flo.navigator.locations.names)
+    trips: list[Trip] = []
+    while len(trips) < 20:
+        goal = names[int(run.rng.integers(len(names)))]
+        if goal == run.flo.navigator.current:
+            continue
+        trips.append(run.navigate(goal, TRIP_S))
+    reached = [t for t in trips if t.reached]
+    routed = [t for t in reached if t.shortest_hops]
+    near = [t for t in routed if len(t.edges) <= 1.1 * t.shortest_hops]
+    return {"goals": len(trips), "reached": len(reached),
+            "reachable_in_map": sum(t.shortest_hops is not None for t in trips),
+            "near_shortest": len(near), "routes_compared": len(routed),
+            "mean_time_to_goal_s": round(float(np.mean([t.time_s for t in reached])), 2)
+            if reached else None,
+            **figures}
+
+
+def _segment_clearance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    ab = b - a
+    u = np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0)
+    return float(np.hypot(*(a + u * ab - p)))
+
+
+def _detour_triples(run: NavRun) -> list[tuple[str, str, str]]:
+    """(A, B, D): a learnt Forward A->D and Forward A->B, B->D, B well off the line A-D."""
+    g = run.learnt_graph()
+    xy = {n: np.array([d["x"], d["y"]]) for n, d in g.nodes(data=True)}
+    out = []
+    for a, d, data in g.edges(data=True):
+        if data["cm_type"] != "Forward" or np.hypot(*(xy[d] - xy[a])) < 0.7:
+            continue
+        for b in g.successors(a):
+            if b != d and g.has_edge(b, d) and \
+                    _segment_clearance(xy[b], xy[a], xy[d]) > 0.8:
+                out.append((a, b, d))
+    return out
+
+
+def contingency(seed: int, scenario: str | None) -> dict[str, Any]:
+    run = NavRun(_scenario(scenario), seed, people=False)
+    run.explore(EXPLORE_S)
+    triples = _detour_triples(run)
+    if not triples:
+        return {"reached": False, "failures_before_detour": None, "time_to_goal_s": None,
+                "note": "no learnt Forward A->D with a two-step alternative"}
+    a, b, d = triples[int(run.rng.integers(len(triples)))]
+    to_a = run.navigate(a, 300.0)
+    nav = run.flo.navigator
+    centres = {n: nav.locations.centre(nav.locations.index(n)) for n in (a, d)}
+    run.add_block(centres[a], centres[d])
+    trip = run.navigate(d, 400.0)
+    direct = f"Forward@{a.split(':')[1]}>{d.split(':')[1]}"
+    failures = trip.failures.count(direct)
+    detoured = any(not e.startswith(direct) and e.split("@")[1].startswith(a.split(":")[1] + ">")
+                   for e in trip.edges)
+    return {"reached": trip.reached, "failures_before_detour": failures,
+            "took_detour": detoured, "time_to_goal_s": trip.time_s if trip.reached else None,
+            "route": [a, b, d], "start_reached": to_a.reached, "edges": trip.edges,
+            "direct_removed": direct not in nav.registry}
+
+
+def shortcut(seed: int, scenario: str | None) -> dict[str, Any]:
+    run = NavRun(_scenario(scenario), seed, people=False)
+    run.explore(EXPLORE_S)
+    nav = run.flo.navigator
+    g = run.learnt_graph()
+    forward_only = nx.DiGraph([(u, v) for u, v, k in g.edges(data="cm_type") if k == "Forward"])
+    candidates = []
+    for name, inst in nav.registry.instances.items():
+        if inst.cm_type != "Follow" or name not in nav.start_poses:
+            continue
+        target, corr = nav.registry.target(name)
+        if corr <= run.flo.network.params.correlation_threshold:
+            continue
+        try:
+            hops = nx.shortest_path_length(forward_only, inst.start, target)
+        except (nx.NetworkXNoPath, nx.NodeNotFound):
+            continue
+        if hops >= 2:
+            candidates.append((name, inst.start, target, hops))
+    taken = 0
+    trials = []
+    for name, _start, target, hops in candidates[:5]:
+        x, y, theta = nav.start_poses[name]
+        run.flo.body.drive.place((x, y, theta))
+        run.flo.body.wall.reset()
+        run.run(1.0)
+        trip = run.navigate(target, TRIP_S)
+        first = trip.edges[0] if trip.edges else (trip.failures[0] if trip.failures else None)
+        took = first == name
+        taken += took
+        trials.append({"follow": name, "forward_hops": hops, "first_cm": first,
+                       "reached": trip.reached})
+    return {"took_shortcut": taken, "trials": len(trials), "detail": trials}
+
+
+def odometry(seed: int, scenario: str | None, out: Path | None = None,
+             duration_s: float = 1800.0) -> dict[str, Any]:
+    noise = DriveNoise(slip_std=0.02, encoder_std=0.02)
+    series: dict[str, list[tuple[float, float]]] = {}
+    corrections = 0
+    for label, correct in (("with", True), ("without", False)):
+        run = NavRun(_scenario(scenario), seed, noise=noise,
+                     config=NavFloConfig(landmark_correction=correct))
+        errors: list[tuple[float, float]] = []
+
+        def measure(r: NavRun, errors: list = errors) -> None:
+            if r.world.tick % 100 == 0:
+                x, y, _ = r.flo.body.drive.true_pose
+                ox, oy, _ = r.flo.body.drive.odometry_pose
+                errors.append((r.t, math.hypot(x - ox, y - oy)))
+
+        run.observers.append(measure)
+        run.explore(duration_s)
+        series[label] = errors
+        if correct:
+            corrections = len(run.flo.corrector.corrections)
+    if out is not None:
+        from experiments.navigation_plots import plot_odometry
+        plot_odometry(series, out / "odometry.png")
+    return {"max_error_with_landmarks_m": round(max(e for _, e in series["with"]), 3),
+            "max_error_without_m": round(max(e for _, e in series["without"]), 3),
+            "final_error_with_m": round(series["with"][-1][1], 3),
+            "final_error_without_m": round(series["without"][-1][1], 3),
+            "corrections": corrections, "duration_s": duration_s}
