@@ -175,6 +175,52 @@ class CameraModel:
         return px, inside
 
 
+class PlaneMap:
+    """Distorted pixels to the plane z = `h` for one fixed camera pose, with the inverse
+    homography worked out once (the tracker maps pixels to Flo's top many times a frame,
+    always with the camera at the origin of its own frame)."""
+
+    def __init__(self, camera: CameraModel, h: float,
+                 pose: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> None:
+        self.camera = camera
+        self.h = h
+        self.homography = camera.plane_homography(pose, h)
+        self.inverse = np.linalg.inv(self.homography)
+        self._det = abs(float(np.linalg.det(self.inverse)))
+        self._dz = camera.rotation(pose[2])[:, 2]
+        self._below = h - camera.height
+
+    def _ideal(self, pixels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Ideal pixels (n, 2) of distorted ones and the plane points in homogeneous
+        coordinates (n, 3)."""
+        ideal = self.camera.undistort(np.asarray(pixels, dtype=float).reshape(-1, 2))
+        p = ideal @ self.inverse[:, :2].T + self.inverse[:, 2]
+        return ideal, p
+
+    def __call__(self, pixels: np.ndarray) -> np.ndarray:
+        """World points (n, 2) on the plane; NaN where the ray misses it."""
+        ideal, p = self._ideal(pixels)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xy = p[:, :2] / p[:, 2:3]
+        f = self.camera.focal
+        cx, cy = self.camera.centre
+        dz = (ideal[:, 0] - cx) / f * self._dz[0] + (ideal[:, 1] - cy) / f * self._dz[1] \
+            + self._dz[2]
+        xy[dz * self._below <= 1e-9] = np.nan
+        return xy
+
+    def area(self, pixels: np.ndarray) -> np.ndarray:
+        """Plane area (m^2) each distorted pixel covers: the Jacobian determinant of the
+        homography (det / w^3) times that of the lens model ((1 + k r^2)(1 + 3 k r^2))."""
+        pixels = np.asarray(pixels, dtype=float).reshape(-1, 2)
+        _, p = self._ideal(pixels)
+        cam = self.camera
+        d = (pixels - np.array(cam.centre)) / cam.focal
+        r2 = np.sum(d * d, axis=1)
+        lens = (1.0 + cam.k1 * r2) * (1.0 + 3.0 * cam.k1 * r2)
+        return self._det / np.abs(p[:, 2]) ** 3 * lens
+
+
 def relative(pose: tuple[float, float, float], xy: np.ndarray) -> np.ndarray:
     """World points (n, 2) in the frame of `pose` (x forward, y left)."""
     c, s = math.cos(pose[2]), math.sin(pose[2])

@@ -2,8 +2,9 @@
 (ABBA paper, section 2.2 "Visual Servoing", after [Heinzmann 97]).
 
 Ten templates on the corners and sides of Flo's rectangular pattern (`vision.marker`)
-are tracked in the image. Each has its own Kalman filter (filterpy; state: pixel
-position and velocity) which, every frame,
+are tracked in the image. Each has its own Kalman filter (state: pixel position and
+velocity; the ten run as one `vision.kalman_bank.KalmanBank`, filterpy's equations)
+which, every frame,
 
 1. predicts (constant velocity);
 2. is updated by its own match: the template, sampled from the pattern model at the
@@ -17,8 +18,8 @@ position and velocity) which, every frame,
 
 Flo's pose relative to the camera is the robust rigid fit of all ten points on that
 plane: "a fit constrained to the floor" (four points would do). The tracker is acquired
-(and re-acquired when lost) from the pattern's black pixels: their centre and principal
-axis on the plane give position and axis, the black square near the front the sign.
+from a single frame by `vision.flo_acquire.PatternFinder`, and re-acquired in the same
+frame when the templates are lost.
 
 All positions here are relative to the camera: plane coordinates (x forward, y left, m)
 are those of `CameraModel.pixels_to_plane` with the camera at the origin, heading 0.
@@ -31,11 +32,13 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-from filterpy.kalman import KalmanFilter
 
 from vision import marker
-from vision.camera import CameraModel
-from vision.scene import CARPET, FLO_BODY, FLO_HEIGHT
+from vision.camera import CameraModel, PlaneMap
+from vision.flo_acquire import AcquireParams, PatternFinder
+from vision.kalman_bank import KalmanBank
+from vision.pattern_fit import ImageFit, fit_in_image, leave_one_out, rigid_fit
+from vision.scene import FLO_BODY, FLO_HEIGHT
 
 ORIGIN = (0.0, 0.0, 0.0)
 
@@ -48,13 +51,16 @@ class TrackerParams:
     min_score: float = 0.6
     gate_px: float = 8.0
     own_std_px: float = 0.7
-    net_std_px: float = 1.5
+    along_std_px: float = 20.0
+    """A side template's measurement noise along the band (it cannot see along it)."""
+    net_floor_px: float = 1.0
+    """Added to the spread of the other nine's prediction (what the model leaves out)."""
     accel_std_px: float = 150.0
     min_points: int = 4
+    consistent_px: float = 2.5
+    """A match this far (px, across the band for sides) from the pose the other matches
+    fit is a mismatch."""
     outlier_m: float = 0.08
-    dark: float = 0.16
-    """Pattern-black pixels: below this grey level (after brightness normalisation)."""
-    min_dark_pixels: int = 30
 
 
 @dataclass(frozen=True)
@@ -66,167 +72,134 @@ class FloEstimate:
     y: float
     heading: float
     matched: int
-    residual_m: float
-
-
-def rigid_fit(model: np.ndarray, points: np.ndarray, weights: np.ndarray
-              ) -> tuple[float, float, float]:
-    """Weighted least-squares rigid transform (tx, ty, angle) taking model to points."""
-    w = weights / weights.sum()
-    mc, pc = w @ model, w @ points
-    m, p = model - mc, points - pc
-    s = np.sum(w * (m[:, 0] * p[:, 1] - m[:, 1] * p[:, 0]))
-    c = np.sum(w * (m[:, 0] * p[:, 0] + m[:, 1] * p[:, 1]))
-    a = math.atan2(s, c)
-    ca, sa = math.cos(a), math.sin(a)
-    return pc[0] - (ca * mc[0] - sa * mc[1]), pc[1] - (sa * mc[0] + ca * mc[1]), a
-
-
-def leave_one_out(model: np.ndarray, points: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """For each point i, where the rigid fit of the other points places model point i
-    (n, 2): all n fits at once from sums with the i-th term removed."""
-    w = weights[:, None]
-    W = weights.sum() - weights
-    sm = (w * model).sum(0) - w * model
-    sp = (w * points).sum(0) - w * points
-    mx, my, px, py = model[:, 0], model[:, 1], points[:, 0], points[:, 1]
-    cross = weights * (mx * py - my * px)
-    dot = weights * (mx * px + my * py)
-    mc, pc = sm / W[:, None], sp / W[:, None]
-    s = (cross.sum() - cross) - W * (mc[:, 0] * pc[:, 1] - mc[:, 1] * pc[:, 0])
-    c = (dot.sum() - dot) - W * (mc[:, 0] * pc[:, 0] + mc[:, 1] * pc[:, 1])
-    a = np.arctan2(s, c)
-    ca, sa = np.cos(a), np.sin(a)
-    d = model - mc
-    return np.column_stack([pc[:, 0] + ca * d[:, 0] - sa * d[:, 1],
-                            pc[:, 1] + sa * d[:, 0] + ca * d[:, 1]])
+    residual_px: float
+    """RMS image distance of the matched templates from the fitted pattern."""
 
 
 class FloTracker:
     """Ten templates, ten Kalman filters, Flo's pose from the pattern's plane."""
 
     def __init__(self, camera: CameraModel, params: TrackerParams | None = None,
-                 dt: float = 0.1) -> None:
+                 dt: float = 0.1, acquire: AcquireParams | None = None) -> None:
         self.camera = camera
         self.params = params or TrackerParams()
         self.dt = dt
         self.model = marker.TEMPLATE_POINTS.copy()
         self.texture = marker.texture()
-        self.filters: list[KalmanFilter] = []
+        self.plane = PlaneMap(camera, FLO_HEIGHT)
+        self.finder = PatternFinder(camera, self.plane, acquire)
+        self.bank: KalmanBank | None = None
         self.estimate: FloEstimate | None = None
         self.scores = np.zeros(len(self.model))
         self.matched = np.zeros(len(self.model), dtype=bool)
+        self.acquisitions = 0
         p = self.params
         dy, dx = np.mgrid[-p.half_h:p.half_h + 1, -p.half_w:p.half_w + 1]
         self._offsets = np.stack([dx.ravel(), dy.ravel()], axis=1).astype(float)
-        self._unmasked = ~camera.horizon_mask()
+        self._texel = marker.flo_to_texel()
 
     @property
     def tracking(self) -> bool:
         return self.estimate is not None
 
+    @property
+    def filters(self) -> list[int]:
+        """The filters' indices (empty when not tracking): `if tracker.filters` reads as
+        "has templates to follow"."""
+        return [] if self.bank is None else list(range(len(self.bank)))
+
     def points(self) -> np.ndarray:
-        """The filters' template positions (10, 2) in distorted pixels."""
-        return np.array([[kf.x[0, 0], kf.x[1, 0]] for kf in self.filters])
+        """The filters' template positions (10, 2) in distorted pixels ((0, 2) if none)."""
+        return np.zeros((0, 2)) if self.bank is None else self.bank.positions
 
     def reset(self) -> None:
-        self.filters, self.estimate = [], None
+        self.bank, self.estimate = None, None
 
     def ego_motion(self, dx: float, dy: float, dtheta: float) -> None:
         """The camera moved by (dx, dy) (m, in its old frame) and turned by `dtheta` since
         the last frame (odometry): move every filter's position to where its point now
         appears, so the template searches need not cover the robot's own turning."""
-        if not self.filters:
+        if self.bank is None:
             return
-        plane = self._to_plane(self.points())
+        plane = self.plane(self.bank.positions)
         if not np.isfinite(plane).all():
             self.reset()
             return
         c, s = math.cos(dtheta), math.sin(dtheta)
         d = plane - np.array([dx, dy])
         moved = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
-        px, _ = self.camera.world_to_pixels(ORIGIN, np.column_stack(
-            [moved, np.full(len(moved), FLO_HEIGHT)]))
+        px = self._pixels(moved)
         if not np.isfinite(px).all():
             self.reset()
             return
-        for kf, (u, v) in zip(self.filters, px, strict=True):
-            kf.x[0, 0], kf.x[1, 0] = u, v
+        self.bank.x[:, :2] = px
 
     # -- one frame -------------------------------------------------------------------
 
     def update(self, image: np.ndarray, brightness: float = 1.0) -> FloEstimate | None:
-        """Track (or acquire) Flo in one frame; returns the estimate or None if not seen."""
-        if not self.filters:
-            pose = self.acquire(image, brightness)
-            if pose is None:
-                return None
-            self._start(pose)
-        for kf in self.filters:
-            kf.predict()
-        predicted = self.points()
-        pose = self._fit(predicted, np.ones(len(predicted)))
-        meas, scores = self._match(image, predicted, pose)
-        self._own_updates(meas, scores)
-        self._network_updates()
-        pts = self.points()
-        weights = np.array([1.0 / max(kf.P[0, 0] + kf.P[1, 1], 1e-6) for kf in self.filters])
-        est = self._robust_pose(pts, weights)
-        if est is None or self.matched.sum() < self.params.min_points:
-            self.reset()
-            return None
-        self.estimate = est
+        """Track (or acquire) Flo in one frame; returns the estimate or None if not seen.
+        Templates lost this frame are looked for afresh in the same frame."""
+        was_tracking = self.bank is not None
+        est = self._step(image, brightness)
+        if est is None and was_tracking:
+            est = self._step(image, brightness)
         return est
 
-    def _start(self, pose: tuple[float, float, float]) -> None:
-        px = self._project(pose, self.model)
+    def _step(self, image: np.ndarray, brightness: float) -> FloEstimate | None:
         p = self.params
-        self.filters = []
-        for u, v in px:
-            kf = KalmanFilter(dim_x=4, dim_z=2)
-            kf.x = np.array([[u], [v], [0.0], [0.0]])
-            kf.F = np.array([[1, 0, self.dt, 0], [0, 1, 0, self.dt], [0, 0, 1, 0],
-                             [0, 0, 0, 1]], dtype=float)
-            kf.H = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0]])
-            kf.P = np.diag([4.0, 4.0, 25.0, 25.0])
-            q = p.accel_std_px ** 2
-            dt = self.dt
-            kf.Q = q * np.array([[dt ** 4 / 4, 0, dt ** 3 / 2, 0], [0, dt ** 4 / 4, 0, dt ** 3 / 2],
-                                 [dt ** 3 / 2, 0, dt ** 2, 0], [0, dt ** 3 / 2, 0, dt ** 2]])
-            kf.R = np.eye(2) * p.own_std_px ** 2
-            self.filters.append(kf)
+        if self.bank is None:
+            pose = self.finder.find(image, brightness)
+            if pose is None:
+                return None
+            self.acquisitions += 1
+            self.bank = KalmanBank(self._project(pose, self.model), self.dt, p.accel_std_px)
+        bank = self.bank
+        bank.predict()
+        predicted = bank.positions
+        fit = self._fit_filters(self._plane_pose(predicted))
+        if fit is None:
+            self.reset()
+            return None
+        meas, scores = self._match(image, predicted, fit.pose)
+        self._own_updates(meas, scores, fit.pose)
+        self._network_updates(fit.pose)
+        fit = self._fit_filters(fit.pose)
+        if fit is None or self.matched.sum() < p.min_points:
+            self.reset()
+            return None
+        d = (bank.positions - fit.pixels)[self.matched]
+        resid = float(np.sqrt(np.mean(np.sum(d * d, axis=1))))
+        self.estimate = FloEstimate(*fit.pose, int(self.matched.sum()), resid)
+        return self.estimate
+
+    def _fit_filters(self, pose: tuple[float, float, float]) -> ImageFit | None:
+        """The pose fitted to the filters' positions, each weighted by its covariance."""
+        assert self.bank is not None
+        info = np.linalg.inv(self.bank.P[:, :2, :2])
+        return fit_in_image(self._pixels, self.model, pose, self.bank.positions, info)
 
     # -- geometry --------------------------------------------------------------------
 
-    def _to_plane(self, pixels: np.ndarray) -> np.ndarray:
-        return self.camera.pixels_to_plane(ORIGIN, pixels, FLO_HEIGHT)
+    def _pixels(self, plane_pts: np.ndarray) -> np.ndarray:
+        """Points (n, 2) of the plane of Flo's top to distorted pixels (NaN if behind)."""
+        h = self.plane.homography
+        q = np.asarray(plane_pts, dtype=float) @ h[:, :2].T + h[:, 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ideal = q[:, :2] / q[:, 2:3]
+        ideal[q[:, 2] <= 1e-9] = np.nan
+        return self.camera.distort(ideal)
 
     def _project(self, pose: tuple[float, float, float], model_pts: np.ndarray) -> np.ndarray:
-        xy = marker.to_world(pose, model_pts)
-        px, _ = self.camera.world_to_pixels(ORIGIN, np.column_stack(
-            [xy, np.full(len(xy), FLO_HEIGHT)]))
-        return px
+        return self._pixels(marker.to_world(pose, model_pts))
 
-    def _fit(self, pixels: np.ndarray, weights: np.ndarray) -> tuple[float, float, float]:
-        plane = self._to_plane(pixels)
+    def _plane_pose(self, pixels: np.ndarray) -> tuple[float, float, float]:
+        """A first guess of the pose: the rigid fit of the points taken to the plane."""
+        plane = self.plane(pixels)
         ok = np.isfinite(plane).all(axis=1)
-        return rigid_fit(self.model[ok], plane[ok], weights[ok])
-
-    def _robust_pose(self, pixels: np.ndarray, weights: np.ndarray) -> FloEstimate | None:
-        plane = self._to_plane(pixels)
-        ok = np.isfinite(plane).all(axis=1)
-        for _ in range(2):
-            if ok.sum() < self.params.min_points:
-                return None
-            x, y, a = rigid_fit(self.model[ok], plane[ok], weights[ok])
-            fitted = marker.to_world((x, y, a), self.model)
-            err = np.hypot(*(fitted - plane).T)
-            ok = ok & (err < self.params.outlier_m)
-        if ok.sum() < self.params.min_points:
-            return None
-        x, y, a = rigid_fit(self.model[ok], plane[ok], weights[ok])
-        resid = float(np.mean(err[ok]))
-        return FloEstimate(x, y, a, int(self.matched.sum()), resid)
+        if ok.sum() < 2:
+            e = self.estimate
+            return (e.x, e.y, e.heading) if e is not None else (1.0, 0.0, 0.0)
+        return rigid_fit(self.model[ok], plane[ok], np.ones(int(ok.sum())))
 
     # -- matching --------------------------------------------------------------------
 
@@ -235,15 +208,15 @@ class FloTracker:
         pixels) with Flo at `pose`: each template pixel taken back to the pattern."""
         p = self.params
         pix = (centres[:, None, :] + self._offsets[None, :, :]).reshape(-1, 2)
-        plane = self._to_plane(pix)
+        plane = self.plane(pix)
         c, s = math.cos(pose[2]), math.sin(pose[2])
-        d = plane - np.array(pose[:2])
-        local = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
-        tex = np.column_stack([local, np.ones(len(local))]) @ marker.flo_to_texel().T
+        dx, dy = plane[:, 0] - pose[0], plane[:, 1] - pose[1]
+        t = self._texel
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
         h, w = 2 * p.half_h + 1, 2 * p.half_w + 1
-        mx = np.nan_to_num(tex[:, 0], nan=-10.0).astype(np.float32).reshape(-1, w)
-        my = np.nan_to_num(tex[:, 1], nan=-10.0).astype(np.float32).reshape(-1, w)
-        out = cv2.remap(self.texture, mx, my, cv2.INTER_LINEAR,
+        mx = np.nan_to_num(t[0, 0] * lx + t[0, 2], nan=-10.0).astype(np.float32)
+        my = np.nan_to_num(t[1, 1] * ly + t[1, 2], nan=-10.0).astype(np.float32)
+        out = cv2.remap(self.texture, mx.reshape(-1, w), my.reshape(-1, w), cv2.INTER_LINEAR,
                         borderMode=cv2.BORDER_CONSTANT, borderValue=FLO_BODY)
         return out.reshape(len(centres), h, w)
 
@@ -255,85 +228,90 @@ class FloTracker:
         rows, cols = image.shape
         meas = np.full((len(predicted), 2), np.nan)
         scores = np.zeros(len(predicted))
-        for i, ((u, v), tpl) in enumerate(zip(predicted, templates, strict=True)):
-            cu, cv = int(round(u)), int(round(v))
+        flat = templates.reshape(len(templates), -1)
+        flat_ok = (flat.max(axis=1) - flat.min(axis=1)) > 1e-3
+        centres = np.rint(predicted).astype(int).tolist()
+        for i, (cu, cv) in enumerate(centres):
             x0, y0 = cu - p.half_w - p.search, cv - p.half_h - p.search
             x1, y1 = cu + p.half_w + p.search + 1, cv + p.half_h + p.search + 1
-            if x0 < 0 or y0 < 0 or x1 > cols or y1 > rows or tpl.std() < 1e-3:
+            if x0 < 0 or y0 < 0 or x1 > cols or y1 > rows or not flat_ok[i]:
                 continue
-            res = cv2.matchTemplate(image[y0:y1, x0:x1], tpl, cv2.TM_CCOEFF_NORMED)
+            res = cv2.matchTemplate(image[y0:y1, x0:x1], templates[i], cv2.TM_CCOEFF_NORMED)
             _, best, _, (bx, by) = cv2.minMaxLoc(res)
             scores[i] = best
             meas[i] = (x0 + p.half_w + bx + _peak(res, bx, by, 1),
                        y0 + p.half_h + by + _peak(res, bx, by, 0))
         return meas, scores
 
-    def _own_updates(self, meas: np.ndarray, scores: np.ndarray) -> None:
-        p = self.params
+    def _own_updates(self, meas: np.ndarray, scores: np.ndarray,
+                     pose: tuple[float, float, float]) -> None:
+        """Each filter updated by its own match if the match is strong, near its
+        prediction and consistent with the others (`_consistent`). A template on a side
+        of the band is placed across the band only: its measurement along the band is
+        replaced by the prediction, with a wide variance there."""
+        p, bank = self.params, self.bank
+        assert bank is not None
         self.scores = scores
-        self.matched[:] = False
-        for i, kf in enumerate(self.filters):
-            if scores[i] < p.min_score or not np.isfinite(meas[i]).all():
-                continue
-            if np.hypot(meas[i, 0] - kf.x[0, 0], meas[i, 1] - kf.x[1, 0]) > p.gate_px:
-                continue                             # a mismatch: far from the prediction
-            kf.update(meas[i].reshape(2, 1), R=np.eye(2) * p.own_std_px ** 2)
-            self.matched[i] = True
+        pred = bank.x[:, :2]
+        t = self._image_tangents(pose)
+        innov = np.nan_to_num(meas - pred, nan=1e9)
+        along = np.einsum("ij,ij->i", innov, t)
+        across = innov - along[:, None] * t
+        candidate = (scores >= p.min_score) & np.isfinite(meas).all(axis=1) \
+            & (np.hypot(across[:, 0], across[:, 1]) <= p.gate_px)
+        self.matched = self._consistent(np.nan_to_num(meas), candidate, t, pose)
+        tt = t[:, :, None] * t[:, None, :]
+        r = p.own_std_px ** 2 * np.eye(2) + (p.along_std_px ** 2 - p.own_std_px ** 2) * tt
+        bank.update(pred + across, r, self.matched)
 
-    def _network_updates(self) -> None:
-        """Each filter updated by where the other nine place its template."""
+    def _consistent(self, meas: np.ndarray, candidate: np.ndarray, t: np.ndarray,
+                    pose: tuple[float, float, float]) -> np.ndarray:
+        """The candidate matches that agree with one pose of the rigid pattern: fit the
+        pose to them in the image (sides across the band only), drop those more than
+        `consistent_px` off it, fit again and keep those within it. A mismatch (a
+        template caught on an occluder's edge) is caught by the others."""
         p = self.params
-        pts = self.points()
-        plane = self._to_plane(pts)
-        ok = np.isfinite(plane).all(axis=1)
-        if ok.sum() < p.min_points + 1:
-            return
-        weights = np.where(self.matched, 1.0, 0.2) * ok
-        placed = leave_one_out(self.model, np.nan_to_num(plane), weights)
-        px, _ = self.camera.world_to_pixels(ORIGIN, np.column_stack(
-            [placed, np.full(len(placed), FLO_HEIGHT)]))
-        for i, kf in enumerate(self.filters):
-            if np.isfinite(px[i]).all():
-                kf.update(px[i].reshape(2, 1), R=np.eye(2) * p.net_std_px ** 2)
+        if candidate.sum() <= p.min_points:
+            return candidate
+        nn = np.eye(2)[None] - t[:, :, None] * t[:, None, :]   # across-band projector
+        info = nn + 1e-3 * np.eye(2)[None]
+        keep = candidate.copy()
+        for _ in range(2):
+            fit = fit_in_image(self._pixels, self.model, pose, meas,
+                               info * keep[:, None, None], 3)
+            if fit is None:
+                return keep
+            d = np.einsum("nij,nj->ni", nn, meas - fit.pixels)
+            keep = candidate & (np.hypot(d[:, 0], d[:, 1]) <= p.consistent_px)
+            if keep.sum() < p.min_points:
+                return keep
+        return keep
 
-    # -- acquisition -----------------------------------------------------------------
+    def _image_tangents(self, pose: tuple[float, float, float]) -> np.ndarray:
+        """Unit image directions (10, 2) of the band through each template at `pose`
+        (zero for the corners)."""
+        tan = marker.TEMPLATE_TANGENTS
+        ends = self._project(pose, np.vstack([self.model - 0.01 * tan, self.model + 0.01 * tan]))
+        d = np.nan_to_num(ends[len(tan):] - ends[:len(tan)])
+        norm = np.hypot(d[:, 0], d[:, 1])
+        return np.where((norm > 1e-9)[:, None], d / np.maximum(norm, 1e-9)[:, None], 0.0)
+
+    def _network_updates(self, pose: tuple[float, float, float]) -> None:
+        """Each filter updated by where the other nine place its template: the pattern's
+        pose fitted to their positions (weighted by their covariances), with the
+        covariance of that prediction (`pattern_fit.leave_one_out`)."""
+        p, bank = self.params, self.bank
+        assert bank is not None
+        fit = self._fit_filters(pose)
+        if fit is None:
+            return
+        z, cov, ok = leave_one_out(fit, bank.positions, p.net_floor_px ** 2)
+        bank.update(z, cov, ok)
 
     def acquire(self, image: np.ndarray, brightness: float = 1.0
                 ) -> tuple[float, float, float] | None:
-        """Flo's pose from the pattern's black pixels, or None if no pattern is in view."""
-        p = self.params
-        dark = ((image <= p.dark * brightness / CARPET) & self._unmasked).astype(np.uint8)
-        n, labels, stats, _ = cv2.connectedComponentsWithStats(dark, connectivity=8)
-        if n < 2:
-            return None
-        k = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
-        if stats[k, cv2.CC_STAT_AREA] < p.min_dark_pixels:
-            return None
-        vv, uu = np.nonzero(labels == k)
-        plane = self._to_plane(np.column_stack([uu, vv]).astype(float))
-        plane = plane[np.isfinite(plane).all(axis=1)]
-        if len(plane) < p.min_dark_pixels:
-            return None
-        centre = plane.mean(axis=0)
-        _, _, vt = np.linalg.svd(plane - centre, full_matrices=False)
-        axis = vt[0]
-        along = (plane - centre) @ axis
-        across = (plane - centre) @ np.array([-axis[1], axis[0]])
-        mid = centre + 0.5 * (along.max() + along.min()) * axis \
-            + 0.5 * (across.max() + across.min()) * np.array([-axis[1], axis[0]])
-        # the black square near the front breaks the symmetry: of the two places it
-        # could be, the darker one is the front
-        sq = 0.5 * (marker.FRONT_SQUARE[0] + marker.FRONT_SQUARE[1])
-        ends = np.array([mid + sq * axis, mid - sq * axis])
-        px, inside = self.camera.world_to_pixels(ORIGIN, np.column_stack(
-            [ends, np.full(2, FLO_HEIGHT)]))
-        if not inside.all():
-            return None
-        front, back = (float(cv2.getRectSubPix(image, (3, 3), (float(u), float(v))).mean())
-                       for u, v in px)
-        if back < front:
-            axis = -axis
-        return float(mid[0]), float(mid[1]), math.atan2(axis[1], axis[0])
+        """Flo's pose from one frame alone (`PatternFinder.find`), or None."""
+        return self.finder.find(image, brightness)
 
 
 def _peak(res: np.ndarray, bx: int, by: int, axis: int) -> float:

@@ -19,7 +19,12 @@ a threshold signified free space (Figure 4a). Here:
   fits a cubic polynomial in the window's image position to the mean raw value, and the
   values are divided by it, so bare carpet comes out near 1 everywhere;
 - a window is free when its normalised value is below `threshold` (set at calibration
-  from the spread of bare-carpet values).
+  from the spread of bare-carpet values) **and** it has the carpet's texture: its
+  contrast (std / mean) is at least `texture_min` times the calibrated contrast of that
+  cell. The squared difference alone cannot tell a flat surface of about the carpet's
+  brightness (a wall filling the view, a grey person) from carpet: a flat window
+  differs from a textured template by the template's variance only, which is *less*
+  than two carpet textures differ by.
 
 Windows touching the horizon mask are `masked` and count as neither.
 """
@@ -83,27 +88,54 @@ class Segmentation:
     value: np.ndarray
     free: np.ndarray
     masked: np.ndarray
+    textured: np.ndarray | None = None
+    """Cells whose contrast is carpet-like (None without a calibrated contrast)."""
+
+
+@dataclass(frozen=True)
+class Windows:
+    """The grid's windows of one frame, before brightness normalisation: the
+    half-resolution image, the windows (cells, 64), their means, squared norms and
+    contrast (std / mean, which the lighting level does not change)."""
+
+    half: np.ndarray
+    flat: np.ndarray
+    means: np.ndarray
+    sq: np.ndarray
+    ratio: np.ndarray
 
 
 class FreeSpace:
-    """Carpet templates, the distortion weights and the threshold: the calibrated matcher."""
+    """Carpet templates, the distortion weights, the threshold and the carpet's contrast
+    per cell: the calibrated matcher."""
 
     def __init__(self, camera: CameraModel, templates: np.ndarray, weights: np.ndarray,
                  threshold: float, mask: np.ndarray, contrast: np.ndarray | None = None,
-                 reference: float = 1.0) -> None:
+                 reference: float = 1.0, texture_min: float = 0.0) -> None:
         self.camera = camera
         self.grid = make_grid(camera)
-        self.templates = np.ascontiguousarray(templates, dtype=np.float32)
-        self._t2 = np.sum(self.templates ** 2, axis=1)
         self.weights = weights.astype(np.float32)
         self.threshold = float(threshold)
         self.masked = self._masked_cells(mask)
+        self._keep = ~self.masked.ravel()
         h, w = mask.shape
         self.half_mask = cv2.resize(mask.astype(np.uint8), (w // 2, h // 2),
                                     interpolation=cv2.INTER_NEAREST) > 0
         self.contrast = None if contrast is None else contrast.ravel().astype(np.float32)
         self.reference = float(reference)
         """Carpet brightness at lighting 1 (fallback when no window looks like carpet)."""
+        self.texture_min = float(texture_min)
+        """A free window's contrast is at least this share of the cell's carpet contrast."""
+        self.set_templates(templates)
+
+    def set_templates(self, templates: np.ndarray) -> None:
+        """Store the carpet templates (k, 64); with a column of ones appended, one matrix
+        product gives every window's dot products with them and its sum."""
+        self.templates = np.ascontiguousarray(templates, dtype=np.float32)
+        self._t2 = np.sum(self.templates ** 2, axis=1)
+        n = self.templates.shape[1]
+        self._tt = np.ascontiguousarray(np.vstack([self.templates, np.ones((1, n))]).T,
+                                        dtype=np.float32)
 
     def _masked_cells(self, mask: np.ndarray) -> np.ndarray:
         half = cv2.resize(mask.astype(np.float32), (mask.shape[1] // 2, mask.shape[0] // 2),
@@ -111,55 +143,77 @@ class FreeSpace:
         win = sliding_window_view(half, (WINDOW, WINDOW))[::STRIDE, ::STRIDE]
         return win.max(axis=(2, 3)) > 0
 
-    def windows(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-        """Halve `image` and find its brightness; returns (half image divided by the
-        brightness, windows (cells, 64) as they are, their squared norms, brightness)."""
+    def windows(self, image: np.ndarray) -> tuple[Windows, np.ndarray]:
+        """Halve `image` and cut it into the grid's windows; also returns the windows'
+        dot products with the templates (cells, k)."""
         h, w = image.shape
         half = cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA)
-        win = sliding_window_view(half, (WINDOW, WINDOW))[::STRIDE, ::STRIDE]
-        flat = win.reshape(-1, WINDOW * WINDOW)
+        flat = sliding_window_view(half, (WINDOW, WINDOW))[::STRIDE, ::STRIDE] \
+            .reshape(-1, WINDOW * WINDOW)
         n = flat.shape[1]
-        means = flat.mean(axis=1)
+        prod = flat @ self._tt
+        means = prod[:, -1] * (1.0 / n)
         sq = np.einsum("ij,ij->i", flat, flat)
-        keep = ~self.masked.ravel()
-        if self.contrast is not None:
-            std = np.sqrt(np.maximum(sq / n - means * means, 0.0))
-            ratio = std / np.maximum(means, 1e-6)
-            keep = keep & (ratio > 0.6 * self.contrast) & (ratio < 1.5 * self.contrast)
-        brightness = float(np.median(means[keep])) if keep.sum() >= 8 else self.reference
-        brightness = max(brightness, 1e-3)
-        return half * (1.0 / brightness), flat, sq, brightness
+        std = np.sqrt(np.maximum(sq * (1.0 / n) - means * means, 0.0))
+        ratio = std / np.maximum(means, 1e-6)
+        return Windows(half, flat, means, sq, ratio), prod[:, :-1]
 
-    def raw_values(self, flat: np.ndarray, sq: np.ndarray, brightness: float) -> np.ndarray:
+    def brightness(self, win: Windows) -> float:
+        """The frame's average brightness: the median mean of the unmasked windows whose
+        contrast is carpet-like (`reference` when fewer than 8 are)."""
+        keep = self._keep
+        if self.contrast is not None:
+            keep = keep & (win.ratio > 0.6 * self.contrast) & (win.ratio < 1.5 * self.contrast)
+        means = win.means[keep]
+        if len(means) < 8:
+            return max(self.reference, 1e-3)
+        return max(float(np.median(means)), 1e-3)
+
+    def raw_values(self, win: Windows, dots: np.ndarray, brightness: float) -> np.ndarray:
         """Best (lowest) mean squared difference of each brightness-normalised window
         against the templates: |w/b|^2 + |t|^2 - 2 (w/b).t for all pairs at once."""
         inv = 1.0 / brightness
-        # einsum, not BLAS: a threaded sgemm this small spins far longer than it works
-        d = (sq * inv * inv)[:, None] + self._t2[None, :] \
-            - (2.0 * inv) * np.einsum("ij,kj->ik", flat, self.templates)
-        return d.min(axis=1) / flat.shape[1]
+        d = dots * (-2.0 * inv)
+        d += self._t2[None, :]
+        return (d.min(axis=1) + win.sq * (inv * inv)) * (1.0 / win.flat.shape[1])
+
+    def textured(self, win: Windows) -> np.ndarray | None:
+        """Cells (rows, cols) with at least `texture_min` of the carpet's contrast."""
+        if self.contrast is None:
+            return None
+        return (win.ratio >= self.texture_min * self.contrast).reshape(self.masked.shape)
 
     def segment(self, image: np.ndarray) -> Segmentation:
         """Free-space cells of one frame."""
-        half, flat, sq, brightness = self.windows(image)
+        win, dots = self.windows(image)
+        brightness = self.brightness(win)
+        half = win.half * (1.0 / brightness)
         half[self.half_mask] = 1.0      # masked pixels read as plain carpet downstream
-        raw = self.raw_values(flat, sq, brightness).reshape(self.grid.rows, self.grid.cols)
+        raw = self.raw_values(win, dots, brightness).reshape(self.grid.rows, self.grid.cols)
         value = raw * self.weights
         free = (value < self.threshold) & ~self.masked
-        return Segmentation(half, brightness, raw, value, free, self.masked)
+        textured = self.textured(win)
+        if textured is not None:
+            free &= textured
+        return Segmentation(half, brightness, raw, value, free, self.masked, textured)
 
     # -- calibration -----------------------------------------------------------------
 
     @classmethod
     def calibrate(cls, camera: CameraModel, rng: np.random.Generator, frames: int = 8,
-                  quantile: float = 0.995, margin: float = 1.1) -> FreeSpace:
-        """Calibrate on bare carpet: templates, the polynomial weights, the threshold.
+                  quantile: float = 0.995, margin: float = 1.1,
+                  texture_quantile: float = 0.001, texture_margin: float = 0.85
+                  ) -> FreeSpace:
+        """Calibrate on bare carpet: templates, the polynomial weights, the threshold,
+        the carpet's contrast per cell and the least contrast a free window has.
 
         Renders `frames` views of a bare 12 x 12 m carpet (the same carpet statistics as
         any room's) from random headings near its centre; takes `N_TEMPLATES` carpet
         windows from the first frame, spread over its rows; fits the polynomial to the
         mean raw value per window; sets the threshold `margin` times the `quantile` of
-        the normalised bare-carpet values.
+        the normalised bare-carpet values; fits the same polynomial to the windows'
+        contrast and sets `texture_min` to `texture_margin` times the
+        `texture_quantile` of the bare-carpet contrast over that fit.
         """
         from vision.render import Renderer
         from vision.scene import Scene
@@ -173,15 +227,15 @@ class FreeSpace:
         probe = cls(camera, np.zeros((1, WINDOW * WINDOW)), np.ones((1, 1)), 1.0,
                     renderer.mask)
         grid, masked = probe.grid, probe.masked
-        _, flat, _, b0 = probe.windows(shots[0])
-        flat = flat / b0
+        wins = [probe.windows(img)[0] for img in shots]
+        lit = [float(np.median(w.means[probe._keep])) for w in wins]
         rows = np.linspace(0, grid.rows - 1, N_TEMPLATES + 2)[1:-1].round().astype(int)
         cols = rng.integers(grid.cols // 4, 3 * grid.cols // 4, N_TEMPLATES)
         cells = [r * grid.cols + c for r, c in zip(rows, cols, strict=True)
                  if not masked[r, c]]
-        probe.templates = np.ascontiguousarray(flat[cells], dtype=np.float32)
-        probe._t2 = np.sum(probe.templates ** 2, axis=1)
-        raws = np.stack([probe.raw_values(*probe.windows(img)[1:]) for img in shots[1:]])
+        probe.set_templates(wins[0].flat[cells] / lit[0])
+        raws = np.stack([probe.raw_values(w, *probe.windows(img)[1:], b)
+                         for w, img, b in zip(wins[1:], shots[1:], lit[1:], strict=True)])
         mean = raws.mean(axis=0)
         terms = _poly_terms(grid)
         keep = ~masked.ravel()
@@ -190,18 +244,10 @@ class FreeSpace:
         weights = 1.0 / fit
         norm = raws.reshape(-1, grid.rows, grid.cols) * weights
         threshold = margin * float(np.quantile(norm[:, ~masked], quantile))
-        flats = [probe.windows(img)[1] for img in shots]
-        ratio = np.mean([f.std(axis=1) / np.maximum(f.mean(axis=1), 1e-6) for f in flats],
-                        axis=0)
-        coef, *_ = np.linalg.lstsq(terms[keep], ratio[keep], rcond=None)
-        contrast = np.maximum(terms @ coef, 1e-4).reshape(grid.rows, grid.cols)
-        reference = float(np.median([np.median(f.mean(axis=1)) for f in
-                                     (probe._raw_windows(img) for img in shots)]))
-        return cls(camera, probe.templates, weights, threshold, renderer.mask, contrast,
-                   reference)
-
-    def _raw_windows(self, image: np.ndarray) -> np.ndarray:
-        h, w = image.shape
-        half = cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA)
-        win = sliding_window_view(half, (WINDOW, WINDOW))[::STRIDE, ::STRIDE]
-        return win.reshape(-1, WINDOW * WINDOW)[~self.masked.ravel()]
+        ratios = np.stack([w.ratio for w in wins])
+        coef, *_ = np.linalg.lstsq(terms[keep], ratios.mean(axis=0)[keep], rcond=None)
+        contrast = np.maximum(terms @ coef, 1e-4)
+        texture_min = texture_margin * float(np.quantile(ratios[:, keep] / contrast[keep],
+                                                         texture_quantile))
+        return cls(camera, probe.templates, weights, threshold, renderer.mask,
+                   contrast.reshape(grid.rows, grid.cols), float(np.median(lit)), texture_min)

@@ -34,6 +34,11 @@ TEMPLATE_POINTS = np.array([
 ])
 """The ten template points (10, 2) in Flo's frame (m)."""
 
+TEMPLATE_TANGENTS = np.array([[0.0, 0.0]] * 4 + [[1.0, 0.0]] * 4 + [[0.0, 1.0]] * 2)
+"""Direction (Flo's frame) of the band through each template point: a template on a
+side sees a straight band, which its match cannot place along the band (the aperture
+problem); zero for the corners, which fix both directions."""
+
 
 def texture() -> np.ndarray:
     """The pattern as a float32 grey image; texel (r, c) is at x = (c + 0.5) * RES - SIZE[0]/2,

@@ -6,12 +6,16 @@ import math
 
 import numpy as np
 import pytest
+from filterpy.kalman import KalmanFilter
 
 from vision import marker
 from vision.camera import CameraModel
-from vision.flo_tracker import FloTracker, leave_one_out, rigid_fit
+from vision.flo_acquire import PatternFinder
+from vision.flo_tracker import FloTracker
 from vision.freespace import FreeSpace
 from vision.interest import InterestOperator
+from vision.kalman_bank import KalmanBank, constant_velocity
+from vision.pattern_fit import fit_in_image, leave_one_out, rigid_fit
 from vision.render import LABELS, Renderer
 from vision.scene import CARPET, FLO_HEIGHT, Prism, Scene, flo_prism
 
@@ -88,7 +92,84 @@ def test_rigid_fits_recover_a_known_pose():
     pts = marker.to_world(pose, model)
     x, y, a = rigid_fit(model, pts, np.ones(len(model)))
     assert (x, y, a) == pytest.approx(pose, abs=1e-9)
-    np.testing.assert_allclose(leave_one_out(model, pts, np.ones(len(model))), pts, atol=1e-9)
+
+
+def test_image_fit_and_leave_one_out_recover_the_pattern():
+    tracker = FloTracker(CAM)
+    model = marker.TEMPLATE_POINTS
+    pose = (1.5, 0.2, 0.6)
+    px = tracker._pixels(marker.to_world(pose, model))
+    info = np.tile(np.eye(2), (len(model), 1, 1))
+    fit = fit_in_image(tracker._pixels, model, (1.45, 0.25, 0.5), px, info)
+    assert fit is not None
+    assert fit.pose == pytest.approx(pose, abs=1e-6)
+    # one template 5 px off: the other nine still put it where it belongs
+    moved = px.copy()
+    moved[3] += (5.0, -3.0)
+    fit = fit_in_image(tracker._pixels, model, pose, moved, info)
+    z, cov, ok = leave_one_out(fit, moved)
+    assert ok.all()
+    np.testing.assert_allclose(z[3], px[3], atol=0.05)
+    assert np.all(np.linalg.eigvalsh(cov) > 0)
+
+
+def test_kalman_bank_equals_filterpy():
+    rng = np.random.default_rng(7)
+    dt, accel = 0.1, 150.0
+    start = rng.uniform(50, 200, (3, 2))
+    bank = KalmanBank(start, dt, accel)
+    refs = []
+    f, q = constant_velocity(dt, accel)
+    for u, v in start:
+        kf = KalmanFilter(dim_x=4, dim_z=2)
+        kf.x = np.array([[u], [v], [0.0], [0.0]])
+        kf.F, kf.Q = f, q
+        kf.H = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0]])
+        kf.P = np.diag([4.0, 4.0, 25.0, 25.0])
+        refs.append(kf)
+    for _ in range(20):
+        bank.predict()
+        z = bank.positions + rng.normal(0, 1.0, (3, 2))
+        use = rng.random(3) < 0.7
+        r = np.array([[[2.0, 0.3], [0.3, 0.5]]] * 3)
+        bank.update(z, r, use)
+        for i, kf in enumerate(refs):
+            kf.predict()
+            if use[i]:
+                kf.update(z[i].reshape(2, 1), R=r[i])
+            np.testing.assert_allclose(bank.x[i], kf.x.ravel(), atol=1e-9)
+            np.testing.assert_allclose(bank.P[i], kf.P, atol=1e-9)
+
+
+def test_a_wall_filling_the_view_is_not_free(freespace):
+    # a flat wall 0.4 m ahead fills the view (the nearest floor seen is ~0.47 m ahead)
+    # and, under lighting 0.7, has the grey level of carpet at lighting 1: the frame's
+    # brightness falls back to that, and the squared difference alone calls it free
+    renderer = Renderer(CAM, (6.0, 6.0), np.random.default_rng(8))
+    wall = Prism(np.array([[2.6, 0.0], [2.8, 0.0], [2.8, 6.0], [2.6, 6.0]]), 1.2, 0.42 / 0.7)
+    frame = renderer.render(Scene(solids=[wall], size=(6.0, 6.0)), (2.2, 3.0, 0.0),
+                            light=0.7, truth=True)
+    assert np.all(frame.labels[~renderer.mask] == LABELS["obstacle"])
+    seg = freespace.segment(frame.image)
+    assert not seg.free.any()
+
+
+def test_pattern_finder_acquires_flo_from_one_frame():
+    renderer = Renderer(CAM, (12.0, 12.0), np.random.default_rng(9))
+    tracker = FloTracker(CAM)
+    finder = PatternFinder(CAM, tracker.plane)
+    cam = (6.0, 6.0, 0.0)
+    for heading in (0.0, 1.2, 2.9, -1.8):
+        flo = (7.7, 6.2, heading)
+        image = renderer.render(Scene(solids=[flo_prism(flo)], flo_pose=flo,
+                                      size=(12.0, 12.0)), cam, light=0.7).image
+        pose = finder.find(image, CARPET * 0.7)
+        assert pose is not None
+        assert math.hypot(pose[0] - 1.7, pose[1] - 0.2) < 0.03
+        assert abs(math.remainder(pose[2] - heading, 2 * math.pi)) < math.radians(6)
+    # bare carpet: nothing to acquire
+    image = renderer.render(Scene(size=(12.0, 12.0)), cam, light=0.7).image
+    assert finder.find(image, CARPET * 0.7) is None
 
 
 def test_tracker_acquires_and_follows_flo_with_two_templates_occluded():

@@ -1,0 +1,205 @@
+"""Finding Flo's marker pattern in a frame from scratch (acquisition), for the tracker.
+
+The tracker (`vision.flo_tracker`) follows ten templates from frame to frame; to start
+(and to restart once it has lost them) it needs Flo's pose from one frame alone:
+
+1. the pattern is a white board with a black band and square on it, so its pixels are
+   very bright or very dark against everything else in the lab (carpet, walls, desks,
+   Flo's body): those pixels, closed over the blurred edges between band and board,
+   give candidate regions, and a region is the board when it holds very dark pixels
+   and its area on the plane of Flo's top is about the board's;
+2. its centre and principal axis come from the region's second moments, each pixel
+   weighted by the plane area it covers (a near pixel covers less floor than a far one:
+   unweighted, the near side would pull the axis round);
+3. the axis leaves four headings (the rectangle and the square near its front decide
+   which): each, give or take a few degrees, and centred on the region's centroid or on
+   the middle of its extent (the two differ when part of the board is hidden), is a
+   candidate pose;
+4. every candidate is scored by how well the pattern model, put at that pose, matches
+   the frame (Pearson correlation over the pixels the board covers); the best, after a
+   finer search about it, is Flo's pose if its score is a clear match.
+
+Only the box around the very dark pixels is searched, and a frame without enough of
+them is passed over at once (most frames, when Flo is not in view).
+
+Positions are relative to the camera (x forward, y left, m) on the plane of Flo's top.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from vision import marker
+from vision.camera import CameraModel, PlaneMap
+
+_TEXTURE = marker.texture()
+_BOARD_AREA = marker.SIZE[0] * marker.SIZE[1]
+_CLOSE = np.ones((3, 3), np.uint8)
+
+
+@dataclass(frozen=True)
+class AcquireParams:
+    dark: float = 0.4
+    bright: float = 1.6
+    """Very dark and very bright: below / above these multiples of the frame's
+    brightness (the carpet's grey level; the board is ~2.3 times it, its black ~0.1)."""
+    min_dark_pixels: int = 12
+    min_area: float = 0.3
+    max_area: float = 1.6
+    """A region's plane area, as a share of the board's."""
+    margin_px: int = 24
+    """The search box: the very dark pixels' bounding box and this margin."""
+    max_regions: int = 2
+    coarse_deg: tuple[float, ...] = (-9.0, -4.5, 0.0, 4.5, 9.0)
+    fine_deg: tuple[float, ...] = (-2.0, 0.0, 2.0)
+    fine_m: tuple[float, ...] = (-0.01, 0.0, 0.01)
+    min_score: float = 0.3
+    """Correlation of the best candidate for it to be the pattern (nothing else in the
+    lab is very dark, so a low bar; a hidden part of the board lowers the score)."""
+    max_roi_pixels: int = 3000
+    """Larger regions are scored on every other pixel."""
+
+
+class PatternFinder:
+    """Acquires Flo's pattern in frames of one camera."""
+
+    def __init__(self, camera: CameraModel, plane: PlaneMap,
+                 params: AcquireParams | None = None) -> None:
+        self.camera = camera
+        self.plane = plane
+        self.params = params or AcquireParams()
+        self._unmasked = (~camera.horizon_mask()).astype(np.uint8) * 255
+        self.score = 0.0
+        """The correlation of the last acquisition's best candidate."""
+
+    def find(self, image: np.ndarray, brightness: float = 1.0
+             ) -> tuple[float, float, float] | None:
+        """Flo's pose (x, y, heading) relative to the camera, or None if no pattern."""
+        p = self.params
+        self.score = 0.0
+        dark = cv2.compare(image, float(p.dark * brightness), cv2.CMP_LE)
+        cv2.bitwise_and(dark, self._unmasked, dst=dark)
+        if cv2.countNonZero(dark) < p.min_dark_pixels:
+            return None
+        bx, by, bw, bh = cv2.boundingRect(dark)
+        rows, cols = image.shape
+        m = p.margin_px
+        x0, y0 = max(bx - m, 0), max(by - m, 0)
+        x1, y1 = min(bx + bw + m, cols), min(by + bh + m, rows)
+        sub = image[y0:y1, x0:x1]
+        strong = cv2.bitwise_or(dark[y0:y1, x0:x1],
+                                cv2.compare(sub, float(p.bright * brightness), cv2.CMP_GE))
+        cv2.bitwise_and(strong, self._unmasked[y0:y1, x0:x1], dst=strong)
+        strong = cv2.morphologyEx(strong, cv2.MORPH_CLOSE, _CLOSE)
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(strong, connectivity=8)
+        order = np.argsort(-stats[1:, cv2.CC_STAT_AREA])[:4] + 1
+        best: tuple[float, tuple[float, float, float]] | None = None
+        tried = 0
+        for k in order.tolist():
+            if stats[k, cv2.CC_STAT_AREA] < p.min_dark_pixels or tried >= p.max_regions:
+                break
+            found = self._region(image, labels, stats[k], k, x0, y0, dark, brightness)
+            if found is None:
+                continue
+            tried += 1
+            if best is None or found[0] > best[0]:
+                best = found
+        if best is None:
+            return None
+        self.score = best[0]
+        return best[1] if best[0] >= p.min_score else None
+
+    def _region(self, image: np.ndarray, labels: np.ndarray, stat: np.ndarray, k: int,
+                x0: int, y0: int, dark: np.ndarray, brightness: float
+                ) -> tuple[float, tuple[float, float, float]] | None:
+        """Score one candidate region: (correlation, pose) or None if it is not the
+        board's size or holds too few very dark pixels."""
+        p = self.params
+        rx, ry, w, h = (int(v) for v in stat[:4])
+        mine = labels[ry:ry + h, rx:rx + w] == k
+        if np.count_nonzero(mine & (dark[y0 + ry:y0 + ry + h, x0 + rx:x0 + rx + w] > 0)) \
+                < p.min_dark_pixels:
+            return None
+        vv, uu = np.nonzero(mine)
+        pix = np.column_stack([uu + rx + x0, vv + ry + y0]).astype(float)
+        pts = self.plane(pix)
+        ok = np.isfinite(pts).all(axis=1)
+        pts, weight = pts[ok], self.plane.area(pix[ok])
+        total = float(weight.sum())
+        if len(pts) < p.min_dark_pixels \
+                or not p.min_area * _BOARD_AREA <= total <= p.max_area * _BOARD_AREA:
+            return None
+        centre = weight @ pts / total
+        d = pts - centre
+        cxx, cyy = weight @ (d[:, 0] ** 2) / total, weight @ (d[:, 1] ** 2) / total
+        cxy = weight @ (d[:, 0] * d[:, 1]) / total
+        axis = 0.5 * math.atan2(2.0 * cxy, cxx - cyy)
+        roi, values = self._roi(image, rx + x0, ry + y0, w, h)
+        heads = np.array([axis + q * math.pi / 2 + math.radians(dd)
+                          for q in range(4) for dd in p.coarse_deg])
+        mids = np.vstack([np.tile(centre, (len(heads), 1)),
+                          _extent_middles(pts, centre, heads)])
+        heads = np.concatenate([heads, heads])
+        scores = self._scores(roi, values, mids, heads)
+        j = int(np.argmax(scores))
+        bx, by, bh = mids[j, 0], mids[j, 1], heads[j]
+        fine = np.array([(bx + ex * math.cos(bh) - ey * math.sin(bh),
+                          by + ex * math.sin(bh) + ey * math.cos(bh), bh + math.radians(dd))
+                         for dd in p.fine_deg for ex in p.fine_m for ey in p.fine_m])
+        fine_scores = self._scores(roi, values, fine[:, :2], fine[:, 2])
+        i = int(np.argmax(fine_scores))
+        x, y, a = fine[i]
+        return float(fine_scores[i]), (float(x), float(y), math.remainder(float(a), 2 * math.pi))
+
+    def _roi(self, image: np.ndarray, x0: int, y0: int, w: int, h: int
+             ) -> tuple[np.ndarray, np.ndarray]:
+        """Plane points (m, 2) and grey levels (m,) of the region's box and a margin
+        (every other pixel of a large box)."""
+        rows, cols = image.shape
+        m = 4
+        xa, ya = max(x0 - m, 0), max(y0 - m, 0)
+        xb, yb = min(x0 + w + m, cols), min(y0 + h + m, rows)
+        step = 1 if (xb - xa) * (yb - ya) <= self.params.max_roi_pixels else 2
+        vv, uu = np.mgrid[ya:yb:step, xa:xb:step]
+        pts = self.plane(np.column_stack([uu.ravel(), vv.ravel()]).astype(float))
+        ok = np.isfinite(pts).all(axis=1)
+        return pts[ok], image[vv.ravel()[ok], uu.ravel()[ok]].astype(float)
+
+    def _scores(self, roi: np.ndarray, values: np.ndarray, mids: np.ndarray,
+                heads: np.ndarray) -> np.ndarray:
+        """Pearson correlation of the frame with the pattern model at each candidate pose
+        (c,), over the pixels the model's board covers (at least 30 of them)."""
+        c, s = np.cos(heads)[:, None], np.sin(heads)[:, None]
+        dx = roi[None, :, 0] - mids[:, 0:1]
+        dy = roi[None, :, 1] - mids[:, 1:2]
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
+        rows, cols = _TEXTURE.shape
+        col = np.floor((lx + marker.SIZE[0] / 2) / marker.RES).astype(np.intp)
+        row = np.floor((marker.SIZE[1] / 2 - ly) / marker.RES).astype(np.intp)
+        inside = (col >= 0) & (col < cols) & (row >= 0) & (row < rows)
+        model = _TEXTURE[np.clip(row, 0, rows - 1), np.clip(col, 0, cols - 1)] * inside
+        img = values[None, :] * inside
+        n = inside.sum(axis=1).astype(float)
+        safe = np.maximum(n, 1.0)
+        sm, si = model.sum(axis=1), img.sum(axis=1)
+        cov = (model * img).sum(axis=1) - sm * si / safe
+        vm = (model * model).sum(axis=1) - sm * sm / safe
+        vi = (img * img).sum(axis=1) - si * si / safe
+        r = cov / np.sqrt(np.maximum(vm * vi, 1e-12))
+        return np.where(n >= 30, r, -1.0)
+
+
+def _extent_middles(pts: np.ndarray, centre: np.ndarray, heads: np.ndarray) -> np.ndarray:
+    """For each heading, the middle of the points' extent along it and across it (c, 2):
+    the pattern's centre, whatever the black square near its front does to the mean."""
+    e1 = np.stack([np.cos(heads), np.sin(heads)])          # (2, c)
+    e2 = np.stack([-np.sin(heads), np.cos(heads)])
+    d = pts - centre
+    a, b = d @ e1, d @ e2
+    ma = 0.5 * (a.max(axis=0) + a.min(axis=0))
+    mb = 0.5 * (b.max(axis=0) + b.min(axis=0))
+    return centre + ma[:, None] * e1.T + mb[:, None] * e2.T
