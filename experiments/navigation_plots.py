@@ -44,8 +44,8 @@ def plot_map(graph: nx.DiGraph, path: Path, title: str = "learnt map") -> None:
     for kind, colour in colours.items():
         edges = [(u, v) for u, v, k in graph.edges(data="cm_type") if k == kind]
         nx.draw_networkx_edges(graph, pos, edgelist=edges, edge_color=colour, ax=ax,
-                               arrowsize=8, width=1.0, label=kind,
-                               connectionstyle="arc3,rad=0.1")
+                               arrowsize=8, width=1.0, connectionstyle="arc3,rad=0.1")
+        ax.plot([], [], color=colour, label=kind)      # legend entry (arrows carry none)
     nx.draw_networkx_nodes(graph, pos, node_size=60, node_color="black", ax=ax)
     nx.draw_networkx_labels(graph, {n: (x, y + 0.18) for n, (x, y) in pos.items()},
                             {n: n.split(":")[-1] for n in graph}, font_size=6, ax=ax)
