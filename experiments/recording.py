@@ -108,6 +108,13 @@ def _next(tick: int, every: int) -> int:
     return tick - tick % every + every
 
 
+def _rgba(rgb: np.ndarray) -> np.ndarray:
+    """Colours (..., 3) uint8 packed as Rerun's opaque 0xRRGGBBAA (its own packing of
+    many colours costs more than the rest of a send)."""
+    c = rgb.astype(np.uint32)
+    return (c[..., 0] << 24) | (c[..., 1] << 16) | (c[..., 2] << 8) | np.uint32(0xFF)
+
+
 def _texts(values: list[str]) -> pa.Array:
     """Strings as an Arrow array: Rerun's own conversion builds an object per string."""
     return pa.array(values, type=pa.utf8())
@@ -207,7 +214,7 @@ class _NetworkTrack:
                 link("precondition", f"FD {lit.condition}", cm, "not" if lit.negated else "")
         self.link_labels = labels
         self.segments.append((len(self.rows) // self.width,
-                              np.array(colours, dtype=np.uint8).reshape(-1, 3)))
+                              _rgba(np.array(colours, dtype=np.uint8).reshape(-1, 3))))
         self.graphs.add(t, tick)
         self.graph_rows.append(([*self.pos, *ids], [*self.pos.values(), *positions], edges))
         self.log_active(t, tick)
@@ -259,19 +266,20 @@ class _NetworkTrack:
         cm_rgb = lerp(acts / np.maximum(thr, 1e-9)[:, None], _GREY, _CM_FULL)
         on = np.flatnonzero(active >= 0)
         cm_rgb[on, active[on]] = COLOURS["active"]
-        nodes = np.concatenate([cm_rgb, lerp(conf, _GREY, _FD_FULL)], axis=1)
+        nodes = _rgba(np.concatenate([cm_rgb, lerp(conf, _GREY, _FD_FULL)], axis=1))
         # Node colours row by row, each row as wide as the nodes logged for it.
         parts, lengths = [], []
         bounds = [start for start, _ in self.segments[1:]] + [t]
         for (start, links), end in zip(self.segments, bounds, strict=True):
             rows = np.concatenate([nodes[start:end],
-                                   np.broadcast_to(links, (end - start, *links.shape))], axis=1)
-            parts.append(rows.reshape(-1, 3))
+                                   np.broadcast_to(links, (end - start, len(links)))], axis=1)
+            parts.append(rows.reshape(-1))
             lengths.append(np.full(end - start, rows.shape[1]))
         self.segments = self.segments[-1:]
         self.segments[0] = (0, self.segments[0][1])
         rec.send_columns(self.path, index, rr.GraphNodes.columns(
-            colors=np.concatenate(parts)).partition(np.concatenate(lengths)))
+            colors=pa.array(np.concatenate(parts), type=pa.uint32())
+        ).partition(np.concatenate(lengths)))
         self.send_graph(rec)
 
     def send_graph(self, rec: rr.RecordingStream) -> None:

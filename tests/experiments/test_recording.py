@@ -33,6 +33,7 @@ class Truth:
         self.activations: list[np.ndarray] = []
         self.thresholds: list[float] = []
         self.confidences: list[dict[str, float]] = []
+        self.active: list[str | None] = []
         self.link_changes: list[int] = []  # ticks at which the derived links changed
         self._links = None
 
@@ -42,6 +43,7 @@ class Truth:
         self.activations.append(net.activation_array())
         self.thresholds.append(net.threshold)
         self.confidences.append(dict(episode.flo.controller.confidences))
+        self.active.append(net.active)
         links = net.links()
         if links != self._links:
             self.link_changes.append(episode.world.tick)
@@ -131,7 +133,7 @@ def test_network_graph_has_every_cm_and_condition(recorded):
 
 
 def test_graph_relogged_when_links_change_and_colours_fit_the_nodes(recorded):
-    _, _, truth, entities = recorded
+    _, episode, truth, entities = recorded
     batches = entities["/flo/network"]
     node_ids = temporal(batches, "GraphNodes:node_ids")
     assert len(truth.link_changes) >= 2  # at 8.66 s and at 11.01 s (after a finish)
@@ -140,9 +142,23 @@ def test_graph_relogged_when_links_change_and_colours_fit_the_nodes(recorded):
     assert len(colours) == len(truth.ticks) + 1  # every tick, and the state at attach
     for tick, row in colours.items():
         assert len(row) == len(latest_at(node_ids, tick))
-    # the active CM is marked: label "> name" and its own colour
+    # the active CM is marked: label "> name" and its own colour (orange, 0xRRGGBBAA)
     labels = temporal(batches, "GraphNodes:labels")
     assert any(lab.startswith("> ") for row in labels.values() for lab in row)
+    # FD nodes: grey at confidence 0, green at 1
+    orange, grey, green = 0xFF9600FF, 0x6E6E82FF, 0x5AE66EFF
+    conditions = episode.flo.network.conditions
+    seen = set()
+    for tick, active, conf in zip(truth.ticks, truth.active, truth.confidences, strict=True):
+        row = colours[tick]
+        assert [c == orange for c in row[:5]] == [m == active for m in FLO_CMS]
+        for c, value in zip(row[5:5 + len(conditions)], [conf[k] for k in conditions],
+                            strict=True):
+            if value in (0.0, 1.0):
+                assert c == (green if value else grey)
+                seen.add(value)
+    assert seen == {0.0, 1.0}
+    assert sum(a is not None for a in truth.active) > 0.9 * len(truth.active)
 
 
 def test_activation_series_equal_the_networks(recorded):
