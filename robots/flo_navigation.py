@@ -53,7 +53,9 @@ class NavFloConfig:
     avoid_back_m: float = 0.12
     avoid_turn_rad: float = math.radians(60.0)
     avoid_clear_m: float = 0.35
-    landmark_correction: bool = True
+    landmark_correction: bool = False
+    """Off by default: in lab seed 1 over 30 minutes it made odometry worse (4.95 m
+    largest error against 1.26 m without), so it is not yet fit to run under planning."""
     arrive_margin: float = 0.08
     """A Forward has arrived when its location's confidence exceeds T by this much."""
 
