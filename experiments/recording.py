@@ -77,7 +77,7 @@ from experiments.recording_robots import (
     CameraTrack,
     FloTrack,
     TimeIndex,
-    closed,
+    closed_strip,
     flat_rows,
     lerp,
     time_columns,
@@ -444,12 +444,12 @@ class Recorder:
             translation=[0.0, float(world.scenario.size[1]), 0.0],
             rotation_axis_angle=rr.RotationAxisAngle(axis=[1.0, 0.0, 0.0], angle=math.pi)),
             static=True)
-        rec.log("lab/walls", rr.LineStrips2D([closed(b) for b in world.wall_boxes()],
+        rec.log("lab/walls", rr.LineStrips2D([closed_strip(b) for b in world.wall_boxes()],
                                              colors=[COLOURS["wall"]], radii=0.01), static=True)
         boxes = world.furniture_boxes()
         names = [getattr(f, "name", "") for f in world.scenario.furniture]
         rec.log("lab/furniture", rr.LineStrips2D(
-            [closed(b) for b in boxes], colors=[COLOURS["furniture"]], radii=0.01,
+            [closed_strip(b) for b in boxes], colors=[COLOURS["furniture"]], radii=0.01,
             labels=names if len(names) == len(boxes) and any(names) else None), static=True)
         rec.log("lab/doors/doorways", rr.LineStrips2D(
             world.door_segments(), colors=[COLOURS["doorway"]], radii=0.015), static=True)
@@ -558,7 +558,7 @@ class Recorder:
         self._doors = doors
         self._set_time(t, tick)
         self.rec.log("lab/doors/panels", rr.LineStrips2D(
-            [closed(b) for b in world.door_panel_boxes()], colors=[COLOURS["panel"]], radii=0.02))
+            [closed_strip(b) for b in world.door_panel_boxes()], colors=[COLOURS["panel"]], radii=0.02))
 
     def _log_piles(self, world: Any, t: float, tick: int) -> None:
         self._pile_ticks = [t for t in self._pile_ticks if t > tick]

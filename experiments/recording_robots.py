@@ -63,7 +63,7 @@ def _drive(robot: Any) -> Any:
     return getattr(robot, "body", robot).drive
 
 
-def closed(corners: np.ndarray) -> np.ndarray:
+def closed_strip(corners: np.ndarray) -> np.ndarray:
     """A polygon's corners (n, 2) with the first repeated: a closed line strip."""
     return np.vstack([corners, corners[:1]])
 
@@ -174,7 +174,7 @@ class FloTrack(BodyTrack):
         origin = Pose(0.0, 0.0, 0.0)
         self.whiskers = np.array([w.segment(origin) for w in body.whiskers.whiskers], dtype=float)
         pose = self.drive.true_pose  # the scoop in Flo's frame, from where it is now
-        self.brush = closed(np.array([to_robot(pose, x, y)
+        self.brush = closed_strip(np.array([to_robot(pose, x, y)
                                       for x, y in body.brush.region_polygon()], dtype=float))
         self.width = 6 + len(self.whiskers) + 4
 
