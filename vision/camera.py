@@ -106,16 +106,19 @@ class CameraModel:
         r2 = np.sum(d * d, axis=-1, keepdims=True)
         return d * (1.0 + self.k1 * r2) * f + c
 
-    def distort(self, ideal: np.ndarray, iterations: int = 6) -> np.ndarray:
-        """Ideal pixels (n, 2) to distorted pixels: invert `undistort` by fixed point."""
+    def distort(self, ideal: np.ndarray) -> np.ndarray:
+        """Ideal pixels (n, 2) to distorted pixels: invert `undistort` along the radius,
+        r_d (1 + k1 r_d^2) = r_u, from the first-order inverse by two Newton steps."""
         f = self.focal
         c = np.array(self.centre)
-        u = (np.asarray(ideal, dtype=float) - c) / f
-        d = u.copy()
-        for _ in range(iterations):
-            r2 = np.sum(d * d, axis=-1, keepdims=True)
-            d = u / (1.0 + self.k1 * r2)
-        return d * f + c
+        u = (np.asarray(ideal, dtype=float).reshape(-1, 2) - c) / f
+        ru2 = np.sum(u * u, axis=1, keepdims=True)
+        k = self.k1
+        s = 1.0 - k * ru2                  # s = r_d / r_u
+        for _ in range(2):
+            s2 = s * s * ru2
+            s -= (s * (1.0 + k * s2) - 1.0) / (1.0 + 3.0 * k * s2)
+        return (u * s * f + c).reshape(np.shape(ideal))
 
     def distortion_maps(self, margin: int) -> tuple[np.ndarray, np.ndarray]:
         """`cv2.remap` maps: for every distorted pixel, where in an ideal canvas padded by

@@ -37,7 +37,7 @@ from vision import marker
 from vision.camera import CameraModel, PlaneMap
 from vision.flo_acquire import AcquireParams, PatternFinder
 from vision.kalman_bank import KalmanBank
-from vision.pattern_fit import ImageFit, fit_in_image, leave_one_out, rigid_fit
+from vision.pattern_fit import ImageFit, PlaneProjector, fit_in_image, leave_one_out, rigid_fit
 from vision.scene import FLO_BODY, FLO_HEIGHT
 
 ORIGIN = (0.0, 0.0, 0.0)
@@ -88,6 +88,7 @@ class FloTracker:
         self.texture = marker.texture()
         self.plane = PlaneMap(camera, FLO_HEIGHT)
         self.finder = PatternFinder(camera, self.plane, acquire)
+        self.projector = PlaneProjector(camera, self.plane.homography)
         self.bank: KalmanBank | None = None
         self.estimate: FloEstimate | None = None
         self.scores = np.zeros(len(self.model))
@@ -160,10 +161,11 @@ class FloTracker:
         if fit is None:
             self.reset()
             return None
-        meas, scores = self._match(image, predicted, fit.pose)
-        self._own_updates(meas, scores, fit.pose)
-        self._network_updates(fit.pose)
-        fit = self._fit_filters(fit.pose)
+        pose = fit.pose
+        meas, scores = self._match(image, predicted, pose)
+        pose = self._own_updates(meas, scores, pose)
+        pose = self._network_updates(pose)
+        fit = self._fit_filters(pose)
         if fit is None or self.matched.sum() < p.min_points:
             self.reset()
             return None
@@ -176,18 +178,13 @@ class FloTracker:
         """The pose fitted to the filters' positions, each weighted by its covariance."""
         assert self.bank is not None
         info = np.linalg.inv(self.bank.P[:, :2, :2])
-        return fit_in_image(self._pixels, self.model, pose, self.bank.positions, info)
+        return fit_in_image(self.projector, self.model, pose, self.bank.positions, info)
 
     # -- geometry --------------------------------------------------------------------
 
     def _pixels(self, plane_pts: np.ndarray) -> np.ndarray:
         """Points (n, 2) of the plane of Flo's top to distorted pixels (NaN if behind)."""
-        h = self.plane.homography
-        q = np.asarray(plane_pts, dtype=float) @ h[:, :2].T + h[:, 2]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ideal = q[:, :2] / q[:, 2:3]
-        ideal[q[:, 2] <= 1e-9] = np.nan
-        return self.camera.distort(ideal)
+        return self.projector(plane_pts)
 
     def _project(self, pose: tuple[float, float, float], model_pts: np.ndarray) -> np.ndarray:
         return self._pixels(marker.to_world(pose, model_pts))
@@ -244,11 +241,12 @@ class FloTracker:
         return meas, scores
 
     def _own_updates(self, meas: np.ndarray, scores: np.ndarray,
-                     pose: tuple[float, float, float]) -> None:
+                     pose: tuple[float, float, float]) -> tuple[float, float, float]:
         """Each filter updated by its own match if the match is strong, near its
         prediction and consistent with the others (`_consistent`). A template on a side
         of the band is placed across the band only: its measurement along the band is
-        replaced by the prediction, with a wide variance there."""
+        replaced by the prediction, with a wide variance there. Returns the pose the
+        consistent matches fit (or `pose`)."""
         p, bank = self.params, self.bank
         assert bank is not None
         self.scores = scores
@@ -259,33 +257,37 @@ class FloTracker:
         across = innov - along[:, None] * t
         candidate = (scores >= p.min_score) & np.isfinite(meas).all(axis=1) \
             & (np.hypot(across[:, 0], across[:, 1]) <= p.gate_px)
-        self.matched = self._consistent(np.nan_to_num(meas), candidate, t, pose)
+        self.matched, pose = self._consistent(np.nan_to_num(meas), candidate, t, pose)
         tt = t[:, :, None] * t[:, None, :]
         r = p.own_std_px ** 2 * np.eye(2) + (p.along_std_px ** 2 - p.own_std_px ** 2) * tt
         bank.update(pred + across, r, self.matched)
+        return pose
 
     def _consistent(self, meas: np.ndarray, candidate: np.ndarray, t: np.ndarray,
-                    pose: tuple[float, float, float]) -> np.ndarray:
-        """The candidate matches that agree with one pose of the rigid pattern: fit the
-        pose to them in the image (sides across the band only), drop those more than
-        `consistent_px` off it, fit again and keep those within it. A mismatch (a
-        template caught on an occluder's edge) is caught by the others."""
+                    pose: tuple[float, float, float]
+                    ) -> tuple[np.ndarray, tuple[float, float, float]]:
+        """The candidate matches that agree with one pose of the rigid pattern, and that
+        pose: fit the pose to them in the image (sides across the band only), drop those
+        more than `consistent_px` off it, and fit again if any were dropped. A mismatch
+        (a template caught on an occluder's edge) is caught by the others."""
         p = self.params
         if candidate.sum() <= p.min_points:
-            return candidate
+            return candidate, pose
         nn = np.eye(2)[None] - t[:, :, None] * t[:, None, :]   # across-band projector
         info = nn + 1e-3 * np.eye(2)[None]
         keep = candidate.copy()
         for _ in range(2):
-            fit = fit_in_image(self._pixels, self.model, pose, meas,
+            fit = fit_in_image(self.projector, self.model, pose, meas,
                                info * keep[:, None, None], 3)
             if fit is None:
-                return keep
+                return keep, pose
+            pose = fit.pose
             d = np.einsum("nij,nj->ni", nn, meas - fit.pixels)
-            keep = candidate & (np.hypot(d[:, 0], d[:, 1]) <= p.consistent_px)
-            if keep.sum() < p.min_points:
-                return keep
-        return keep
+            now = candidate & (np.hypot(d[:, 0], d[:, 1]) <= p.consistent_px)
+            if (now == keep).all() or now.sum() < p.min_points:
+                return now, pose
+            keep = now
+        return keep, pose
 
     def _image_tangents(self, pose: tuple[float, float, float]) -> np.ndarray:
         """Unit image directions (10, 2) of the band through each template at `pose`
@@ -296,17 +298,19 @@ class FloTracker:
         norm = np.hypot(d[:, 0], d[:, 1])
         return np.where((norm > 1e-9)[:, None], d / np.maximum(norm, 1e-9)[:, None], 0.0)
 
-    def _network_updates(self, pose: tuple[float, float, float]) -> None:
+    def _network_updates(self, pose: tuple[float, float, float]
+                         ) -> tuple[float, float, float]:
         """Each filter updated by where the other nine place its template: the pattern's
         pose fitted to their positions (weighted by their covariances), with the
-        covariance of that prediction (`pattern_fit.leave_one_out`)."""
+        covariance of that prediction (`pattern_fit.leave_one_out`). Returns that pose."""
         p, bank = self.params, self.bank
         assert bank is not None
         fit = self._fit_filters(pose)
         if fit is None:
-            return
+            return pose
         z, cov, ok = leave_one_out(fit, bank.positions, p.net_floor_px ** 2)
         bank.update(z, cov, ok)
+        return fit.pose
 
     def acquire(self, image: np.ndarray, brightness: float = 1.0
                 ) -> tuple[float, float, float] | None:

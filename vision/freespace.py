@@ -11,8 +11,11 @@ a threshold signified free space (Figure 4a). Here:
   lighting does not change; its expected value per window comes from calibration), so a
   bright wall or a dark desk filling half the view does not skew it;
 - every window is matched against every stored carpet template at once: the mean
-  squared difference of all (window, template) pairs is one matrix product
-  (|w|^2 + |t|^2 - 2 w.t), and a window's correlation value is its best (lowest) one;
+  squared difference of all (window, template) pairs is |w|^2 + |t|^2 - 2 w.t, and a
+  window's correlation value is its best (lowest) one. The windows overlap by half
+  (8 pixels every 4), so each is four 4 x 4 blocks of a block grid: one matrix product
+  of all blocks against the templates' quarters, summed over each window's four blocks,
+  gives every w.t (and the windows' sums) without cutting the windows out;
 - the **lens-distortion normalisation**: on bare carpet the raw values still vary over
   the image (perspective changes the carpet's scale by row, the lens and vignetting
   change it towards the edges; the paper's Figure 3). `calibrate` renders bare carpet,
@@ -95,14 +98,34 @@ class Segmentation:
 @dataclass(frozen=True)
 class Windows:
     """The grid's windows of one frame, before brightness normalisation: the
-    half-resolution image, the windows (cells, 64), their means, squared norms and
-    contrast (std / mean, which the lighting level does not change)."""
+    half-resolution image, the windows' means, squared norms and contrast (std / mean,
+    which the lighting level does not change), all (cells,), and their dot products with
+    the templates (k, cells)."""
 
     half: np.ndarray
-    flat: np.ndarray
     means: np.ndarray
     sq: np.ndarray
     ratio: np.ndarray
+    dots: np.ndarray
+
+
+BLOCK = WINDOW // 2
+"""Windows are 2 x 2 blocks of BLOCK x BLOCK pixels (STRIDE == BLOCK)."""
+
+
+def _blocks(half: np.ndarray) -> np.ndarray:
+    """The half image as its BLOCK x BLOCK blocks (rows, cols, BLOCK * BLOCK)."""
+    r, c = half.shape[0] // BLOCK, half.shape[1] // BLOCK
+    return half[:r * BLOCK, :c * BLOCK].reshape(r, BLOCK, c, BLOCK).transpose(0, 2, 1, 3) \
+        .reshape(r, c, BLOCK * BLOCK)
+
+
+def window_vectors(half: np.ndarray) -> np.ndarray:
+    """Every window as a vector (cells, 64) in block order (its four blocks, each row
+    by row): the order the templates are stored in."""
+    b = _blocks(half)
+    return np.concatenate([b[:-1, :-1], b[:-1, 1:], b[1:, :-1], b[1:, 1:]], axis=2) \
+        .reshape(-1, WINDOW * WINDOW)
 
 
 class FreeSpace:
@@ -112,6 +135,7 @@ class FreeSpace:
     def __init__(self, camera: CameraModel, templates: np.ndarray, weights: np.ndarray,
                  threshold: float, mask: np.ndarray, contrast: np.ndarray | None = None,
                  reference: float = 1.0, texture_min: float = 0.0) -> None:
+        assert STRIDE == BLOCK == WINDOW // 2
         self.camera = camera
         self.grid = make_grid(camera)
         self.weights = weights.astype(np.float32)
@@ -129,12 +153,14 @@ class FreeSpace:
         self.set_templates(templates)
 
     def set_templates(self, templates: np.ndarray) -> None:
-        """Store the carpet templates (k, 64); with a column of ones appended, one matrix
-        product gives every window's dot products with them and its sum."""
+        """Store the carpet templates (k, 64, in block order); their four quarters and a
+        row of ones (for the blocks' sums) make the matrix the blocks are multiplied by."""
         self.templates = np.ascontiguousarray(templates, dtype=np.float32)
         self._t2 = np.sum(self.templates ** 2, axis=1)
-        n = self.templates.shape[1]
-        self._tt = np.ascontiguousarray(np.vstack([self.templates, np.ones((1, n))]).T,
+        k, n = self.templates.shape
+        q = BLOCK * BLOCK
+        quarters = [self.templates[:, i * q:(i + 1) * q] for i in range(n // q)]
+        self._tq = np.ascontiguousarray(np.vstack([*quarters, np.ones((1, q))]),
                                         dtype=np.float32)
 
     def _masked_cells(self, mask: np.ndarray) -> np.ndarray:
@@ -143,20 +169,30 @@ class FreeSpace:
         win = sliding_window_view(half, (WINDOW, WINDOW))[::STRIDE, ::STRIDE]
         return win.max(axis=(2, 3)) > 0
 
-    def windows(self, image: np.ndarray) -> tuple[Windows, np.ndarray]:
-        """Halve `image` and cut it into the grid's windows; also returns the windows'
-        dot products with the templates (cells, k)."""
+    def windows(self, image: np.ndarray) -> Windows:
+        """Halve `image` and match the grid's windows against the templates."""
         h, w = image.shape
         half = cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA)
-        flat = sliding_window_view(half, (WINDOW, WINDOW))[::STRIDE, ::STRIDE] \
-            .reshape(-1, WINDOW * WINDOW)
-        n = flat.shape[1]
-        prod = flat @ self._tt
-        means = prod[:, -1] * (1.0 / n)
-        sq = np.einsum("ij,ij->i", flat, flat)
+        blocks = _blocks(half)
+        r, c, q = blocks.shape
+        flat = blocks.reshape(-1, q)
+        # blocks times the templates' quarters as (blocks, 4 k + 1): in this order the
+        # product stays on one thread (the other has OpenBLAS spin its threads up for
+        # a few microseconds' work); then one plane per (quarter, template)
+        planes = cv2.transpose(flat @ self._tq.T).reshape(-1, r, c)
+        bsq = np.einsum("ij,ij->i", flat, flat).reshape(r, c)
+        k = len(self.templates)
+        dots = planes[:k, :-1, :-1] + planes[k:2 * k, :-1, 1:]
+        dots += planes[2 * k:3 * k, 1:, :-1]
+        dots += planes[3 * k:4 * k, 1:, 1:]
+        s = planes[4 * k]
+        sums = s[:-1, :-1] + s[:-1, 1:] + s[1:, :-1] + s[1:, 1:]
+        sq = (bsq[:-1, :-1] + bsq[:-1, 1:] + bsq[1:, :-1] + bsq[1:, 1:]).ravel()
+        n = WINDOW * WINDOW
+        means = sums.ravel() * (1.0 / n)
         std = np.sqrt(np.maximum(sq * (1.0 / n) - means * means, 0.0))
         ratio = std / np.maximum(means, 1e-6)
-        return Windows(half, flat, means, sq, ratio), prod[:, :-1]
+        return Windows(half, means, sq, ratio, dots.reshape(k, -1))
 
     def brightness(self, win: Windows) -> float:
         """The frame's average brightness: the median mean of the unmasked windows whose
@@ -169,13 +205,13 @@ class FreeSpace:
             return max(self.reference, 1e-3)
         return max(float(np.median(means)), 1e-3)
 
-    def raw_values(self, win: Windows, dots: np.ndarray, brightness: float) -> np.ndarray:
+    def raw_values(self, win: Windows, brightness: float) -> np.ndarray:
         """Best (lowest) mean squared difference of each brightness-normalised window
         against the templates: |w/b|^2 + |t|^2 - 2 (w/b).t for all pairs at once."""
         inv = 1.0 / brightness
-        d = dots * (-2.0 * inv)
-        d += self._t2[None, :]
-        return (d.min(axis=1) + win.sq * (inv * inv)) * (1.0 / win.flat.shape[1])
+        d = win.dots * (-2.0 * inv)
+        d += self._t2[:, None]
+        return (d.min(axis=0) + win.sq * (inv * inv)) * (1.0 / (WINDOW * WINDOW))
 
     def textured(self, win: Windows) -> np.ndarray | None:
         """Cells (rows, cols) with at least `texture_min` of the carpet's contrast."""
@@ -185,11 +221,11 @@ class FreeSpace:
 
     def segment(self, image: np.ndarray) -> Segmentation:
         """Free-space cells of one frame."""
-        win, dots = self.windows(image)
+        win = self.windows(image)
         brightness = self.brightness(win)
         half = win.half * (1.0 / brightness)
         half[self.half_mask] = 1.0      # masked pixels read as plain carpet downstream
-        raw = self.raw_values(win, dots, brightness).reshape(self.grid.rows, self.grid.cols)
+        raw = self.raw_values(win, brightness).reshape(self.grid.rows, self.grid.cols)
         value = raw * self.weights
         free = (value < self.threshold) & ~self.masked
         textured = self.textured(win)
@@ -227,15 +263,15 @@ class FreeSpace:
         probe = cls(camera, np.zeros((1, WINDOW * WINDOW)), np.ones((1, 1)), 1.0,
                     renderer.mask)
         grid, masked = probe.grid, probe.masked
-        wins = [probe.windows(img)[0] for img in shots]
+        wins = [probe.windows(img) for img in shots]
         lit = [float(np.median(w.means[probe._keep])) for w in wins]
         rows = np.linspace(0, grid.rows - 1, N_TEMPLATES + 2)[1:-1].round().astype(int)
         cols = rng.integers(grid.cols // 4, 3 * grid.cols // 4, N_TEMPLATES)
         cells = [r * grid.cols + c for r, c in zip(rows, cols, strict=True)
                  if not masked[r, c]]
-        probe.set_templates(wins[0].flat[cells] / lit[0])
-        raws = np.stack([probe.raw_values(w, *probe.windows(img)[1:], b)
-                         for w, img, b in zip(wins[1:], shots[1:], lit[1:], strict=True)])
+        probe.set_templates(window_vectors(wins[0].half)[cells] / lit[0])
+        raws = np.stack([probe.raw_values(probe.windows(img), b)
+                         for img, b in zip(shots[1:], lit[1:], strict=True)])
         mean = raws.mean(axis=0)
         terms = _poly_terms(grid)
         keep = ~masked.ravel()

@@ -13,21 +13,18 @@ section 2.2: "four of the ten templates tracked on the pattern are sufficient").
   fit with the point's own term taken out, exact for the linearised problem, so all ten
   cost one fit.
 
-`project(points)` maps points (k, 2) of the pattern's plane to pixels (k, 2).
+`PlaneProjector` maps points of the pattern's plane to distorted pixels, with the
+Jacobians the fits need in closed form (homography, then the lens model inverted).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from vision import marker
-
-Project = Callable[[np.ndarray], np.ndarray]
-_EPS = 1e-3
+from vision.camera import CameraModel
 
 
 def rigid_fit(model: np.ndarray, points: np.ndarray, weights: np.ndarray
@@ -56,39 +53,106 @@ class ImageFit:
     normal: np.ndarray
 
 
-def _linearise(project: Project, model: np.ndarray, x: np.ndarray
+def distort_normalised(u: np.ndarray, k: float) -> np.ndarray:
+    """Normalised ideal points (n, 2) to distorted ones: r_d (1 + k r_d^2) = r_u solved
+    from the first-order inverse by two Newton steps (error ~ (k r^2)^8)."""
+    ru2 = np.sum(u * u, axis=1, keepdims=True)
+    s = 1.0 - k * ru2                      # s = r_d / r_u
+    for _ in range(2):
+        s2 = s * s * ru2                   # r_d^2
+        s -= (s * (1.0 + k * s2) - 1.0) / (1.0 + 3.0 * k * s2)
+    return u * s
+
+
+class PlaneProjector:
+    """Points (n, 2) of a plane to distorted pixels through the plane's homography
+    `homography` (plane -> ideal pixels) and the camera's radial lens model."""
+
+    def __init__(self, camera: CameraModel, homography: np.ndarray) -> None:
+        self.camera = camera
+        self.h = np.asarray(homography, dtype=float)
+        self.f = camera.focal
+        self.c = np.array(camera.centre)
+        self.k = camera.k1
+
+    def __call__(self, pts: np.ndarray) -> np.ndarray:
+        """Distorted pixels (n, 2); NaN for points behind the camera."""
+        return self._project(np.asarray(pts, dtype=float))[0]
+
+    def _project(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                  np.ndarray]:
+        """Distorted pixels, ideal pixels, the homography's w and the distorted
+        normalised points d, all (n, 2) but w (n, 1)."""
+        h = self.h
+        q = pts @ h[:, :2].T + h[:, 2]
+        w = q[:, 2:3]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ideal = np.where(w > 1e-9, q[:, :2] / w, np.nan)
+        d = distort_normalised((ideal - self.c) / self.f, self.k)
+        return d * self.f + self.c, ideal, w, d
+
+    def with_jacobian(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Distorted pixels (n, 2) and their Jacobians (n, 2, 2) with respect to the plane
+        points: d(distort)/d(ideal) . d(ideal)/d(plane), the first the inverse of the lens
+        model's (1 + k r^2) I + 2 k d d' at the distorted point d."""
+        pts = np.asarray(pts, dtype=float)
+        px, ideal, w, d = self._project(pts)
+        h = self.h
+        jh = (h[None, :2, :2] - ideal[:, :, None] * h[None, 2:3, :2]) / w[:, :, None]
+        r2 = np.sum(d * d, axis=1)
+        a = 1.0 + self.k * r2
+        b = 2.0 * self.k
+        dd = d[:, :, None] * d[:, None, :]
+        jd = (np.eye(2)[None] - (b / (a + b * r2))[:, None, None] * dd) / a[:, None, None]
+        return px, jd @ jh
+
+
+def _linearise(project: PlaneProjector, model: np.ndarray, x: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray]:
-    """Model pixels at pose x (n, 2) and their Jacobian (n, 2, 3) by forward differences."""
-    n = len(model)
-    poses = [x, x + (_EPS, 0.0, 0.0), x + (0.0, _EPS, 0.0), x + (0.0, 0.0, _EPS)]
-    pts = project(np.vstack([marker.to_world(tuple(q), model) for q in poses])).reshape(4, n, 2)
-    return pts[0], ((pts[1:] - pts[0]) / _EPS).transpose(1, 2, 0)
+    """Model pixels at pose x (n, 2) and their Jacobian (n, 2, 3) with respect to it."""
+    c, s = math.cos(x[2]), math.sin(x[2])
+    rx = c * model[:, 0] - s * model[:, 1]
+    ry = s * model[:, 0] + c * model[:, 1]
+    pts = np.column_stack([x[0] + rx, x[1] + ry])
+    px, jp = project.with_jacobian(pts)
+    jac = np.empty((len(model), 2, 3))
+    jac[:, :, :2] = jp
+    jac[:, :, 2] = jp[:, :, 0] * -ry[:, None] + jp[:, :, 1] * rx[:, None]
+    return px, jac
 
 
-def fit_in_image(project: Project, model: np.ndarray, pose: tuple[float, float, float],
-                 pixels: np.ndarray, info: np.ndarray, iterations: int = 4) -> ImageFit | None:
+def fit_in_image(project: PlaneProjector, model: np.ndarray,
+                 pose: tuple[float, float, float], pixels: np.ndarray, info: np.ndarray,
+                 iterations: int = 4, tol: float = 1e-4) -> ImageFit | None:
     """Gauss-Newton from `pose` on sum_i r_i' W_i r_i, r_i = pixels_i - project(model_i at
-    pose); None if the points do not fix a pose (too few, or the model leaves the view)."""
+    pose), until a step is below `tol` (m and rad); None if the points do not fix a pose
+    (too few, or the model leaves the view)."""
     x = np.array(pose, dtype=float)
     pixels = np.nan_to_num(np.asarray(pixels, dtype=float))
     for k in range(iterations + 1):
         pred, jac = _linearise(project, model, x)
-        if not (np.isfinite(pred).all() and np.isfinite(jac).all()):
+        if not np.isfinite(pred).all():
             return None
         jw = jac.transpose(0, 2, 1) @ info                          # (n, 3, 2)
         normal = (jw @ jac).sum(axis=0)
         if k == iterations:
             break
-        if abs(np.linalg.det(normal)) < 1e-9:
+        step = _solve3(normal, np.einsum("nij,nj->i", jw, pixels - pred))
+        if step is None:
             return None
-        step = np.linalg.solve(normal, np.einsum("nij,nj->i", jw, pixels - pred))
         x += step
-        if abs(step[0]) + abs(step[1]) < 1e-5 and abs(step[2]) < 1e-5:
-            pred, jac = _linearise(project, model, x)
-            jw = jac.transpose(0, 2, 1) @ info
-            normal = (jw @ jac).sum(axis=0)
+        if abs(step[0]) + abs(step[1]) + abs(step[2]) < tol:
+            # the linearisation at the last step's start serves: the step was tiny
+            pred = pred + np.einsum("nij,j->ni", jac, step)
             break
     return ImageFit((float(x[0]), float(x[1]), float(x[2])), pred, jac, info, normal)
+
+
+def _solve3(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """a x = b for a 3 x 3 normal matrix, None if it is (near) singular."""
+    if abs(np.linalg.det(a)) < 1e-9:
+        return None
+    return np.linalg.solve(a, b)
 
 
 def leave_one_out(fit: ImageFit, pixels: np.ndarray, floor_px2: float = 0.0

@@ -100,17 +100,31 @@ def test_image_fit_and_leave_one_out_recover_the_pattern():
     pose = (1.5, 0.2, 0.6)
     px = tracker._pixels(marker.to_world(pose, model))
     info = np.tile(np.eye(2), (len(model), 1, 1))
-    fit = fit_in_image(tracker._pixels, model, (1.45, 0.25, 0.5), px, info)
+    fit = fit_in_image(tracker.projector, model, (1.45, 0.25, 0.5), px, info)
     assert fit is not None
     assert fit.pose == pytest.approx(pose, abs=1e-6)
     # one template 5 px off: the other nine still put it where it belongs
     moved = px.copy()
     moved[3] += (5.0, -3.0)
-    fit = fit_in_image(tracker._pixels, model, pose, moved, info)
+    fit = fit_in_image(tracker.projector, model, pose, moved, info)
     z, cov, ok = leave_one_out(fit, moved)
     assert ok.all()
     np.testing.assert_allclose(z[3], px[3], atol=0.05)
     assert np.all(np.linalg.eigvalsh(cov) > 0)
+
+
+def test_plane_projector_jacobian_matches_finite_differences():
+    proj = FloTracker(CAM).projector
+    pts = np.array([[1.2, 0.3], [2.0, -0.6], [0.9, 0.0]])
+    px, jac = proj.with_jacobian(pts)
+    np.testing.assert_allclose(px, CAM.world_to_pixels((0.0, 0.0, 0.0), np.column_stack(
+        [pts, np.full(3, FLO_HEIGHT)]))[0], atol=1e-9)
+    eps = 1e-6
+    for k in range(2):
+        step = np.zeros(2)
+        step[k] = eps
+        numeric = (proj(pts + step) - proj(pts - step)) / (2 * eps)
+        np.testing.assert_allclose(jac[:, :, k], numeric, rtol=1e-5, atol=1e-3)
 
 
 def test_kalman_bank_equals_filterpy():
