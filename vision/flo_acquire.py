@@ -12,12 +12,13 @@ The tracker (`vision.flo_tracker`) follows ten templates from frame to frame; to
    weighted by the plane area it covers (a near pixel covers less floor than a far one:
    unweighted, the near side would pull the axis round);
 3. the axis leaves four headings (the rectangle and the square near its front decide
-   which): each, give or take a few degrees, and centred on the region's centroid or on
-   the middle of its extent (the two differ when part of the board is hidden), is a
-   candidate pose;
-4. every candidate is scored by how well the pattern model, put at that pose, matches
-   the frame (Pearson correlation over the pixels the board covers); the best, after a
-   finer search about it, is Flo's pose if its score is a clear match.
+   which): each, centred on the region's centroid or on the middle of its extent (the
+   two differ when part of the board is hidden), is a candidate pose;
+4. more candidates all round (every 15 degrees) cover a board so hidden that its axis
+   misleads; every candidate is scored by how well the pattern model, put at that pose,
+   matches the frame (Pearson correlation over the pixels the board covers), and the
+   best two are refined by a pattern search in position and heading; the best is Flo's
+   pose if its score is a clear match.
 
 Only the box around the very dark pixels is searched, and a frame without enough of
 them is passed over at once (most frames, when Flo is not in view).
@@ -37,6 +38,8 @@ from vision import marker
 from vision.camera import CameraModel, PlaneMap
 
 _TEXTURE = marker.texture()
+_ROWS, _COLS = _TEXTURE.shape
+_BLACK_FLAT = (_TEXTURE < 0.5).ravel()
 _BOARD_AREA = marker.SIZE[0] * marker.SIZE[1]
 _CLOSE = np.ones((3, 3), np.uint8)
 
@@ -54,14 +57,21 @@ class AcquireParams:
     margin_px: int = 24
     """The search box: the very dark pixels' bounding box and this margin."""
     max_regions: int = 2
-    coarse_deg: tuple[float, ...] = (-9.0, -4.5, 0.0, 4.5, 9.0)
-    fine_deg: tuple[float, ...] = (-2.0, 0.0, 2.0)
-    fine_m: tuple[float, ...] = (-0.01, 0.0, 0.01)
+    all_round_deg: float = 15.0
+    refine_starts: int = 2
+    """The best candidates refined by pattern search: steps of `refine_m` and
+    `refine_deg`, halved down to `refine_min_m`, in at most `refine_rounds` rounds."""
+    grid_m: float = 0.06
+    grid_step_m: float = 0.02
+    refine_m: float = 0.015
+    refine_deg: float = 8.0
+    refine_min_m: float = 0.003
+    refine_rounds: int = 20
     min_score: float = 0.3
     """Correlation of the best candidate for it to be the pattern (nothing else in the
     lab is very dark, so a low bar; a hidden part of the board lowers the score)."""
-    max_roi_pixels: int = 3000
-    """Larger regions are scored on every other pixel."""
+    max_roi_pixels: int = 2500
+    """Larger boxes are scored on every second (third, ...) pixel."""
 
 
 class PatternFinder:
@@ -139,57 +149,96 @@ class PatternFinder:
         cxy = weight @ (d[:, 0] * d[:, 1]) / total
         axis = 0.5 * math.atan2(2.0 * cxy, cxx - cyy)
         roi, values = self._roi(image, rx + x0, ry + y0, w, h)
-        heads = np.array([axis + q * math.pi / 2 + math.radians(dd)
-                          for q in range(4) for dd in p.coarse_deg])
+        # about the axis (when the board is whole), and all round (when part is hidden)
+        heads = np.concatenate([axis + np.arange(4) * (math.pi / 2),
+                                np.radians(np.arange(0.0, 360.0, p.all_round_deg))])
         mids = np.vstack([np.tile(centre, (len(heads), 1)),
                           _extent_middles(pts, centre, heads)])
         heads = np.concatenate([heads, heads])
         scores = self._scores(roi, values, mids, heads)
-        j = int(np.argmax(scores))
-        bx, by, bh = mids[j, 0], mids[j, 1], heads[j]
-        fine = np.array([(bx + ex * math.cos(bh) - ey * math.sin(bh),
-                          by + ex * math.sin(bh) + ey * math.cos(bh), bh + math.radians(dd))
-                         for dd in p.fine_deg for ex in p.fine_m for ey in p.fine_m])
-        fine_scores = self._scores(roi, values, fine[:, :2], fine[:, 2])
-        i = int(np.argmax(fine_scores))
-        x, y, a = fine[i]
-        return float(fine_scores[i]), (float(x), float(y), math.remainder(float(a), 2 * math.pi))
+        best: tuple[float, np.ndarray] | None = None
+        for j in np.argsort(-scores)[:p.refine_starts].tolist():
+            found = self._refine(roi, values, np.array([mids[j, 0], mids[j, 1], heads[j]]),
+                                 float(scores[j]))
+            if best is None or found[0] > best[0]:
+                best = found
+        assert best is not None
+        x, y, a = best[1]
+        return best[0], (float(x), float(y), math.remainder(float(a), 2 * math.pi))
+
+    def _refine(self, roi: np.ndarray, values: np.ndarray, pose: np.ndarray, score: float
+                ) -> tuple[float, np.ndarray]:
+        """Pattern search about a candidate: try a step either way in x, y and heading,
+        move to the best if it scores higher, else halve the steps."""
+        p = self.params
+        # first a grid of positions about it (the correlation has side peaks a band's
+        # width apart, where the search alone would stop)
+        g = np.arange(-p.grid_m, p.grid_m + 1e-9, p.grid_step_m)
+        gx, gy = np.meshgrid(g, g)
+        grid = np.column_stack([pose[0] + gx.ravel(), pose[1] + gy.ravel(),
+                                np.full(gx.size, pose[2])])
+        sc = self._scores(roi, values, grid[:, :2], grid[:, 2])
+        i = int(np.argmax(sc))
+        if sc[i] > score:
+            pose, score = grid[i], float(sc[i])
+        step = np.array([p.refine_m, p.refine_m, math.radians(p.refine_deg)])
+        for _ in range(p.refine_rounds):
+            trial = pose + np.vstack([np.diag(step), -np.diag(step)])
+            sc = self._scores(roi, values, trial[:, :2], trial[:, 2])
+            i = int(np.argmax(sc))
+            if sc[i] > score:
+                pose, score = trial[i], float(sc[i])
+            else:
+                step = step / 2
+                if step[0] < p.refine_min_m:
+                    break
+        return score, pose
 
     def _roi(self, image: np.ndarray, x0: int, y0: int, w: int, h: int
              ) -> tuple[np.ndarray, np.ndarray]:
         """Plane points (m, 2) and grey levels (m,) of the region's box and a margin
         (every other pixel of a large box)."""
         rows, cols = image.shape
-        m = 4
+        m = 8
         xa, ya = max(x0 - m, 0), max(y0 - m, 0)
         xb, yb = min(x0 + w + m, cols), min(y0 + h + m, rows)
-        step = 1 if (xb - xa) * (yb - ya) <= self.params.max_roi_pixels else 2
+        step = max(1, math.ceil(math.sqrt((xb - xa) * (yb - ya) / self.params.max_roi_pixels)))
         vv, uu = np.mgrid[ya:yb:step, xa:xb:step]
         pts = self.plane(np.column_stack([uu.ravel(), vv.ravel()]).astype(float))
         ok = np.isfinite(pts).all(axis=1)
-        return pts[ok], image[vv.ravel()[ok], uu.ravel()[ok]].astype(float)
+        return (pts[ok].astype(np.float32),
+                image[vv.ravel()[ok], uu.ravel()[ok]].astype(np.float32))
 
     def _scores(self, roi: np.ndarray, values: np.ndarray, mids: np.ndarray,
                 heads: np.ndarray) -> np.ndarray:
         """Pearson correlation of the frame with the pattern model at each candidate pose
-        (c,), over the pixels the model's board covers (at least 30 of them)."""
-        c, s = np.cos(heads)[:, None], np.sin(heads)[:, None]
-        dx = roi[None, :, 0] - mids[:, 0:1]
-        dy = roi[None, :, 1] - mids[:, 1:2]
-        lx, ly = c * dx + s * dy, -s * dx + c * dy
-        rows, cols = _TEXTURE.shape
-        col = np.floor((lx + marker.SIZE[0] / 2) / marker.RES).astype(np.intp)
-        row = np.floor((marker.SIZE[1] / 2 - ly) / marker.RES).astype(np.intp)
-        inside = (col >= 0) & (col < cols) & (row >= 0) & (row < rows)
-        model = _TEXTURE[np.clip(row, 0, rows - 1), np.clip(col, 0, cols - 1)] * inside
-        img = values[None, :] * inside
-        n = inside.sum(axis=1).astype(float)
+        (c,), over the pixels the model's board covers (at least 30 of them). The model
+        is black or white, so the correlation needs only the sums of the frame's grey
+        levels (and squares) over the board and over its black part."""
+        c = np.cos(heads).astype(np.float32)[:, None]
+        s = np.sin(heads).astype(np.float32)[:, None]
+        x, y = roi[:, 0], roi[:, 1]
+        mx = mids[:, 0:1].astype(np.float32)
+        my = mids[:, 1:2].astype(np.float32)
+        inv = np.float32(1.0 / marker.RES)
+        # texel column and row of every pixel under every candidate
+        col = (c * x + s * y - (c * mx + s * my)) * inv + np.float32(_COLS / 2)
+        row = np.float32(_ROWS / 2) - (c * y - s * x - (c * my - s * mx)) * inv
+        inside = (col >= 0) & (col < _COLS) & (row >= 0) & (row < _ROWS)
+        idx = np.clip(row, 0, _ROWS - 1).astype(np.int32) * _COLS \
+            + np.clip(col, 0, _COLS - 1).astype(np.int32)
+        black = _BLACK_FLAT[idx] & inside
+        n = np.count_nonzero(inside, axis=1).astype(float)
+        nb = np.count_nonzero(black, axis=1).astype(float)
+        v, v2 = values, values * values
+        si, sii = inside @ v, inside @ v2
+        sb = black @ v
         safe = np.maximum(n, 1.0)
-        sm, si = model.sum(axis=1), img.sum(axis=1)
-        cov = (model * img).sum(axis=1) - sm * si / safe
-        vm = (model * model).sum(axis=1) - sm * sm / safe
-        vi = (img * img).sum(axis=1) - si * si / safe
-        r = cov / np.sqrt(np.maximum(vm * vi, 1e-12))
+        # model: 1 on black, 0 on white (the correlation is the same for any two levels)
+        cov = sb - nb * si / safe
+        vm = nb - nb * nb / safe
+        vi = sii - si * si / safe
+        r = -cov / np.sqrt(np.maximum(vm * vi, 1e-12))     # black is dark: sign flipped
         return np.where(n >= 30, r, -1.0)
 
 

@@ -94,6 +94,8 @@ class FloTracker:
         self.scores = np.zeros(len(self.model))
         self.matched = np.zeros(len(self.model), dtype=bool)
         self.acquisitions = 0
+        self.iters = (2, 2, 2)
+        self._jac: np.ndarray | None = None
         p = self.params
         dy, dx = np.mgrid[-p.half_h:p.half_h + 1, -p.half_w:p.half_w + 1]
         self._offsets = np.stack([dx.ravel(), dy.ravel()], axis=1).astype(float)
@@ -157,15 +159,15 @@ class FloTracker:
         bank = self.bank
         bank.predict()
         predicted = bank.positions
-        fit = self._fit_filters(self._plane_pose(predicted))
+        self._jac = None                  # the first fit linearises at every step
+        fit = self._fit_filters(self._plane_pose(predicted), self.iters[0])
         if fit is None:
             self.reset()
             return None
-        pose = fit.pose
+        pose, self._jac = fit.pose, fit.jacobian
         meas, scores = self._match(image, predicted, pose)
         pose = self._own_updates(meas, scores, pose)
-        pose = self._network_updates(pose)
-        fit = self._fit_filters(pose)
+        fit = self._network_updates(pose)
         if fit is None or self.matched.sum() < p.min_points:
             self.reset()
             return None
@@ -174,11 +176,13 @@ class FloTracker:
         self.estimate = FloEstimate(*fit.pose, int(self.matched.sum()), resid)
         return self.estimate
 
-    def _fit_filters(self, pose: tuple[float, float, float]) -> ImageFit | None:
+    def _fit_filters(self, pose: tuple[float, float, float], iterations: int = 4
+                     ) -> ImageFit | None:
         """The pose fitted to the filters' positions, each weighted by its covariance."""
         assert self.bank is not None
         info = np.linalg.inv(self.bank.P[:, :2, :2])
-        return fit_in_image(self.projector, self.model, pose, self.bank.positions, info)
+        return fit_in_image(self.projector, self.model, pose, self.bank.positions, info,
+                            iterations)
 
     # -- geometry --------------------------------------------------------------------
 
@@ -205,16 +209,17 @@ class FloTracker:
         pixels) with Flo at `pose`: each template pixel taken back to the pattern."""
         p = self.params
         pix = (centres[:, None, :] + self._offsets[None, :, :]).reshape(-1, 2)
-        plane = self.plane(pix)
+        plane = np.nan_to_num(self.plane(pix), nan=100.0)
         c, s = math.cos(pose[2]), math.sin(pose[2])
-        dx, dy = plane[:, 0] - pose[0], plane[:, 1] - pose[1]
         t = self._texel
-        lx, ly = c * dx + s * dy, -s * dx + c * dy
+        # texel = T R(-heading) (plane - position): T R is one 2 x 2 matrix
+        tr = np.array([[t[0, 0] * c, t[0, 0] * s], [-t[1, 1] * s, t[1, 1] * c]],
+                      dtype=np.float32)
+        shift = (t[:2, 2] - tr @ np.array(pose[:2])).astype(np.float32)
+        maps = plane.astype(np.float32) @ tr.T + shift
         h, w = 2 * p.half_h + 1, 2 * p.half_w + 1
-        mx = np.nan_to_num(t[0, 0] * lx + t[0, 2], nan=-10.0).astype(np.float32)
-        my = np.nan_to_num(t[1, 1] * ly + t[1, 2], nan=-10.0).astype(np.float32)
-        out = cv2.remap(self.texture, mx.reshape(-1, w), my.reshape(-1, w), cv2.INTER_LINEAR,
-                        borderMode=cv2.BORDER_CONSTANT, borderValue=FLO_BODY)
+        out = cv2.remap(self.texture, maps[:, 0].reshape(-1, w), maps[:, 1].reshape(-1, w),
+                        cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=FLO_BODY)
         return out.reshape(len(centres), h, w)
 
     def _match(self, image: np.ndarray, predicted: np.ndarray,
@@ -278,7 +283,8 @@ class FloTracker:
         keep = candidate.copy()
         for _ in range(2):
             fit = fit_in_image(self.projector, self.model, pose, meas,
-                               info * keep[:, None, None], 3)
+                               info * keep[:, None, None], self.iters[1],
+                               jacobian=self._jac)
             if fit is None:
                 return keep, pose
             pose = fit.pose
@@ -298,19 +304,20 @@ class FloTracker:
         norm = np.hypot(d[:, 0], d[:, 1])
         return np.where((norm > 1e-9)[:, None], d / np.maximum(norm, 1e-9)[:, None], 0.0)
 
-    def _network_updates(self, pose: tuple[float, float, float]
-                         ) -> tuple[float, float, float]:
+    def _network_updates(self, pose: tuple[float, float, float]) -> ImageFit | None:
         """Each filter updated by where the other nine place its template: the pattern's
         pose fitted to their positions (weighted by their covariances), with the
-        covariance of that prediction (`pattern_fit.leave_one_out`). Returns that pose."""
+        covariance of that prediction (`pattern_fit.leave_one_out`). Returns that fit:
+        Flo's pose (the updates move each point towards it, so a fit afterwards would
+        find the same pose)."""
         p, bank = self.params, self.bank
         assert bank is not None
-        fit = self._fit_filters(pose)
+        fit = self._fit_filters(pose, self.iters[2])
         if fit is None:
-            return pose
+            return None
         z, cov, ok = leave_one_out(fit, bank.positions, p.net_floor_px ** 2)
         bank.update(z, cov, ok)
-        return fit.pose
+        return fit
 
     def acquire(self, image: np.ndarray, brightness: float = 1.0
                 ) -> tuple[float, float, float] | None:

@@ -107,13 +107,20 @@ class PlaneProjector:
         return px, jd @ jh
 
 
-def _linearise(project: PlaneProjector, model: np.ndarray, x: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray]:
-    """Model pixels at pose x (n, 2) and their Jacobian (n, 2, 3) with respect to it."""
+def _model_points(model: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                                np.ndarray]:
+    """The model points at pose x on the plane (n, 2), and their offsets from x rotated
+    (rx, ry), which the heading column of the Jacobian needs."""
     c, s = math.cos(x[2]), math.sin(x[2])
     rx = c * model[:, 0] - s * model[:, 1]
     ry = s * model[:, 0] + c * model[:, 1]
-    pts = np.column_stack([x[0] + rx, x[1] + ry])
+    return np.column_stack([x[0] + rx, x[1] + ry]), rx, ry
+
+
+def linearise(project: PlaneProjector, model: np.ndarray, x: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """Model pixels at pose x (n, 2) and their Jacobian (n, 2, 3) with respect to it."""
+    pts, rx, ry = _model_points(model, np.asarray(x, dtype=float))
     px, jp = project.with_jacobian(pts)
     jac = np.empty((len(model), 2, 3))
     jac[:, :, :2] = jp
@@ -123,18 +130,31 @@ def _linearise(project: PlaneProjector, model: np.ndarray, x: np.ndarray
 
 def fit_in_image(project: PlaneProjector, model: np.ndarray,
                  pose: tuple[float, float, float], pixels: np.ndarray, info: np.ndarray,
-                 iterations: int = 4, tol: float = 1e-4) -> ImageFit | None:
+                 iterations: int = 4, tol: float = 1e-4,
+                 jacobian: np.ndarray | None = None) -> ImageFit | None:
     """Gauss-Newton from `pose` on sum_i r_i' W_i r_i, r_i = pixels_i - project(model_i at
     pose), until a step is below `tol` (m and rad); None if the points do not fix a pose
-    (too few, or the model leaves the view)."""
+    (too few, or the model leaves the view).
+
+    With `jacobian` (n, 2, 3), taken at a pose near this one, every iteration uses it
+    instead of linearising afresh (the chord method): within a frame the pose moves by
+    millimetres, and the Jacobian with it by a fraction of a percent."""
     x = np.array(pose, dtype=float)
     pixels = np.nan_to_num(np.asarray(pixels, dtype=float))
-    for k in range(iterations + 1):
-        pred, jac = _linearise(project, model, x)
-        if not np.isfinite(pred).all():
-            return None
+    jac = jacobian
+    normal = None
+    if jac is not None:
         jw = jac.transpose(0, 2, 1) @ info                          # (n, 3, 2)
         normal = (jw @ jac).sum(axis=0)
+    for k in range(iterations + 1):
+        if jacobian is None:
+            pred, jac = linearise(project, model, x)
+            jw = jac.transpose(0, 2, 1) @ info
+            normal = (jw @ jac).sum(axis=0)
+        else:
+            pred = project(_model_points(model, x)[0])
+        if not np.isfinite(pred).all():
+            return None
         if k == iterations:
             break
         step = _solve3(normal, np.einsum("nij,nj->i", jw, pixels - pred))
@@ -142,9 +162,10 @@ def fit_in_image(project: PlaneProjector, model: np.ndarray,
             return None
         x += step
         if abs(step[0]) + abs(step[1]) + abs(step[2]) < tol:
-            # the linearisation at the last step's start serves: the step was tiny
+            # the last linearisation serves: the step was tiny
             pred = pred + np.einsum("nij,j->ni", jac, step)
             break
+    assert jac is not None and normal is not None
     return ImageFit((float(x[0]), float(x[1]), float(x[2])), pred, jac, info, normal)
 
 
