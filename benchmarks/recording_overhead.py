@@ -33,18 +33,19 @@ RATES = ("every", "lab_every", "litter_every", "piles_every", "camera_every", "b
 
 
 def run_once(scenario: str, duration: float, seed: int, out: Path | None,
-             recorder_args: dict) -> tuple[float, float, float]:
+             recorder_args: dict) -> tuple[float, float, float, float]:
     """Wall seconds of one episode (building it excluded), recorded to `out` if given,
-    the main thread's CPU seconds, and the seconds spent in the recorder itself (attach,
-    every call, close)."""
+    the main thread's CPU seconds, the seconds spent in the recorder itself (making it,
+    attach, every call, close) and of those the fixed part (making it, attach, close)."""
     episode = Episode(resolve_scenario(scenario), EpisodeConfig(seed=seed))
     clock = time.perf_counter
     start, cpu = clock(), time.thread_time()
     if out is None:
         episode.run(duration)
-        return clock() - start, time.thread_time() - cpu, 0.0
+        return clock() - start, time.thread_time() - cpu, 0.0, 0.0
     recorder = Recorder(out, **recorder_args).attach(episode)
-    own = [clock() - start]
+    fixed = clock() - start
+    own = [fixed]
 
     def timed(ep: Episode) -> None:
         t0 = clock()
@@ -57,7 +58,7 @@ def run_once(scenario: str, duration: float, seed: int, out: Path | None,
     episode.observers.remove(timed)
     recorder.close()
     end = clock()
-    return end - start, time.thread_time() - cpu, own[0] + end - t0
+    return end - start, time.thread_time() - cpu, own[0] + end - t0, fixed + end - t0
 
 
 def _load() -> str:
@@ -77,7 +78,7 @@ def main() -> None:
     args = parser.parse_args()
     recorder_args = {r: getattr(args, r) for r in RATES if getattr(args, r) is not None}
     load_before = _load()
-    runs: dict[bool, list[tuple[float, float, float]]] = {False: [], True: []}
+    runs: dict[bool, list[tuple[float, float, float, float]]] = {False: [], True: []}
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "run.rrd"
         for _ in range(args.repeats):
@@ -103,10 +104,13 @@ def main() -> None:
               f"({1e6 * (r_best - p_best) / ticks:.1f} us/tick), "
               f"{100 * (r_med / p_med - 1):.1f} % median")
     own_best, own_med = figures(True, 2)
+    fixed_best, fixed_med = figures(True, 3)
     plain_best = figures(False, 0)[0]
     print(f"  in the recorder itself: {1e6 * own_best / ticks:.1f} us/tick best "
           f"({100 * own_best / plain_best:.1f} % of the plain run), "
-          f"{1e6 * own_med / ticks:.1f} us/tick median; file {size_mb:.1f} MB")
+          f"{1e6 * own_med / ticks:.1f} us/tick median; of which making it, attach() and "
+          f"close(): {1e3 * fixed_best:.1f} ms best, {1e3 * fixed_med:.1f} ms median; "
+          f"file {size_mb:.1f} MB")
 
 
 if __name__ == "__main__":
