@@ -41,6 +41,7 @@ from robots.networks import NETWORK_FILES, load_network
 from robots.radio import Message, Radio
 from vision import CameraModel, Percept, Renderer, SceneBuilder, Vision
 from vision.camera import relative
+from world.lighting import light_level
 from world.physics import ALL_CATEGORIES, CAT_LITTER, CAT_ROBOT, shape_filter
 
 Pose3 = tuple[float, float, float]
@@ -51,15 +52,9 @@ _OPEN = np.ones((2, 2), np.uint8)
 class JohConfig:
     """Joh's camera, behaviour and FD settings (SI units)."""
 
-    camera_hz: float = 5.0
-    """Frames per second while a hand-off is on (from Flo's "dump_start" for
-    `busy_hold_s`, and while a pile is Joh's target until Joh is on it)."""
-    idle_camera_hz: float = 2.0
-    """Frames per second otherwise. The vision costs ~5 ms a frame (benchmarks/
-    vision_speed.py), so the 10 Hz camera of the paper would cap an episode near 20x
-    real time; between frames the tracker predicts with Joh's odometry (ego motion)."""
-    busy_hold_s: float = 10.0
-    """A dump (turn, out, back) takes about 7 s from "dump_start" to "dump_done"."""
+    camera_hz: float = 10.0
+    """Frames per second (the paper's vision system ran at frame rate; between frames the
+    tracker predicts with Joh's odometry: ego motion)."""
     seen_hold_s: float = 0.5
     """Flo counts as seen this long after the last frame that tracked it."""
     ahead_near_m: float = 0.45
@@ -222,9 +217,7 @@ class Joh:
                        "frames": 0, "frames_flo_seen": 0, "bumps": 0}
         mount = self.body.camera
         self.camera = CameraModel(fov=mount.fov, height=mount.height, tilt=mount.tilt)
-        self.busy_every = max(1, int(round(1.0 / (c.camera_hz * dt))))
-        self.idle_every = max(1, int(round(1.0 / (c.idle_camera_hz * dt))))
-        self.frame_every = self.idle_every
+        self.frame_every = max(1, int(round(1.0 / (c.camera_hz * dt))))
         self.vision = Vision(self.camera, vision_rng, frame_dt=self.frame_every * dt)
         self.renderer = Renderer(self.camera, tuple(world.scenario.size), vision_rng)
         self.scenes = SceneBuilder(world)
@@ -274,30 +267,18 @@ class Joh:
         if self.radio is not None:
             for message in self.radio.receive(t):
                 self.hear(message)
-        self._camera_rate()
         if self._ticks % self.frame_every == 0:
             self.look()
         self._ticks += 1
         self._vacuum()
         self.controller.tick(self, t)
 
-    def _camera_rate(self) -> None:
-        """The busy rate during a hand-off, the idle rate otherwise; the tracker's filters
-        are built for one frame interval, so a change of rate restarts it."""
-        s = self.state
-        busy = (s.target is not None and not s.on_pile) \
-            or self.t - s.dump_started_t <= self.config.busy_hold_s
-        every = self.busy_every if busy else self.idle_every
-        if every != self.frame_every:
-            self.frame_every = every
-            self._ticks = 0
-            self.vision.tracker.reset()
-            self.vision.tracker.dt = every * self.dt
-
     def look(self) -> None:
-        """Render a frame from the true camera pose and run the vision on it."""
+        """Render a frame from the true camera pose, under the scenario's light level now,
+        and run the vision on it."""
         scene = self.scenes.scene(self.flo_pose())
-        image = self.renderer.render(scene, tuple(self.body.camera_pose())).image
+        light = light_level(self.world.scenario.lighting, self.t)
+        image = self.renderer.render(scene, tuple(self.body.camera_pose()), light=light).image
         pose = self.camera_odometry_pose()
         state = self.state
         px, py, pth = state.frame_pose

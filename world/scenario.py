@@ -1,4 +1,5 @@
-"""A scenario as plain frozen data: the room, its furniture, doors, people and litter.
+"""A scenario as plain frozen data: the room, its furniture, doors, people, litter and
+lighting.
 
 A `Scenario` is what a scenario file (YAML) says after validation and defaulting, with
 every unit in SI (metres, seconds, radians, kilograms). Loading, validation and the way
@@ -20,6 +21,7 @@ WALLS = ("south", "north", "east", "west")
 east/west walls."""
 
 DISTRIBUTIONS = ("near_walls", "uniform", "clusters")
+INTERPOLATIONS = ("linear", "step")
 ROBOT_NAMES = ("flo", "joh")
 DEFAULT_ROBOT_RADIUS = {"flo": 0.18, "joh": 0.20}
 
@@ -146,6 +148,23 @@ class RadioSpec:
 
 
 @dataclass(frozen=True)
+class Lighting:
+    """The room's light level over time, as Joh's camera sees it: the image's grey levels
+    scale with it (1.0 is the level the vision was calibrated at).
+
+    `schedule` ((time_s, level), ...): points in simulated seconds, strictly increasing
+    in time, each level > 0 and at most 2. Between two points the level follows
+    `interpolate`: `linear` (default) or `step` (each level holds until the next
+    point); before the first point the first level holds, after the last the last.
+    An empty schedule (the default) is 1.0 throughout. `world.lighting.light_level`
+    gives the level at a time.
+    """
+
+    schedule: tuple[tuple[float, float], ...] = ()
+    interpolate: str = "linear"
+
+
+@dataclass(frozen=True)
 class PhysicsParams:
     """Physics settings; the defaults suit a metre-scale room at 100 Hz.
 
@@ -193,3 +212,4 @@ class Scenario:
     piles: PileParams = field(default_factory=PileParams)
     physics: PhysicsParams = field(default_factory=PhysicsParams)
     radio: RadioSpec = field(default_factory=RadioSpec)
+    lighting: Lighting = field(default_factory=Lighting)

@@ -21,10 +21,12 @@ from world.errors import KeyPath, ScenarioError, format_path
 from world.scenario import (
     DEFAULT_ROBOT_RADIUS,
     DISTRIBUTIONS,
+    INTERPOLATIONS,
     ROBOT_NAMES,
     WALLS,
     Door,
     Furniture,
+    Lighting,
     LitterSpec,
     Person,
     PhysicsParams,
@@ -266,6 +268,7 @@ def parse_scenario(doc: Doc, data: Any, default_name: str = "unnamed") -> Scenar
         piles=_piles(doc, top.get("piles"), ("piles",)),
         physics=_physics(doc, top.get("physics"), ("physics",)),
         radio=_radio(doc, top.get("radio"), ("radio",)),
+        lighting=_lighting(doc, top.get("lighting"), ("lighting",)),
     )
     check_geometry(scenario, doc.fail)
     return scenario
@@ -385,6 +388,26 @@ def _radio(doc: Doc, value: Any, path: KeyPath) -> RadioSpec:
         latency_s=doc.number(m.get("latency_s", d.latency_s), path + ("latency_s",),
                              minimum=0),
         loss=doc.number(m.get("loss", d.loss), path + ("loss",), minimum=0, maximum=1),
+    )
+
+
+def _lighting(doc: Doc, value: Any, path: KeyPath) -> Lighting:
+    m = doc.mapping(value, path, _keys(Lighting))
+    points: list[tuple[float, float]] = []
+    for i, point in enumerate(doc.sequence(m.get("schedule"), path + ("schedule",))):
+        p = path + ("schedule", i)
+        if not isinstance(point, list) or len(point) != 2:
+            doc.fail(p, f"expected [time_s, level], got {_kind(point)}")
+        t = doc.number(point[0], p + (0,), minimum=0)
+        level = doc.number(point[1], p + (1,), positive=True, maximum=2)
+        if points and t <= points[-1][0]:
+            doc.fail(p + (0,), f"time {_num(t)} s is not after the previous point's "
+                     f"{_num(points[-1][0])} s")
+        points.append((t, level))
+    return Lighting(
+        schedule=tuple(points),
+        interpolate=doc.string(m.get("interpolate", Lighting.interpolate),
+                               path + ("interpolate",), INTERPOLATIONS),
     )
 
 

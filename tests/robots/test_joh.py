@@ -104,3 +104,18 @@ def test_a_located_pile_is_not_handed_on_to_other_litter() -> None:
     assert joh.state.litter == (2.35, 1.5)
     seen((2.4, 1.45), (2.5, 1.5))
     assert joh.state.litter == (2.4, 1.45)
+
+
+def test_the_camera_sees_the_scenario_lighting_change() -> None:
+    # dimmed from 1.0 to 0.5 over the first two seconds, then held: the frame's carpet
+    # brightness (what the vision normalises by) follows, whatever the level
+    world = _small_world((3.3, 2.5), "lighting: {schedule: [[0, 1.0], [2, 0.5]]}")
+    joh, _ = _joh(world)
+    seen = []
+    for t in (0.0, 1.0, 3.0):
+        joh.t = t
+        joh.look()
+        seen.append(joh.state.percept.segmentation.brightness)
+    assert seen[1] / seen[0] == pytest.approx(0.75, rel=0.03)
+    assert seen[2] / seen[0] == pytest.approx(0.5, rel=0.03)
+    assert joh.state.percept.segmentation.free[-4:].mean() > 0.9   # still carpet ahead

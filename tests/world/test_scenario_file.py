@@ -18,6 +18,7 @@ from world import (
     scenario_to_dict,
 )
 from world.geometry import box_corners
+from world.lighting import light_level
 
 BASE = """\
 name: t
@@ -99,6 +100,17 @@ ERRORS = [
     (14, "name: again", "name", "duplicate key"),
     (14, "physics: {substeps: 0}", "physics.substeps", "at least 1"),
     (14, "piles: {link_distance: -0.1}", "piles.link_distance", "greater than 0"),
+    (14, "lighting: {schedule: [[0, 1.0], [60, 0]]}", "lighting.schedule[1][1]",
+     "greater than 0"),
+    (14, "lighting: {schedule: [[0, 1.0], [60, 2.5]]}", "lighting.schedule[1][1]",
+     "at most 2"),
+    (14, "lighting: {schedule: [[30, 1.0], [30, 0.5]]}", "lighting.schedule[1][0]",
+     "not after the previous point's 30 s"),
+    (14, "lighting: {schedule: [[0, 1.0, 2]]}", "lighting.schedule[0]",
+     "expected [time_s, level]"),
+    (14, "lighting: {schedule: [[-1, 1.0]]}", "lighting.schedule[0][0]", "at least 0"),
+    (14, "lighting: {interpolate: cubic}", "lighting.interpolate", "not one of"),
+    (14, "lighting: {level: 0.5}", "lighting.level", "unknown key"),
 ]
 
 
@@ -180,6 +192,20 @@ def test_open_ended_interval_round_trips_as_null():
     assert scenario_from_dict(d) == s
 
 
+def test_lighting_schedule_gives_the_level_over_time():
+    s = load_scenario_text(BASE + "lighting: {schedule: [[10, 1.0], [70, 0.4], [100, 0.8]]}\n")
+    lighting = s.lighting
+    assert lighting.schedule == ((10.0, 1.0), (70.0, 0.4), (100.0, 0.8))
+    # held before the first point and after the last, linear in between
+    assert [light_level(lighting, t) for t in (0.0, 10.0, 40.0, 70.0, 85.0, 500.0)] == \
+        pytest.approx([1.0, 1.0, 0.7, 0.4, 0.6, 0.8])
+    step = load_scenario_text(BASE + "lighting: {schedule: [[0, 1.0], [60, 0.5]], "
+                              "interpolate: step}\n").lighting
+    assert [light_level(step, t) for t in (0.0, 59.9, 60.0, 90.0)] == [1.0, 1.0, 0.5, 0.5]
+    assert light_level(load_scenario_text(BASE).lighting, 33.0) == 1.0
+    assert scenario_from_dict(scenario_to_dict(s)) == s
+
+
 numbers = st.floats(min_value=-2.0, max_value=8.0, allow_nan=False)
 
 
@@ -207,7 +233,7 @@ junk = st.one_of(st.none(), st.booleans(), st.integers(-5, 5), st.floats(allow_n
 
 @settings(max_examples=200, deadline=None)
 @given(st.sampled_from(["size", "furniture", "litter", "robots", "doors", "people", "piles",
-                        "physics", "name"]), junk)
+                        "physics", "lighting", "name"]), junk)
 def test_junk_values_never_crash(key, value):
     data = {"size": [6.0, 5.0], key: value}
     try:
