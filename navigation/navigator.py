@@ -50,6 +50,9 @@ class NavigatorConfig:
     neighbour_type: str | None = "Forward"
     """The CM type joining neighbouring locations both ways (None: only learnt moves)."""
     neighbour_prior: float = 1.0
+    reconnect_after_m: float = 20.0
+    """A neighbour Forward that was removed (it failed: a person in the way, a door) is
+    made again, if the SOM still joins the two locations, after this much more travel."""
     gwr: GWRParams = field(default_factory=GWRParams)
 
 
@@ -84,6 +87,8 @@ class Navigator:
         self._starts: dict[str, tuple[str | None, tuple[float, float, float] | None]] = {}
         self._to_prune: list[str] = []
         self._connected: set[tuple[int, int]] = set()
+        self._removed_pairs: dict[tuple[int, int], float] = {}
+        """Neighbour pairs whose Forward was removed -> metres travelled then."""
         self.on_instance: list[Callable[[Instance], None]] = []
         self.on_removed: list[Callable[[str], None]] = []
         self.start_poses: dict[str, tuple[float, float, float]] = {}
@@ -164,6 +169,12 @@ class Navigator:
         return pairs
 
     def _connect_neighbours(self) -> None:
+        travelled = self.sample_count * self.config.sample_spacing_m
+        due = [pair for pair, when in self._removed_pairs.items()
+               if travelled - when >= self.config.reconnect_after_m]
+        for pair in due:
+            del self._removed_pairs[pair]
+            self._connected.discard(pair)
         pairs = self.neighbour_pairs() - self._connected
         cm_type, names = self.config.neighbour_type, self.locations.names
         for a, b in sorted(pairs):
@@ -212,7 +223,13 @@ class Navigator:
             return
         pending, self._to_prune = self._to_prune, []
         for cm in pending:
+            instance = self.registry.instances.get(cm)
             if self.registry.prune(cm):
+                assert instance is not None
+                if instance.cm_type == self.config.neighbour_type:
+                    a, b = sorted((self.locations.index(instance.start),
+                                   self.locations.index(instance.created_for)))
+                    self._removed_pairs[(a, b)] = self.sample_count * self.config.sample_spacing_m
                 for callback in self.on_removed:
                     callback(cm)
 

@@ -87,7 +87,6 @@ class NavigatingFlo(Flo):
         self._nav_rng = nav_rng
         self._navigator_config = navigator_config or NavigatorConfig(
             contact_elements=(0, 1, 2), landmarks=LANDMARKS,
-            instance_preconditions={"Follow": ("ObstacleOnLeft",)},
             instance_types=("Forward", "Follow"))
         self._encoder_std = noise.encoder_std
         super().__init__(space, pose, rng, trace, noise, params, network_file=NAV_NETWORK,

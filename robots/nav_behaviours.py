@@ -127,7 +127,9 @@ class ForwardTo(_Timed):
 
 
 class FollowTo(_Timed):
-    """Follow the wall on the left to the location this instance is correlated with."""
+    """Follow the wall on the left to the location this instance is correlated with;
+    with no wall on the left at the start, first turn left and close in until one is felt
+    (an instance's only preconditions are its location and Navigating)."""
 
     def __init__(self, name: str) -> None:
         self.name = name
@@ -140,6 +142,7 @@ class FollowTo(_Timed):
         self.start_clock(robot, distance / 0.08 * 2.0 + 20.0)
         self.follow.initialise(robot)
         self.turning: float | None = None
+        self.found = False
 
     def done(self, robot: NavigatingFlo) -> Status | None:
         return Status.SUCCESS if robot.arrived(self.location) else None
@@ -158,6 +161,10 @@ class FollowTo(_Timed):
                 robot.body.wall.reset()
             drive.command_unicycle(-0.02, -1.2)
             return Status.RUNNING
+        if not robot.body.wall.estimate.seen and not self.found:
+            drive.command_unicycle(0.12, 0.5)   # arc left toward a wall
+            return Status.RUNNING
+        self.found = True
         self.follow.update(robot, dt)           # Follow's own stall check is ours too
         return Status.RUNNING
 
