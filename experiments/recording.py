@@ -327,7 +327,7 @@ class Recorder:
                  camera_every: int = 50, batch: int | None = None,
                  application_id: str = "abba") -> None:
         if batch is None:  # a file is read at the end; a viewer wants to follow along
-            batch = 100 if spawn else 5000
+            batch = 100 if spawn else 10000
         rates = (every, lab_every, litter_every, piles_every, camera_every, batch)
         if min(rates) < 1:
             raise ValueError("every, lab_every, litter_every, piles_every, camera_every and "

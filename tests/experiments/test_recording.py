@@ -366,7 +366,8 @@ def camera_recorded(tmp_path_factory):
     # operator run from the first frame, so the litter overlay has something to show
     x, y, th = joh.odometry_pose()
     joh.set_target((x + np.cos(th), y + np.sin(th)), -1)
-    every = Recorder(folder / "every.rrd", every=5, camera_every=1).attach(episode)
+    # many sends (every 60 ticks) for the one, a single send at the end for the other
+    every = Recorder(folder / "every.rrd", every=5, camera_every=1, batch=60).attach(episode)
     default = Recorder(folder / "default.rrd", every=5).attach(episode)
     truth = CameraTruth(joh)
     episode.observers.append(truth)
@@ -460,3 +461,25 @@ def test_no_camera_when_joh_is_parked(recorded):
     path, _, _, entities = recorded
     assert not any(e.startswith("/joh/camera") for e in entities)
     assert "Joh's camera" not in blueprint_layout(path)[0]
+
+
+def test_small_batches_give_the_same_recording(recorded, tmp_path):
+    """Many sends (every 137 ticks) make the same rows as one send at the end."""
+    _, _, _, whole = recorded
+    record(tmp_path / "batched.rrd", litter_every=LITTER_EVERY, batch=137)
+    parts = load(tmp_path / "batched.rrd")
+    for path, component in [("/flo/activation", "Scalars:scalars"),
+                            ("/flo/confidence", "Scalars:scalars"),
+                            ("/flo/network", "GraphNodes:colors"),
+                            ("/flo/network", "GraphNodes:node_ids"),
+                            ("/flo/network", "GraphNodes:labels"),
+                            ("/flo/network", "GraphEdges:edges"),
+                            ("/lab/flo/body", "Ellipses2D:centers"),
+                            ("/lab/flo/whiskers", "LineStrips2D:colors"),
+                            ("/lab/flo/wall_estimate", "LineStrips2D:strips"),
+                            ("/lab/litter", "Points2D:positions"),
+                            ("/events/flo", "TextLog:text")]:
+        # repr: exact floats, and NaN (an FD that gave nothing yet) equal to NaN
+        assert repr(rows(parts[path], component)) == repr(rows(whole[path], component)), \
+            (path, component)
+    assert len(rows(parts["/flo/network"], "GraphNodes:colors")) > 1000
