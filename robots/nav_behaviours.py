@@ -127,9 +127,10 @@ class ForwardTo(_Timed):
 
 
 class FollowTo(_Timed):
-    """Follow the wall on the left to the location this instance is correlated with;
-    with no wall on the left at the start, first turn left and close in until one is felt
-    (an instance's only preconditions are its location and Navigating)."""
+    """Follow the wall on the left to the location this instance is correlated with.
+    An instance's only preconditions are its location and Navigating, so with no wall on
+    the left at the start it first turns to the heading the learnt Follow run started
+    with (the wall was on the left then) and bears left until the whiskers feel it."""
 
     def __init__(self, name: str) -> None:
         self.name = name
@@ -142,7 +143,10 @@ class FollowTo(_Timed):
         self.start_clock(robot, distance / 0.08 * 2.0 + 20.0)
         self.follow.initialise(robot)
         self.turning: float | None = None
-        self.found = False
+        self.found = robot.body.wall.estimate.seen
+        pose = robot.navigator.start_poses.get(self.name)
+        self.heading = pose[2] if pose is not None else robot.body.drive.odometry_pose.theta
+        self.aligned = self.found
 
     def done(self, robot: NavigatingFlo) -> Status | None:
         return Status.SUCCESS if robot.arrived(self.location) else None
@@ -162,7 +166,12 @@ class FollowTo(_Timed):
             drive.command_unicycle(-0.02, -1.2)
             return Status.RUNNING
         if not robot.body.wall.estimate.seen and not self.found:
-            drive.command_unicycle(0.12, 0.5)   # arc left toward a wall
+            error = wrap(self.heading - theta)
+            if not self.aligned and abs(error) > 0.15:
+                drive.command_unicycle(0.0, 1.0 if error > 0 else -1.0)
+            else:
+                self.aligned = True
+                drive.command_unicycle(0.12, 0.35)   # bear left toward the wall
             return Status.RUNNING
         self.found = True
         self.follow.update(robot, dt)           # Follow's own stall check is ours too
