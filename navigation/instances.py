@@ -15,7 +15,8 @@ nodes share a topological edge: states the robot passed through in one move. The
 initial correlation is lower (`neighbour_prior`): one failed run removes them.
 
 An instance's name is `TYPE@A>B`: its type, its start location and the location it was
-created for. Its initial correlation with B stands for the run that created it
+created for. Its initial correlation with B (and with each landmark FD the run made
+true) stands for the run that created it
 (`prior_strength` pseudo-counts, spec section 2), so with the default N0 = 4 two failed
 runs bring it under the correlation threshold (0.64 after one, 0.38 after two).
 """
@@ -49,13 +50,15 @@ def instance_name(cm_type: str, start: str, end: str) -> str:
 
 
 def instance_spec(instance: Instance, extra_preconditions: tuple[str, ...],
-                  landmarks: tuple[str, ...], prior: float = 1.0) -> ModuleSpec:
+                  landmarks: tuple[str, ...], prior: float = 1.0,
+                  seen: tuple[str, ...] = ()) -> ModuleSpec:
     """The module an instance adds: pre A (and Navigating and what its type needs), a
     learned correlation with B, tracking B and the landmark FDs."""
     pre = (Literal(instance.start), Literal(NAVIGATING),
            *(Literal.parse(p) for p in extra_preconditions))
     return ModuleSpec(name=instance.name, preconditions=pre,
-                      correlations=((instance.created_for, prior),),
+                      correlations=((instance.created_for, prior),
+                                    *((m, prior) for m in seen if m in landmarks)),
                       track=(instance.created_for, *landmarks))
 
 
@@ -82,9 +85,11 @@ class InstanceRegistry:
         instance = self.instances.get(cm)
         return instance.cm_type if instance else cm
 
-    def learn_move(self, cm: str, start: str, end: str, prior: float = 1.0) -> Instance | None:
+    def learn_move(self, cm: str, start: str, end: str, prior: float = 1.0,
+                   landmarks_seen: tuple[str, ...] = ()) -> Instance | None:
         """`cm` took the robot from `start` to `end` (or, with a `prior` below 1, is
-        thought to): the new instance, if there is none."""
+        thought to), making `landmarks_seen` true on the way: the new instance, if there is
+        none, with that run as its prior for each."""
         if start == end:
             return None
         cm_type = self.type_of(cm)
@@ -93,7 +98,8 @@ class InstanceRegistry:
             return None
         instance = Instance(name, cm_type, start, end)
         extra = self.extra_preconditions.get(cm_type, ())
-        self.network.add_module(instance_spec(instance, extra, self.landmarks, prior))
+        self.network.add_module(instance_spec(instance, extra, self.landmarks, prior,
+                                              landmarks_seen))
         self.instances[name] = instance
         self.created += 1
         return instance
@@ -109,11 +115,15 @@ class InstanceRegistry:
         return best, candidates[best]
 
     def prune(self, cm: str) -> bool:
-        """Remove instance `cm` if it is correlated with no FD any more (|corr| <= R)."""
+        """Remove instance `cm` if it is correlated with no location FD any more
+        (corr <= R for every location). Our reading of "correlated with no FD": an
+        instance exists to lead somewhere; a Forward that now only ever bumps into a corner
+        (its Corner correlation high, its location's gone) leads nowhere."""
         if cm not in self.instances:
             return False
         threshold = self.network.params.correlation_threshold
-        if any(abs(v) > threshold for v in self.network.correlations_of(cm).values()):
+        if any(v > threshold for c, v in self.network.correlations_of(cm).items()
+               if c.startswith("At:")):
             return False
         if self.network.active == cm:
             return False

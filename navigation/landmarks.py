@@ -7,9 +7,13 @@ coordinates of the location FD's associated SOM node to a position between the c
 odometry reading and the SOM coordinates. The actual position depends on the confidence
 of the location FD's condition and the current error bounds on the odometry readings."
 
-Here the error bounds are variances. Odometry's grow with travel (encoder noise on each
-wheel, and heading error turning into position error); a node inherits the odometry
-variance it was created with. At a landmark (the rising edge of a landmark FD) the two
+Here the error bounds are standard deviations, fused as variances. Odometry's grow with
+travel: the heading's by `heading_drift_per_m` per metre and a fraction of every turn
+(encoder noise, but mostly what encoders cannot see: a bump that turns the robot), the
+position's by the heading bound times the distance plus `position_drift_per_m`. A node
+inherits the bounds odometry had when it was created. A correction is made only against
+a node learnt with a clearly tighter bound than odometry has now (`min_ratio`): a node
+just made from the current drift would only confirm it. At a landmark (the rising edge of a landmark FD) the two
 positions are fused as two estimates of one point: odometry moves by
 `w = C * var_odo / (var_odo + var_node)` of the gap, the node by
 `C * var_node / (var_odo + var_node)` of it (C: the location FD's confidence), and both
@@ -54,20 +58,24 @@ class LandmarkCorrector:
     """Keeps odometry's error bounds and corrects odometry and nodes at landmarks."""
 
     def __init__(self, navigator: Navigator, landmarks: tuple[str, ...], encoder_std: float,
-                 wheel_base: float = 0.30, wall_seen: str = "wall_seen",
-                 wall_alpha: str = "wall_alpha", heading_every_m: float = 0.5,
-                 max_heading_error_rad: float = math.radians(15.0)) -> None:
+                 wall_seen: str = "wall_seen", wall_alpha: str = "wall_alpha",
+                 heading_every_m: float = 0.5, max_heading_error_rad: float = math.radians(15.0),
+                 heading_drift_per_m: float = math.radians(0.5), min_ratio: float = 1.5,
+                 straight_alpha_rad: float = math.radians(6.0)) -> None:
         self.navigator = navigator
         self.landmarks = landmarks
         self.encoder_std = max(encoder_std, 1e-4)
-        self.wheel_base = wheel_base
+        self.heading_drift_per_m = heading_drift_per_m
+        self.position_drift_per_m = 0.5 * self.encoder_std
+        self.min_ratio = min_ratio
+        self.straight_alpha = straight_alpha_rad
         sensing = navigator.layout.sensing
         self._seen = SENSING + sensing.index(wall_seen) if wall_seen in sensing else None
         self._alpha = SENSING + sensing.index(wall_alpha) if wall_alpha in sensing else None
         self.heading_every_m = heading_every_m
         self.max_heading_error = max_heading_error_rad
-        self.var_xy = 1e-4
-        self.var_theta = 1e-5
+        self.sd_xy = 0.01
+        self.sd_theta = math.radians(0.5)
         self.node_var_xy = np.zeros(0)
         self.node_var_theta = np.zeros(0)
         self._was_true = dict.fromkeys(landmarks, False)
@@ -76,10 +84,17 @@ class LandmarkCorrector:
 
     def advance(self, ds: float, dtheta: float) -> None:
         """Grow the error bounds by one odometry increment."""
-        wheel = (self.encoder_std * abs(ds)) ** 2
-        self.var_theta += 2.0 * wheel / self.wheel_base ** 2 + (self.encoder_std * dtheta) ** 2
-        self.var_xy += wheel + self.var_theta * ds * ds
+        self.sd_theta += self.heading_drift_per_m * abs(ds) + self.encoder_std * abs(dtheta)
+        self.sd_xy += (self.sd_theta + self.position_drift_per_m) * abs(ds)
         self._since_heading_m += abs(ds)
+
+    @property
+    def var_xy(self) -> float:
+        return self.sd_xy ** 2
+
+    @property
+    def var_theta(self) -> float:
+        return self.sd_theta ** 2
 
     def update(self, pose: tuple[float, float, float], confidences: dict[str, float],
                wall_seen: bool, wall_alpha: float) -> tuple[float, float, float] | None:
@@ -100,7 +115,8 @@ class LandmarkCorrector:
             if self._shares_cm(landmark, nav.current):
                 x, y = self._fuse_position(landmark, x, y)
                 changed = True
-        if wall_seen and self._since_heading_m >= self.heading_every_m:
+        if wall_seen and abs(wall_alpha) < self.straight_alpha and \
+                self._since_heading_m >= self.heading_every_m:
             new_theta = self._fuse_heading(theta, wall_alpha)
             if new_theta is not None:
                 theta, changed = new_theta, True
@@ -129,12 +145,14 @@ class LandmarkCorrector:
         node = nav.som.nodes[k].copy()
         c = nav.current_confidence
         v_o, v_n = self.var_xy, self.node_var_xy[k]
+        if v_o < self.min_ratio ** 2 * v_n:
+            return x, y
         w_o, w_n = c * v_o / (v_o + v_n), c * v_n / (v_o + v_n)
         gx, gy = node[X] - x, node[Y] - y
         node[X] -= w_n * gx
         node[Y] -= w_n * gy
         nav.som.move_node(k, node)
-        self.var_xy *= 1.0 - w_o
+        self.sd_xy *= math.sqrt(1.0 - w_o)
         self.node_var_xy[k] *= 1.0 - w_n
         self.corrections.append(Correction("position", landmark, nav.current or "",
                                            w_o * math.hypot(gx, gy)))
@@ -146,15 +164,17 @@ class LandmarkCorrector:
             return None
         k = nav.current_node
         node = nav.som.nodes[k]
-        if node[self._seen] < 0.9:
+        if node[self._seen] < 0.9 or abs(node[self._alpha]) > self.straight_alpha:
+            return None
+        v_o, v_n = self.var_theta, self.node_var_theta[k]
+        if v_o < self.min_ratio ** 2 * v_n:
             return None
         error = _wrap(theta + alpha - (heading_of(node) + node[self._alpha]))
         if abs(error) > self.max_heading_error:
             return None
         self._since_heading_m = 0.0
         c = nav.current_confidence
-        v_o, v_n = self.var_theta, self.node_var_theta[k]
         w_o = c * v_o / (v_o + v_n)
-        self.var_theta *= 1.0 - w_o
+        self.sd_theta *= math.sqrt(1.0 - w_o)
         self.corrections.append(Correction("heading", "wall", nav.current or "", -w_o * error))
         return theta - w_o * error

@@ -86,6 +86,7 @@ class Navigator:
         self.learning = True
         self._starts: dict[str, tuple[str | None, tuple[float, float, float] | None]] = {}
         self._to_prune: list[str] = []
+        self._landmarks_at_start: dict[str, set[str]] = {}
         self._connected: set[tuple[int, int]] = set()
         self._removed_pairs: dict[tuple[int, int], float] = {}
         """Neighbour pairs whose Forward was removed -> metres travelled then."""
@@ -198,18 +199,20 @@ class Navigator:
             pose = (float(self.state[0]), float(self.state[1]),
                     float(np.arctan2(self.state[3], self.state[2])))
         self._starts[cm] = (here, pose)
+        self._landmarks_at_start[cm] = self._true_landmarks()
 
     def cm_ended(self, cm: str) -> Instance | None:
         """`cm` was deactivated (finished or pre-empted): learn an instance if it moved the
         robot to another location; check it for pruning after the next step."""
         start, pose = self._starts.pop(cm, (None, None))
+        seen = tuple(sorted(self._true_landmarks() - self._landmarks_at_start.pop(cm, set())))
         if cm in self.registry:
             self._to_prune.append(cm)
         end = self.current if self.current_confidence > self._truth else None
         types = self.config.instance_types
         if start is None or end is None or (types is not None and self.registry.type_of(cm) not in types):
             return None
-        instance = self.registry.learn_move(cm, start, end)
+        instance = self.registry.learn_move(cm, start, end, landmarks_seen=seen)
         if instance is not None:
             if pose is not None:
                 self.start_poses[instance.name] = pose
@@ -232,6 +235,10 @@ class Navigator:
                     self._removed_pairs[(a, b)] = self.sample_count * self.config.sample_spacing_m
                 for callback in self.on_removed:
                     callback(cm)
+
+    def _true_landmarks(self) -> set[str]:
+        return {m for m in self.config.landmarks
+                if m in self.network.conditions and self.network.is_true(m)}
 
     @property
     def _truth(self) -> float:
