@@ -13,8 +13,9 @@ travel: the heading's by `heading_drift_per_m` per metre and a fraction of every
 position's by the heading bound times the distance plus `position_drift_per_m`. A node
 inherits the bounds odometry had when it was created. A correction is made only against
 a node learnt with a clearly tighter bound than odometry has now (`min_ratio`): a node
-just made from the current drift would only confirm it. At a landmark (the rising edge of a landmark FD) the two
-positions are fused as two estimates of one point: odometry moves by
+just made from the current drift would only confirm it.
+
+At a landmark (the rising edge of a landmark FD) the two positions are fused as two estimates of one point: odometry moves by
 `w = C * var_odo / (var_odo + var_node)` of the gap, the node by
 `C * var_node / (var_odo + var_node)` of it (C: the location FD's confidence), and both
 variances shrink accordingly.
