@@ -15,7 +15,8 @@ inherits the bounds odometry had when it was created. A correction is made only 
 a node learnt with a clearly tighter bound than odometry has now (`min_ratio`): a node
 just made from the current drift would only confirm it.
 
-At a landmark (the rising edge of a landmark FD) the two positions are fused as two estimates of one point: odometry moves by
+At a landmark (the rising edge of a landmark FD) the two positions are fused as two
+estimates of one point: odometry moves by
 `w = C * var_odo / (var_odo + var_node)` of the gap, the node by
 `C * var_node / (var_odo + var_node)` of it (C: the location FD's confidence), and both
 variances shrink accordingly.
