@@ -57,8 +57,17 @@ def write_map(run: NavRun, out: Path) -> None:
              f"{graph.number_of_edges()} instances")
 
 
+def _recorder(run: NavRun, out: Path | None):
+    """A Rerun recording of the run in `out/map.rrd` (None without `--out`)."""
+    if out is None:
+        return None
+    from experiments.recording_map import MapRecorder
+    return MapRecorder(out / "map.rrd", run)
+
+
 def planning(seed: int, scenario: str | None, out: Path | None = None) -> dict[str, Any]:
     run = NavRun(_scenario(scenario), seed)
+    recorder = _recorder(run, out)
     run.explore(EXPLORE_S)
     figures = _map_figures(run)
     if out is not None:
@@ -70,6 +79,8 @@ def planning(seed: int, scenario: str | None, out: Path | None = None) -> dict[s
         if goal == run.flo.navigator.current:
             continue
         trips.append(run.navigate(goal, TRIP_S))
+    if recorder is not None:
+        recorder.close()
     reached = [t for t in trips if t.reached]
     routed = [t for t in reached if t.shortest_hops]
     near = [t for t in routed if len(t.edges) <= 1.1 * t.shortest_hops]
