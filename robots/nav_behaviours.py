@@ -37,7 +37,7 @@ class Avoider:
         drive = robot.body.drive
         x, y, theta = drive.odometry_pose
         c = robot.nav_config
-        if self.phase == "go" and robot.front_deflection() > robot.config.front_hit_on:
+        if self.phase == "go" and robot.front_deflection() > robot.nav_config.front_hit_on:
             self.phase, self.mark = "back", robot.odometry_distance
         if self.phase == "back":
             if robot.odometry_distance - self.mark >= c.avoid_back_m:
@@ -71,7 +71,7 @@ class _Timed(Behaviour["NavigatingFlo"]):
         """True when this run has timed out or stalled."""
         self.elapsed += dt
         self.stalled_s = self.stalled_s + dt if robot.body.drive.stalled else 0.0
-        return self.elapsed > self.timeout_s or self.stalled_s > robot.config.stall_s
+        return self.elapsed > self.timeout_s or self.stalled_s > robot.nav_config.stall_s
 
     def terminate(self, robot: NavigatingFlo, status: Status) -> None:
         robot.body.drive.stop()
@@ -156,7 +156,7 @@ class FollowTo(_Timed):
         if self.tick_clock(robot, dt):
             return Status.FAILURE
         theta = drive.odometry_pose.theta
-        if self.turning is None and robot.front_deflection() > robot.config.front_hit_on:
+        if self.turning is None and robot.front_deflection() > robot.nav_config.front_hit_on:
             self.turning = theta                # inner corner or obstacle: turn right
         if self.turning is not None:
             if -wrap(theta - self.turning) >= robot.config.reverse_turn_rad \

@@ -1,0 +1,118 @@
+"""What every navigating robot shares: settings, state, and the navigation methods.
+
+A navigating robot has a `navigator` (navigation.Navigator) on its network, a controller,
+an event trace, `nav_config` (NavConfig) and `nav_state` (NavState); `NavigationMixin`
+gives it goals (`go_to`, `stop_navigating`), arrival, the Navigating FD (feature
+detector), an exploration target, and the behaviours of the CM (competence module)
+instances its navigator creates and removes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from navigation.instances import Instance
+from robots.nav_behaviours import FollowTo, ForwardTo
+
+
+@dataclass(frozen=True)
+class NavConfig:
+    """Navigating behaviour settings a robot's instances and exploring share (SI units)."""
+
+    speed: float = 0.22
+    """Forward's cruising speed (m/s)."""
+    arrive_m: float = 0.2
+    explore_step_m: float = 1.2
+    """How far an exploring Forward aims."""
+    explore_open_s: float = 45.0
+    """Timer: seconds of open-floor exploring before a spell of wall following."""
+    follow_s: float = 25.0
+    plan_settle_s: float = 2.0
+    """Navigating turns true this long after a goal is set: the goal's activation has
+    spread through the map before Flo commits to a first move."""
+    avoid_back_m: float = 0.12
+    avoid_turn_rad: float = math.radians(60.0)
+    avoid_clear_m: float = 0.35
+    front_hit_on: float = 0.2
+    """A front contact (whisker deflection, or 1 for a pressed bump) above this is a hit."""
+    stall_s: float = 3.0
+    landmark_correction: bool = False
+    """Off by default: in lab seed 1 over 30 minutes it made odometry worse (4.95 m
+    largest error against 1.26 m without), so it is not yet fit to run under planning."""
+    arrive_margin: float = 0.08
+    """A Forward has arrived when its location's confidence exceeds T by this much."""
+
+
+@dataclass
+class NavState:
+    explore_s: float = 0.0
+    follow_s: float = 0.0
+    goal_set_t: float = math.inf
+
+
+
+
+class NavigationMixin:
+    """Navigation methods for a robot class with the attributes the module docstring names."""
+
+    navigator: Any
+    controller: Any
+    trace: Any
+    nav_config: NavConfig
+    nav_state: NavState
+    truth: float
+    t: float
+    name: str
+    body: Any
+
+    # ---- instances come and go with their behaviours
+    def _add_instance(self, instance: Instance) -> None:
+        behaviour = FollowTo(instance.name) if instance.cm_type == "Follow" else ForwardTo(instance.name)
+        self.controller.behaviours[instance.name] = behaviour
+        self.trace.record(self.t, self.name, "instance_created", cm=instance.name)
+
+    def _remove_instance(self, name: str) -> None:
+        self.controller.behaviours.pop(name, None)
+        self.trace.record(self.t, self.name, "instance_removed", cm=name)
+
+    def navigating(self) -> float:
+        """The Navigating FD: a goal set at least `plan_settle_s` ago."""
+        settled = self.t - self.nav_state.goal_set_t >= self.nav_config.plan_settle_s
+        return 1.0 if self.navigator.goal is not None and settled else 0.0
+
+    # ---- goals
+    def go_to(self, location: str) -> None:
+        self.navigator.set_goal(location)
+        self.nav_state.goal_set_t = self.t
+
+    def stop_navigating(self) -> None:
+        self.navigator.clear_goal()
+        self.nav_state.goal_set_t = math.inf
+
+    def arrived(self, location: str) -> bool:
+        """The location FD is clearly the winner (not just across the border)."""
+        nav = self.navigator
+        return nav.current == location and \
+            nav.current_confidence > self.truth + self.nav_config.arrive_margin
+
+    def exploration_target(self) -> tuple[float, float]:
+        """A point `explore_step_m` ahead-ish in the direction with the fewest stored
+        samples within 0.6 m of it (the least known), from odometry."""
+        x, y, theta = self.body.drive.odometry_pose
+        step = self.nav_config.explore_step_m
+        angles = theta + np.linspace(-math.pi, math.pi, 12, endpoint=False)
+        points = np.stack([x + step * np.cos(angles), y + step * np.sin(angles)], axis=1)
+        samples = self.navigator.samples[:, :2]
+        if len(samples):
+            d = np.hypot(samples[:, None, 0] - points[None, :, 0],
+                         samples[:, None, 1] - points[None, :, 1])
+            known = (d < 0.6).sum(axis=0).astype(float)
+        else:
+            known = np.zeros(len(points))
+        known += self.navigator.rng.uniform(0.0, 0.5, len(points))   # break ties
+        k = int(np.argmin(known))
+        return float(points[k, 0]), float(points[k, 1])
