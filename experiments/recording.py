@@ -52,9 +52,13 @@ ticks, as a few entities with many instances (Rerun's cost is per entity and sen
 events, graph rows and active-CM marks are buffered the same way; only doors and piles
 are `rr.log`ged as they change. On most ticks nothing is due and the recorder returns
 after one comparison. Measured with `benchmarks/recording_overhead.py` (`lab`, Flo
-active, 400 litter, `every=5`, 2 cores shared with other work, best of 7): the recorder
-itself costs ~7 us a tick (was ~14 us), and the run 14-17 % more wall time (was 28-37 %):
-60 s simulated 0.31 -> 0.36 s, 600 s 3.0 -> 3.4 s.
+active, 400 litter, `every=5`, seed 1; 2 cores shared with other work, load 0.5-1):
+600 s simulated 3.07 -> 3.51 s (+14 %), the recorder itself ~6.7 us a tick; 60 s
+0.32-0.34 -> 0.39-0.41 s (+17-26 % best of 7-9; ~17 ms of it making the recorder,
+`attach` and `close`), ~9.5 us a tick. The code before these figures: +28-31 % and
+~13-14.5 us a tick at 60 s. Rerun's own threads take ~0.8 us a tick of CPU (the
+batcher's settings change nothing: columns bypass it). Under load the wall figures
+scatter; the main thread's CPU time gives +15-20 % (before: +24-28 %).
 """
 
 from __future__ import annotations
