@@ -254,12 +254,16 @@ class CameraTrack:
 
     @classmethod
     def of(cls, robot: Any, every: int) -> CameraTrack | None:
-        """A track if `robot` has a camera and vision (Joh parked in `lab` has neither)."""
-        vision = getattr(robot, "vision", None)
-        if not hasattr(robot, "last_image") or vision is None or not hasattr(robot, "state"):
-            return None
-        if not all(hasattr(vision, a) for a in ("freespace", "tracker")):
-            return None
+        """A track if `robot` has a camera and the vision this track reads (Joh parked in
+        `lab` has neither); None otherwise, so a change there costs the camera view only."""
+        needs = {"": ("last_image", "state", "vision"), "vision": ("freespace", "tracker"),
+                 "vision.freespace": ("grid", "masked"), "vision.tracker": ("points", "matched")}
+        for owner, names in needs.items():
+            obj = robot
+            for part in filter(None, owner.split(".")):
+                obj = getattr(obj, part, None)
+            if obj is None or not all(hasattr(obj, n) for n in names):
+                return None
         return cls(robot, every)
 
     def view(self) -> rrb.Spatial2DView:
