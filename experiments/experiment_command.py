@@ -24,6 +24,7 @@ EXPERIMENTS: dict[str, str] = {
     "contingency": "experiments.navigation:contingency",
     "shortcut": "experiments.navigation:shortcut",
     "odometry": "experiments.navigation:odometry",
+    "rendezvous": "experiments.navigation:rendezvous",
 }
 
 

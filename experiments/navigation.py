@@ -26,7 +26,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from experiments.navigation_run import NavRun, Trip
+from experiments.navigation_run import NavRun, PairRun, Trip
 from robots.drive import DriveNoise
 from robots.flo_navigation import NavFloConfig
 
@@ -200,3 +200,98 @@ def odometry(seed: int, scenario: str | None, out: Path | None = None,
             "final_error_with_m": round(series["with"][-1][1], 3),
             "final_error_without_m": round(series["without"][-1][1], 3),
             "corrections": corrections, "duration_s": duration_s}
+
+
+class Dock:
+    """After the rendezvous location is reached: drive to the labelled point (odometry)
+    with Forward's obstacle avoidance, the robot's network paused. The location FDs are
+    about 1 m across; this last step, outside the network, brings a robot within 0.5 m.
+    An observer of the run (called every tick)."""
+
+    def __init__(self, robot: Any, label: str, within_m: float = 0.15) -> None:
+        from robots.nav_behaviours import Avoider
+        self.robot, self.point, self.within = robot, robot.navigator.label_points[label], within_m
+        self.avoider = Avoider()
+        self.finished = False
+        robot.controller.paused = True
+
+    def __call__(self, run: Any) -> None:
+        if self.finished:
+            return
+        x, y, _ = self.robot.body.drive.odometry_pose
+        if math.hypot(self.point[0] - x, self.point[1] - y) <= self.within:
+            self.robot.body.drive.stop()
+            self.finished = True
+            return
+        self.avoider.steer(self.robot, self.point, 0.12)
+
+    def done(self) -> bool:
+        return self.finished
+
+
+def rendezvous(seed: int, scenario: str | None, out: Path | None = None) -> dict[str, Any]:
+    """Flo and Joh explore; the first time Joh sees Flo it asks Flo (radio) to label its
+    current location, and labels its own; after more exploring, a rendezvous request
+    carrying only the label sends each to its own location with that label."""
+    run = PairRun(_scenario(scenario), seed)
+    flo, joh, radio = run.flo, run.joh, run.radio
+    label = "L"
+    where: dict[str, tuple[float, float]] = {}
+
+    def labelling(r: PairRun) -> None:
+        for message in radio.receive(r.t):
+            if message.kind == "label" and message.sender == "joh" and flo.navigator.label_current(
+                    message.payload["label"]):
+                x, y, _ = flo.body.drive.true_pose
+                where["flo"] = (x, y)
+                r.trace.record(r.t, "flo", "labelled", label=label, location=flo.navigator.labels[label])
+        if "joh" not in where and joh.sees_flo() and joh.navigator.current is not None \
+                and flo.navigator.current is not None and r.t > 60.0:
+            joh.navigator.label_current(label)
+            where["joh"] = joh.true_xy()
+            where["t"] = (r.t, 0.0)
+            radio.send(r.t, "joh", "label", label=label)
+            r.trace.record(r.t, "joh", "labelled", label=label, location=joh.navigator.labels[label])
+
+    run.observers.append(labelling)
+    run.run(EXPLORE_S)
+    if "joh" not in where:
+        run.run(EXPLORE_S, until=lambda: "joh" in where)
+    run.run(2.0)                      # the request's latency
+    if "flo" not in where or "joh" not in where:
+        return {"reached": {"flo": False, "joh": False}, "final_distance_m": None,
+                "labelled": False, "note": "Joh never saw Flo while both knew where they were"}
+    run.run(120.0)                    # go on exploring: they drift apart
+    apart = math.hypot(*(np.subtract(flo.body.drive.true_pose[:2], joh.true_xy())))
+    for robot in (flo, joh):
+        robot.navigator.goal_for_label(label)
+        robot.nav_state.goal_set_t = run.t
+    t0 = run.t
+    arrived = {"flo": False, "joh": False}
+
+    def both() -> bool:
+        for name, robot in (("flo", flo), ("joh", joh)):
+            if not arrived[name] and robot.navigator.at_goal():
+                arrived[name] = True
+                robot.stop_navigating()
+        return all(arrived.values())
+
+    run.run(300.0, until=both)
+    at_location = {"flo": flo.body.drive.true_pose[:2], "joh": joh.true_xy()}
+    time_to_locations = run.t - t0
+    # the last half metre: each drives to where it stood when labelled (its own odometry)
+    docks = {"flo": Dock(flo, label), "joh": Dock(joh, label)}
+    run.observers.extend(docks.values())
+    run.run(30.0, until=lambda: all(d.done() for d in docks.values()))
+    final = {"flo": flo.body.drive.true_pose[:2], "joh": joh.true_xy()}
+    for robot in (flo, joh):
+        robot.body.drive.stop()
+    return {"reached": arrived,
+            "final_distance_m": {n: round(math.hypot(*np.subtract(final[n], where[n])), 3)
+                                 for n in ("flo", "joh")},
+            "distance_at_location_m": {n: round(math.hypot(*np.subtract(at_location[n], where[n])), 3)
+                                       for n in ("flo", "joh")},
+            "time_to_locations_s": round(time_to_locations, 1),
+            "labelled_at_s": round(where["t"][0], 1), "apart_before_m": round(apart, 2),
+            "time_to_rendezvous_s": round(run.t - t0, 1),
+            "locations": {"flo": len(flo.navigator.locations), "joh": len(joh.navigator.locations)}}

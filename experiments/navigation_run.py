@@ -1,4 +1,4 @@
-"""A navigating Flo in a lab, for the navigation experiments (experiments.navigation).
+"""A navigating Flo (and Joh) in a lab, for the navigation experiments (experiments.navigation).
 
 `NavRun(scenario, seed)` builds the world (without litter: these runs test the map, not
 the brush) and a `robots.flo_navigation.NavigatingFlo`; `explore(s)` lets it explore;
@@ -21,6 +21,8 @@ from abba.trace import EventTrace
 from experiments.scenarios import resolve_scenario
 from robots.drive import DriveNoise
 from robots.flo_navigation import NavFloConfig, NavigatingFlo
+from robots.joh_navigation import NavigatingJoh
+from robots.radio import Radio, RadioParams
 from world import World
 from world.geometry import box_corners
 from world.physics import CAT_FURNITURE, CT_FURNITURE, shape_filter
@@ -133,3 +135,49 @@ class NavRun:
     def true_xy(self) -> tuple[float, float]:
         x, y, _ = self.flo.body.drive.true_pose
         return x, y
+
+
+class PairRun:
+    """The same lab with a navigating Flo and a navigating Joh (rendezvous)."""
+
+    def __init__(self, scenario: str = "lab", seed: int = 1, noise: DriveNoise = NAV_NOISE,
+                 people: bool = False, radio: RadioParams | None = None) -> None:
+        sc = resolve_scenario(scenario)
+        sc = dataclasses.replace(sc, litter=dataclasses.replace(sc.litter, count=0))
+        if not people:
+            sc = dataclasses.replace(sc, people=())
+        assert sc.robots.flo is not None and sc.robots.joh is not None, "needs Flo and Joh"
+        self.scenario = sc
+        seeds = np.random.SeedSequence(seed).spawn(7)
+        self.world = World(sc, np.random.default_rng(seeds[0]))
+        self.trace = EventTrace()
+        self.flo = NavigatingFlo(self.world.space, sc.robots.flo.pose,
+                                 np.random.default_rng(seeds[1]), np.random.default_rng(seeds[2]),
+                                 self.trace, noise)
+        self.joh = NavigatingJoh(self.world, sc.robots.joh.pose, np.random.default_rng(seeds[3]),
+                                 np.random.default_rng(seeds[4]), np.random.default_rng(seeds[5]),
+                                 self.trace, noise, lambda: tuple(self.flo.body.drive.true_pose))
+        self.radio = Radio(radio or RadioParams(0.1, 0.0), np.random.default_rng(seeds[6]))
+        self.observers: list[Callable[[PairRun], None]] = []
+
+    @property
+    def t(self) -> float:
+        return self.world.time_s
+
+    def step(self) -> None:
+        self.flo.before_physics()
+        self.joh.before_physics()
+        self.world.step()
+        t = self.world.time_s
+        self.flo.after_physics(t)
+        self.joh.after_physics(t)
+        for observer in self.observers:
+            observer(self)
+
+    def run(self, seconds: float, until: Callable[[], bool] | None = None) -> bool:
+        ticks = int(round(seconds / self.world.tick_s))
+        for i in range(ticks):
+            self.step()
+            if until is not None and i % 10 == 0 and until():
+                return True
+        return until() if until is not None else False

@@ -96,6 +96,8 @@ class Navigator:
         """Instance -> the odometry pose at the start of the run it was learnt from."""
         self.labels: dict[str, str] = {}
         """Shared label -> this robot's location FD (rendezvous)."""
+        self.label_points: dict[str, tuple[float, float]] = {}
+        """Shared label -> where (odometry x, y) this robot was when it was labelled."""
 
     # ------------------------------------------------------------------ every tick
     def observe(self, x: float, y: float, theta: float, sensing: Sequence[float],
@@ -274,6 +276,8 @@ class Navigator:
         if self.current is None:
             return None
         self.labels[label] = self.current
+        if self.state is not None:
+            self.label_points[label] = (float(self.state[0]), float(self.state[1]))
         return self.current
 
     def goal_for_label(self, label: str) -> str:

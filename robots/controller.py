@@ -59,9 +59,13 @@ class NetworkController(Generic[Robot]):
                                                     for m in network.modules}
         self.confidences: dict[str, float] = {}
         self.listener = listener
+        self.paused = False
+        """While True, `tick()` does nothing: something outside the network drives."""
 
     def tick(self, robot: Robot, t: float) -> None:
         """Sense (FDs), select (network step), act (the active behaviour) for one tick."""
+        if self.paused:
+            return
         self.confidences = self.detectors(robot)
         if self.active is not None:
             finished = self.behaviours[self.active].done(robot)

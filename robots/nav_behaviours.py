@@ -25,8 +25,9 @@ if TYPE_CHECKING:
 
 
 class Avoider:
-    """Local obstacle avoidance on Flo's whiskers: on a front hit, back off, turn right
-    and drive a little before resuming; a close left contact steers right."""
+    """Local obstacle avoidance on the front sensing (Flo's whiskers, Joh's bump and
+    camera): on a front hit, back off, turn right until clear and drive a little before
+    resuming (a new hit on the way starts over); a close left contact steers right."""
 
     def __init__(self) -> None:
         self.phase = "go"
@@ -37,7 +38,8 @@ class Avoider:
         drive = robot.body.drive
         x, y, theta = drive.odometry_pose
         c = robot.nav_config
-        if self.phase == "go" and robot.front_deflection() > robot.nav_config.front_hit_on:
+        hit = robot.front_deflection() > robot.nav_config.front_hit_on
+        if hit and self.phase in ("go", "clear"):
             self.phase, self.mark = "back", robot.odometry_distance
         if self.phase == "back":
             if robot.odometry_distance - self.mark >= c.avoid_back_m:
@@ -45,7 +47,7 @@ class Avoider:
             drive.command_unicycle(-0.12, 0.0)
             return
         if self.phase == "turn":
-            if -wrap(theta - self.heading) >= c.avoid_turn_rad:
+            if -wrap(theta - self.heading) >= c.avoid_turn_rad and not hit:
                 self.phase, self.mark = "clear", robot.odometry_distance
             drive.command_unicycle(0.0, -1.2)
             return

@@ -40,6 +40,8 @@ class NavConfig:
     front_hit_on: float = 0.2
     """A front contact (whisker deflection, or 1 for a pressed bump) above this is a hit."""
     stall_s: float = 3.0
+    free_ahead_min: float = 0.6
+    """Joh: the way ahead counts as blocked when less of the camera's strip is free."""
     landmark_correction: bool = False
     """Off by default: in lab seed 1 over 30 minutes it made odometry worse (4.95 m
     largest error against 1.26 m without), so it is not yet fit to run under planning."""

@@ -227,6 +227,8 @@ class LitterBodies:
 
     def _rows_for(self, body_ids: np.ndarray) -> np.ndarray:
         """Row in the batch read of each particle still in the world, in id order."""
+        if not len(self._sorted_body_ids):      # a scenario without litter
+            return np.zeros(0, dtype=np.intp)
         k = np.searchsorted(self._sorted_body_ids, body_ids)
         k[k >= len(self._sorted_body_ids)] = 0
         match = self._sorted_body_ids[k] == body_ids

@@ -192,3 +192,17 @@ def test_litter_self_collisions_knob(self_collisions):
         assert x1 > 2.11 and x1 - x0 > 0.023  # it hit the second one and pushed it on
     else:
         assert x0 > 2.2 and x1 == 2.1  # it slid straight through
+
+
+def test_a_scenario_without_litter_reads_no_positions():
+    import dataclasses
+
+    import numpy as np
+
+    from experiments.scenarios import resolve_scenario
+    from world import World
+    sc = resolve_scenario("small")
+    sc = dataclasses.replace(sc, litter=dataclasses.replace(sc.litter, count=0))
+    world = World(sc, np.random.default_rng(0))
+    world.step()
+    assert world.litter_positions().shape == (0, 2)
