@@ -157,18 +157,27 @@ def shortcut(seed: int, scenario: str | None) -> dict[str, Any]:
             candidates.append((name, inst.start, target, hops))
     taken = 0
     trials = []
-    for name, _start, target, hops in candidates[:5]:
+    for name, start, target, hops in candidates:
+        if len(trials) == 5:
+            break
         x, y, theta = nav.start_poses[name]
         run.flo.body.drive.place((x, y, theta))
         run.flo.body.wall.reset()
+        nav.current = None                 # a placement, not a move: no hysteresis
         run.run(1.0)
+        if nav.current != start:
+            continue                       # the place no longer reads as the start
+        mark = len(run.trace.events)
         trip = run.navigate(target, TRIP_S)
-        first = trip.edges[0] if trip.edges else (trip.failures[0] if trip.failures else None)
+        chosen = [e["cm"] for e in run.trace.events[mark:]
+                  if e["kind"] == "cm_active" and e["cm"] and "@" in e["cm"]]
+        first = chosen[0] if chosen else None
         took = first == name
         taken += took
         trials.append({"follow": name, "forward_hops": hops, "first_cm": first,
                        "reached": trip.reached})
-    return {"took_shortcut": taken, "trials": len(trials), "detail": trials}
+    return {"took_shortcut": taken, "trials": len(trials), "candidates": len(candidates),
+            "detail": trials}
 
 
 def odometry(seed: int, scenario: str | None, out: Path | None = None,
