@@ -1,0 +1,56 @@
+"""A navigating Flo in the small room: the map grows while it explores, every instance
+starts and ends at locations the map knows, and a goal one link away is reached by
+spreading activation alone."""
+
+from __future__ import annotations
+
+import networkx as nx
+import pytest
+
+from experiments.navigation_run import NavRun
+
+
+@pytest.fixture(scope="module")
+def explored():
+    run = NavRun("small", 2, people=False)
+    run.explore(120.0)
+    return run
+
+
+def test_exploring_grows_locations_and_instances(explored):
+    nav = explored.flo.navigator
+    assert len(nav.locations) >= 4
+    assert len(nav.registry) >= len(nav.locations)          # both ways between neighbours
+    names = set(nav.locations.names)
+    for inst in nav.registry.instances.values():
+        assert inst.start in names and inst.created_for in names and inst.start != inst.created_for
+        assert inst.name in explored.flo.controller.behaviours
+        assert inst.name in explored.flo.network.modules
+    # the network holds a condition per location, and the navigator's FDs are among them
+    assert names <= set(explored.flo.network.conditions)
+
+
+def test_learnt_graph_exports_with_coordinates(explored, tmp_path):
+    from experiments.navigation_plots import plot_map, write_graphml
+    g = explored.flo.navigator.graph()
+    write_graphml(g, tmp_path / "map.graphml")
+    plot_map(g, tmp_path / "map.png")
+    back = nx.read_graphml(tmp_path / "map.graphml")
+    assert set(back.nodes) == set(g.nodes)
+    assert back.number_of_edges() == g.number_of_edges()
+    node = next(iter(g.nodes))
+    assert float(back.nodes[node]["x"]) == pytest.approx(g.nodes[node]["x"])
+    assert (tmp_path / "map.png").stat().st_size > 10_000
+
+
+def test_a_neighbouring_goal_is_reached(explored):
+    run = explored
+    nav = run.flo.navigator
+    g = run.learnt_graph()
+    here = nav.current
+    neighbours = sorted(g.successors(here))
+    assert neighbours
+    trip = run.navigate(neighbours[0], 60.0)
+    assert trip.reached
+    assert nav.current == neighbours[0]
+    assert trip.edges and all("@" in e for e in trip.edges)
