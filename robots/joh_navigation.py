@@ -55,7 +55,7 @@ class NavigatingJoh(NavigationMixin):
         self.dt = dt
         self.t = 0.0
         self.odometry_distance = 0.0
-        self.nav_config = nav_config or NavConfig(front_hit_on=0.5)
+        self.nav_config = nav_config or NavConfig(front_hit_on=0.5, turn_until_clear=True)
         self.nav_state = NavState()
         self.network = load_network(NAV_NETWORK, {"dt": dt * spread_every,
                                                   **(network_params or {})})

@@ -47,7 +47,7 @@ class Avoider:
             drive.command_unicycle(-0.12, 0.0)
             return
         if self.phase == "turn":
-            if -wrap(theta - self.heading) >= c.avoid_turn_rad and not hit:
+            if -wrap(theta - self.heading) >= c.avoid_turn_rad and not (hit and c.turn_until_clear):
                 self.phase, self.mark = "clear", robot.odometry_distance
             drive.command_unicycle(0.0, -1.2)
             return

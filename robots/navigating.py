@@ -40,6 +40,9 @@ class NavConfig:
     front_hit_on: float = 0.2
     """A front contact (whisker deflection, or 1 for a pressed bump) above this is a hit."""
     stall_s: float = 3.0
+    turn_until_clear: bool = False
+    """Avoidance keeps turning while the front still reads a hit (Joh's camera sees the
+    obstacle from afar; Flo's whiskers may touch a wall while it turns in a corner)."""
     free_ahead_min: float = 0.6
     """Joh: the way ahead counts as blocked when less of the camera's strip is free."""
     landmark_correction: bool = False
