@@ -39,7 +39,8 @@ class Avoider:
         x, y, theta = drive.odometry_pose
         c = robot.nav_config
         hit = robot.front_deflection() > robot.nav_config.front_hit_on
-        if hit and self.phase in ("go", "clear"):
+        restart = ("go", "clear") if c.turn_until_clear else ("go",)
+        if hit and self.phase in restart:
             self.phase, self.mark = "back", robot.odometry_distance
         if self.phase == "back":
             if robot.odometry_distance - self.mark >= c.avoid_back_m:

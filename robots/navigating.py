@@ -41,8 +41,10 @@ class NavConfig:
     """A front contact (whisker deflection, or 1 for a pressed bump) above this is a hit."""
     stall_s: float = 3.0
     turn_until_clear: bool = False
-    """Avoidance keeps turning while the front still reads a hit (Joh's camera sees the
-    obstacle from afar; Flo's whiskers may touch a wall while it turns in a corner)."""
+    """Avoidance keeps turning while the front still reads a hit and starts over on a hit
+    while clearing (Joh: its camera sees the obstacle from afar and it would otherwise
+    grind along furniture); Flo's whiskers touch walls while it turns in corners, and it
+    turns its fixed angle (lab planning seed 1: 7 of 20 goals with, 18 of 20 without)."""
     free_ahead_min: float = 0.6
     """Joh: the way ahead counts as blocked when less of the camera's strip is free."""
     landmark_correction: bool = False
