@@ -7,9 +7,9 @@ figures; none reads ground truth to decide anything, only to measure.
 - `planning`: explore 10 simulated minutes, then 20 random goal locations one after the
   other: how many are reached, and how many routes are within 10 % of the fewest
   instances (edges) from start to goal in the learnt graph when the goal was set.
-- `contingency`: a learnt Forward A->D with an alternative A->B->D; Flo goes to A, a box
-  is put across A-D, and Flo is sent to D: the failures before it detours, and whether and
-  when it reaches D.
+- `contingency`: a learnt Forward A->D with another route A->B->...->D; Flo goes to A, a
+  box is put across the middle of A-D (as long as leaves the other route open), and Flo
+  is sent to D: the failures of A->D before it detours, and whether and when it reaches D.
 - `shortcut`: for learnt Follow A->C links that also have a route of two or more
   Forward instances, Flo is put back where the Follow run started and sent to C: does it
   take the Follow (one link) rather than the Forward chain?
@@ -98,18 +98,44 @@ def _segment_clearance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     return float(np.hypot(*(a + u * ab - p)))
 
 
-def _detour_triples(run: NavRun) -> list[tuple[str, str, str]]:
-    """(A, B, D): a learnt Forward A->D and Forward A->B, B->D, B well off the line A-D."""
+def _block_length(a: np.ndarray, d: np.ndarray, detour: list[np.ndarray],
+                  clearance: float = 0.3, longest: float = 2.4) -> float:
+    """The longest box across the middle of A-D (up to `longest`) whose ends stay
+    `clearance` away from every segment of the detour (which must stay open)."""
+    mid, along = 0.5 * (a + d), (d - a) / max(np.hypot(*(d - a)), 1e-9)
+    across = np.array([-along[1], along[0]])
+    segments = list(zip(detour[:-1], detour[1:], strict=True))
+    best = 0.0
+    for length in np.arange(0.6, longest + 1e-9, 0.1):
+        ends = [mid + 0.5 * length * across, mid - 0.5 * length * across]
+        probes = [mid + f * (e - mid) for e in ends for f in np.linspace(0.0, 1.0, 6)]
+        if min(_segment_clearance(q, p0, p1) for q in probes for p0, p1 in segments) < clearance:
+            break
+        best = float(length)
+    return best
+
+
+def _detour_triples(run: NavRun) -> list[tuple[str, list[str], str, float]]:
+    """(A, detour, D, block length): a learnt Forward A->D and the shortest other route
+    A -> ... -> D (at most 6 links), with room for a box of at least 0.8 m across the
+    middle of A-D that leaves the detour open."""
     g = run.learnt_graph()
     xy = {n: np.array([d["x"], d["y"]]) for n, d in g.nodes(data=True)}
     out = []
-    for a, d, data in g.edges(data=True):
+    for a, d, data in list(g.edges(data=True)):
         if data["cm_type"] != "Forward" or np.hypot(*(xy[d] - xy[a])) < 0.7:
             continue
-        for b in g.successors(a):
-            if b != d and g.has_edge(b, d) and \
-                    _segment_clearance(xy[b], xy[a], xy[d]) > 0.8:
-                out.append((a, b, d))
+        h = g.copy()
+        h.remove_edge(a, d)
+        try:
+            detour = nx.shortest_path(h, a, d)
+        except nx.NetworkXNoPath:
+            continue
+        if len(detour) > 7:
+            continue
+        length = _block_length(xy[a], xy[d], [xy[n] for n in detour])
+        if length >= 0.8:
+            out.append((a, detour, d, length))
     return out
 
 
@@ -119,20 +145,20 @@ def contingency(seed: int, scenario: str | None) -> dict[str, Any]:
     triples = _detour_triples(run)
     if not triples:
         return {"reached": False, "failures_before_detour": None, "time_to_goal_s": None,
-                "note": "no learnt Forward A->D with a two-step alternative"}
-    a, b, d = triples[int(run.rng.integers(len(triples)))]
+                "note": "no learnt Forward A->D with a detour a box can leave open"}
+    a, detour, d, length = triples[int(run.rng.integers(len(triples)))]
     to_a = run.navigate(a, 300.0)
     nav = run.flo.navigator
     centres = {n: nav.locations.centre(nav.locations.index(n)) for n in (a, d)}
-    run.add_block(centres[a], centres[d])
+    run.add_block(centres[a], centres[d], length=length)
     trip = run.navigate(d, 400.0)
     direct = f"Forward@{a.split(':')[1]}>{d.split(':')[1]}"
     failures = trip.failures.count(direct)
-    detoured = any(not e.startswith(direct) and e.split("@")[1].startswith(a.split(":")[1] + ">")
-                   for e in trip.edges)
+    detoured = trip.reached and direct not in trip.edges
     return {"reached": trip.reached, "failures_before_detour": failures,
             "took_detour": detoured, "time_to_goal_s": trip.time_s if trip.reached else None,
-            "route": [a, b, d], "start_reached": to_a.reached, "edges": trip.edges,
+            "detour": detour, "block_length_m": round(length, 2),
+            "start_reached": to_a.reached, "edges": trip.edges,
             "direct_removed": direct not in nav.registry}
 
 

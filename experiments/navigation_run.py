@@ -50,7 +50,7 @@ class NavRun:
 
     def __init__(self, scenario: str = "lab", seed: int = 1, noise: DriveNoise = NAV_NOISE,
                  config: NavFloConfig | None = None, people: bool = True,
-                 network_params: dict | None = None) -> None:
+                 network_params: dict | None = None, spread_every: int = 5) -> None:
         sc = resolve_scenario(scenario)
         sc = dataclasses.replace(sc, litter=dataclasses.replace(sc.litter, count=0))
         if not people:
@@ -62,7 +62,8 @@ class NavRun:
         assert sc.robots.flo is not None, "the scenario has no Flo"
         self.flo = NavigatingFlo(self.world.space, sc.robots.flo.pose,
                                  np.random.default_rng(flo_seed), np.random.default_rng(nav_seed),
-                                 self.trace, noise, config, network_params=network_params)
+                                 self.trace, noise, config, network_params=network_params,
+                                 spread_every=spread_every)
         self.rng = np.random.default_rng(exp_seed)
         self.observers: list[Callable[[NavRun], None]] = []
 

@@ -33,6 +33,8 @@ class Avoider:
         self.phase = "go"
         self.mark = 0.0
         self.heading = 0.0
+        self.hits = 0
+        """Front hits so far (each one starts an avoidance)."""
 
     def steer(self, robot: NavigatingFlo, target: tuple[float, float], speed: float) -> None:
         drive = robot.body.drive
@@ -42,6 +44,7 @@ class Avoider:
         restart = ("go", "clear") if c.turn_until_clear else ("go",)
         if hit and self.phase in restart:
             self.phase, self.mark = "back", robot.odometry_distance
+            self.hits += 1
         if self.phase == "back":
             if robot.odometry_distance - self.mark >= c.avoid_back_m:
                 self.phase, self.heading = "turn", theta
@@ -123,8 +126,8 @@ class ForwardTo(_Timed):
         return Status.SUCCESS if robot.arrived(self.location) else None
 
     def update(self, robot: NavigatingFlo, dt: float) -> Status:
-        if self.tick_clock(robot, dt):
-            return Status.FAILURE
+        if self.tick_clock(robot, dt) or self.avoider.hits > robot.nav_config.max_hits:
+            return Status.FAILURE          # blocked: let another route take over
         self.avoider.steer(robot, self.target, robot.nav_config.speed)
         return Status.RUNNING
 

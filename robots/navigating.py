@@ -40,6 +40,9 @@ class NavConfig:
     front_hit_on: float = 0.2
     """A front contact (whisker deflection, or 1 for a pressed bump) above this is a hit."""
     stall_s: float = 3.0
+    max_hits: int = 3
+    """A Forward instance that hits something more often than this on one run has failed:
+    the direct way is blocked (paper section 4.1), another route should take over."""
     turn_until_clear: bool = False
     """Avoidance keeps turning while the front still reads a hit and starts over on a hit
     while clearing (Joh: its camera sees the obstacle from afar and it would otherwise
