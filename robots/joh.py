@@ -60,21 +60,34 @@ class JohConfig:
     ahead_near_m: float = 0.45
     ahead_far_m: float = 1.0
     ahead_half_width_m: float = 0.28
-    """The floor strip ahead (camera frame) whose free-space cells make FreeAhead."""
+    """The floor strip ahead (camera frame) whose free-space cells say whether the way
+    ahead is free."""
+    steer_max_rad: float = 0.45
+    steer_directions: int = 13
+    """Steering corridors (the strip's size) along this many directions across the
+    view: GoToPile and a far ServoLitter drive along the free one nearest the goal."""
     free_needed: float = 0.8
     """TrackFlo drives forward only while at least this share of the strip is free."""
-    free_on: float = 0.9
-    free_off: float = 0.7
-    """FreeAhead with hysteresis: it becomes true when the free share of the strip
-    reaches `free_on` and false when it drops below `free_off` (a share hovering about
-    one threshold would flip the FD, and the network, every frame)."""
+    free_on: float = 0.8
+    """A corridor is free when at least this share of its cells is (litter lying about
+    spoils a cell or two)."""
+    detour_m: float = 0.4
+    """AvoidObstacle, once a corridor is free, drives along it this far before handing
+    back (turning back to the goal at once would face the obstacle again)."""
     flo_ignore_m: float = 0.35
     """Cells this close to Flo's tracked position count as free: Flo is what TrackFlo
     keeps its distance from, not an obstacle to turn away from."""
     litter_ignore_m: float = 0.15
-    """Cells this close to a litter detection count as free (litter is not an obstacle)."""
-    track_distance_m: float = 1.2
-    """TrackFlo keeps about this far from Flo (the tracker holds Flo to ~2.5 m)."""
+    litter_small_m: float = 0.15
+    """Cells this close to a litter detection smaller than `litter_small_m` count as free
+    (litter is not an obstacle; a book, litter-coloured but bigger, is)."""
+    contact_block_m: float = 0.2
+    """Cells this close to where a bump met something count as not free."""
+    track_near_m: float = 0.9
+    track_far_m: float = 2.1
+    """TrackFlo keeps Flo between these distances (m, from Joh's centre), turning on the
+    spot in between: Joh stays out in the room, from where it sees Flo go round the
+    walls, instead of chasing it into corners."""
     look_within_m: float = 2.0
     """The interest operator runs only this close to the reported pile."""
     near_pile_m: float = 1.0
@@ -92,12 +105,30 @@ class JohConfig:
     """Then Joh servos onto the reported place itself, blind (the pile may lie where the
     interest operator cannot single it out, against a wall or furniture)."""
     servo_timeout_s: float = 25.0
+    servo_steer_m: float = 0.8
+    servo_straight_m: float = 0.35
+    """Farther than `servo_steer_m` from the litter (or than `servo_straight_m`, after a
+    bump on the way), ServoLitter steers round obstacles."""
     vacuum_s: float = 7.0
+    probe_m: float = 0.12
+    """On the pile, ServoLitter creeps `probe_m` on: a bump there means the pile lies
+    against a wall or furniture (Flo dumps against what it meets), too near for the
+    vacuum, which works only with Joh's centre 0.3 m from them."""
     reject_within_m: float = 0.35
-    against_backoff_m: float = 0.13
+    against_backoff_m: float = 0.115
+    """From the bump (Joh's centre 0.2 m from the obstacle) back to 0.315 m: just past the
+    vacuum's 0.3 m clearance, so the nozzle (0.12 m) reaches 0.195 m from it."""
     backoff_m: float = 0.20
     backoff_turn_rad: float = math.radians(70.0)
     wander_hop_m: float = 0.6
+    flo_speed_mps: float = 0.15
+    flo_lead_max_m: float = 1.0
+    flo_forget_s: float = 60.0
+    """Wander looks where Flo should be: where it was last seen, moved on along its heading
+    at `flo_speed_mps` (Flo sweeps at ~0.15-0.2 m/s) by at most `flo_lead_max_m`, for
+    `flo_forget_s` after it was last seen."""
+    home_m: float = 0.4
+    """Wander goes back to within this of the watch post (Joh's start)."""
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> JohConfig:
@@ -124,8 +155,15 @@ class JohState:
     free_ahead: float = 1.0
     free_left: float = 1.0
     free_right: float = 1.0
-    free: bool = True
-    """FreeAhead, latched with hysteresis."""
+    corridor_free: np.ndarray = field(default_factory=lambda: np.ones(1))
+    """Free share of each steering corridor in the last frame."""
+    wants_forward: bool = False
+    want_heading: float = 0.0
+    """The running behaviour means to drive on, towards this heading (odometry frame; set
+    by the behaviours through `drive_on`)."""
+    blocked: bool = False
+    """Blocked, latched: Joh means to drive on and no corridor near the way it wants is
+    free; AvoidObstacle clears it once it has gone round."""
     bumped: bool = False
     bump_bearing: float = 0.0
     target: tuple[float, float] | None = None
@@ -145,6 +183,12 @@ class JohState:
     """Piles reported while Joh was busy with another: (position, ledger index)."""
     target_index: int = -1
     """The target's entry in the `PileLedger` (-1: none)."""
+    home: tuple[float, float] = (0.0, 0.0)
+    """The watch post: where Joh started (odometry frame)."""
+    obstacle: tuple[float, float] | None = None
+    """Where the bump met the wall or furniture the pile lies against (odometry frame)."""
+    contacts: list[tuple[float, float]] = field(default_factory=list)
+    """Where bumps met something on the way to the current pile (odometry frame)."""
 
 
 def pile_from_announcement(camera_pose: Pose3, flo: tuple[float, float, float],
@@ -211,7 +255,7 @@ class Joh:
         self.dt = dt
         self.t = 0.0
         self.odometry_distance = 0.0
-        self.state = JohState()
+        self.state = JohState(home=(float(pose[0]), float(pose[1])))
         self.ledger = PileLedger()
         self.counts = {"announcements": 0, "announced_while_seen": 0, "piles_located": 0,
                        "frames": 0, "frames_flo_seen": 0, "bumps": 0}
@@ -241,7 +285,40 @@ class Joh:
         strip = ok & (x >= c.ahead_near_m) & (x <= c.ahead_far_m) \
             & (np.abs(y) <= c.ahead_half_width_m) & ~self.vision.freespace.masked.ravel()
         self._cell_floor = np.column_stack([x, y])
+        # corridors Joh's width wide along directions across the view, for steering
+        usable = ok & ~self.vision.freespace.masked.ravel()
+        self._dirs = np.linspace(-c.steer_max_rad, c.steer_max_rad, c.steer_directions)
+        cs, sn = np.cos(self._dirs)[:, None], np.sin(self._dirs)[:, None]
+        along = x[None, :] * cs + y[None, :] * sn
+        across = -x[None, :] * sn + y[None, :] * cs
+        corridors = usable[None, :] & (along >= c.ahead_near_m) & (along <= c.ahead_far_m) \
+            & (np.abs(across) <= c.ahead_half_width_m)
+        self._corridors = corridors.astype(np.float32)
+        self._corridor_cells = np.maximum(corridors.sum(axis=1), 1).astype(np.float32)
         return strip, strip & (y > 0), strip & (y <= 0)
+
+    def steer(self, bearing: float) -> float | None:
+        """A heading to drive on towards a goal at `bearing` (rad, from Joh's heading):
+        the goal's own when it is out of view (turn to it first), else the free corridor
+        nearest to it in the last frame; None when no corridor is free."""
+        c, s = self.config, self.state
+        if abs(bearing) > c.steer_max_rad:
+            return bearing
+        ok = s.corridor_free >= c.free_on
+        if s.contacts:
+            # what bumped Joh on the way blocks the corridors through it, seen or not
+            # (from close up it is below the view)
+            local = relative(self.odometry_pose(), np.array(s.contacts))
+            cs, sn = np.cos(self._dirs)[:, None], np.sin(self._dirs)[:, None]
+            along = local[None, :, 0] * cs + local[None, :, 1] * sn
+            across = -local[None, :, 0] * sn + local[None, :, 1] * cs
+            hit = (along > 0.0) & (along < c.ahead_far_m) \
+                & (np.abs(across) < c.ahead_half_width_m + 0.5 * c.contact_block_m)
+            ok &= ~hit.any(axis=1)
+        free = np.flatnonzero(ok)
+        if not len(free):
+            return None
+        return float(self._dirs[free[np.argmin(np.abs(self._dirs[free] - bearing))]])
 
     # ---- poses
     def odometry_pose(self) -> Pose3:
@@ -252,6 +329,18 @@ class Joh:
         x, y, th = self.odometry_pose()
         f = self.body.camera.forward
         return (x + f * math.cos(th), y + f * math.sin(th), th)
+
+    def flo_expected(self) -> tuple[float, float] | None:
+        """Where Flo should be by now (odometry frame): where it was last seen, moved on
+        along its tracked heading at about its sweeping speed (at most
+        `flo_lead_max_m`); None if Flo was never seen or not for `flo_forget_s`."""
+        s, c = self.state, self.config
+        if s.flo_odometry is None or s.flo is None or self.t - s.flo_seen_t > c.flo_forget_s:
+            return None
+        heading = s.flo[2] + s.flo_frame_pose[2]
+        lead = min(c.flo_speed_mps * (self.t - s.flo_seen_t), c.flo_lead_max_m)
+        x, y = s.flo_odometry
+        return x + lead * math.cos(heading), y + lead * math.sin(heading)
 
     # ---- the tick
     def before_physics(self) -> None:
@@ -315,17 +404,26 @@ class Joh:
         return s.near or math.hypot(s.target[0] - x, s.target[1] - y) <= self.config.look_within_m
 
     def _free_space(self, percept: Percept) -> None:
+        """The way ahead from the free-space grid (litter and Flo count as free)."""
         seg = percept.segmentation
         # a lone litter particle spoils a window or two; an obstacle many: an opening of
         # the occupied cells keeps only the latter
         occupied = (~seg.free & ~seg.masked).astype(np.uint8)
         occupied = cv2.morphologyEx(occupied, cv2.MORPH_OPEN, _OPEN)
         free = (occupied == 0).ravel()
-        if percept.litter:
-            pts = np.array([d.local for d in percept.litter])
+        small = [d.local for d in percept.litter if d.size_m < self.config.litter_small_m]
+        if small:
+            pts = np.array(small)
             cells = self._cell_floor
             d2 = ((cells[:, None, :] - pts[None, :, :]) ** 2).sum(axis=2).min(axis=1)
             free |= d2 <= self.config.litter_ignore_m ** 2
+        if self.state.contacts:
+            # what bumped Joh stays an obstacle, however litter-like it looks
+            pose = self.state.frame_pose
+            local = relative(pose, np.array(self.state.contacts))
+            cells = self._cell_floor
+            d2 = ((cells[:, None, :] - local[None, :, :]) ** 2).sum(axis=2).min(axis=1)
+            free &= d2 > self.config.contact_block_m ** 2
         state = self.state
         if percept.flo is not None:
             f = percept.flo
@@ -333,14 +431,10 @@ class Joh:
             free |= (cells[:, 0] - f.x) ** 2 + (cells[:, 1] - f.y) ** 2 \
                 <= self.config.flo_ignore_m ** 2
         strip, left, right = self._ahead
+        state.corridor_free = (self._corridors @ free.astype(np.float32)) / self._corridor_cells
         state.free_ahead = float(free[strip].mean()) if strip.any() else 1.0
         state.free_left = float(free[left].mean()) if left.any() else 1.0
         state.free_right = float(free[right].mean()) if right.any() else 1.0
-        c = self.config
-        if state.free and state.free_ahead < c.free_off:
-            state.free = False
-        elif not state.free and state.free_ahead >= c.free_on:
-            state.free = True
 
     def _litter(self, percept: Percept) -> None:
         """Keep the litter being servoed on up to date: the detection nearest to it (or,
@@ -403,6 +497,8 @@ class Joh:
         s = self.state
         s.target, s.target_index = point, index
         s.near, s.litter, s.on_pile, s.against = False, None, False, False
+        s.obstacle = None
+        s.contacts = []
 
     def drop_target(self, why: str) -> None:
         """Give the pile up (done, not found, or a book)."""
@@ -443,7 +539,12 @@ class Joh:
         if s.target is not None and not s.near:
             x, y, _ = self.odometry_pose()
             s.near = math.hypot(s.target[0] - x, s.target[1] - y) <= c.near_pile_m
-        return {"FreeAhead": 1.0 if s.free else 0.0, "FloSeen": 1.0 if seen else 0.0,
+        if not s.wants_forward or s.near:
+            s.blocked = False     # nothing to go round (near the pile, piles lie by walls)
+        elif not s.blocked:
+            bearing = math.remainder(s.want_heading - self.odometry_pose()[2], 2 * math.pi)
+            s.blocked = self.steer(bearing) is None
+        return {"Blocked": 1.0 if s.blocked else 0.0, "FloSeen": 1.0 if seen else 0.0,
                 "Bumped": 1.0 if s.bumped else 0.0,
                 "PileReported": 1.0 if s.target is not None else 0.0,
                 "NearPile": 1.0 if s.near else 0.0,

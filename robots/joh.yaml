@@ -7,10 +7,13 @@
 # about the reported place (SearchLitter) until it sees it (LitterSeen), servos onto it,
 # driving over it since the vacuum is under Joh (ServoLitter), until it is on the pile
 # (OnPile), and Vacuums it; the goal is Clean (true just after a pile was vacuumed).
-# AvoidObstacle turns away when the floor ahead is not free (FreeAhead, from the camera's
-# free-space grid), except near a pile (piles lie close to walls and furniture). BackOff
-# is a reflex on Bumped (latched by the bump sensor until BackOff has backed away): the
-# bump fires when Joh servos onto an obstacle that looked like litter, such as a book.
+# AvoidObstacle turns away when Joh is Blocked: it means to drive on (Wander hopping or
+# heading for where Flo was last seen, GoToPile) and the floor ahead is not free (from
+# the camera's free-space grid), except near a pile (piles lie close to walls and
+# furniture). TrackFlo does not need the way ahead: it turns on the spot to keep Flo in
+# view and closes in only over free floor. BackOff is a reflex on Bumped (latched by the
+# bump sensor until BackOff has backed away): the bump fires when Joh servos onto an
+# obstacle that looked like litter, such as a book.
 #
 # Derived links (abba inspect robots/joh.yaml) include the chain the goal feeds back:
 #   Vacuum <- ServoLitter (OnPile) <- SearchLitter (LitterSeen) <- GoToPile (NearPile),
@@ -26,7 +29,7 @@ params:
   prior_strength: 4
   dt: 0.01
   refractory_s: 1.0
-conditions: [FreeAhead, FloSeen, Bumped, PileReported, NearPile, LitterSeen, OnPile, Clean]
+conditions: [Blocked, FloSeen, Bumped, PileReported, NearPile, LitterSeen, OnPile, Clean]
 #
 # As in Flo's network, each CM learns only against what its behaviour can change (`track`);
 # that Vacuum achieves Clean is designed in (`fixed`): the goal's only way into the network.
@@ -34,22 +37,22 @@ modules:
   - name: BackOff
     preconditions: [Bumped]
     reflex: Bumped
-    correlations: {FreeAhead: 0.6}
-    track: [FreeAhead]
+    correlations: {Blocked: -0.6}
+    track: [Blocked]
   - name: AvoidObstacle
-    preconditions: [not FreeAhead, not NearPile]
-    correlations: {FreeAhead: 0.8}
-    track: [FreeAhead]
+    preconditions: [Blocked, not NearPile]
+    correlations: {Blocked: -0.8}
+    track: [Blocked]
   - name: Wander
-    preconditions: [not FloSeen, not PileReported, FreeAhead]
+    preconditions: [not FloSeen, not PileReported, not Blocked]
     correlations: {FloSeen: 0.6}
     track: [FloSeen]
   - name: TrackFlo
-    preconditions: [FloSeen, not PileReported, FreeAhead]
+    preconditions: [FloSeen, not PileReported]
     correlations: {FloSeen: 0.7}
     track: [FloSeen]
   - name: GoToPile
-    preconditions: [PileReported, not NearPile, FreeAhead]
+    preconditions: [PileReported, not NearPile, not Blocked]
     correlations: {NearPile: 0.8}
     track: [NearPile]
   - name: SearchLitter

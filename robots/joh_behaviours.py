@@ -33,6 +33,23 @@ def bearing_to(robot: Joh, point: tuple[float, float]) -> tuple[float, float]:
                                                                     point[0] - x) - th)
 
 
+def drive_on(robot: Joh, bearing: float, speed: float) -> None:
+    """Towards a goal at `bearing` along the free corridor nearest to it (`Joh.steer`);
+    Joh means to drive on that way (with no corridor free near it, it is Blocked and
+    AvoidObstacle takes over; meanwhile Joh turns towards the freer side)."""
+    s = robot.state
+    s.wants_forward = True
+    s.want_heading = robot.odometry_pose()[2] + bearing
+    heading = robot.steer(bearing)
+    if heading is None and s.near:
+        heading = bearing        # by the pile: straight on (a bump there tells)
+    if heading is None:
+        robot.body.drive.command_unicycle(0.0, 0.6 if s.free_left >= s.free_right else -0.6)
+        return
+    v = speed * max(0.0, math.cos(heading)) if abs(heading) < 0.6 else 0.0
+    robot.body.drive.command_unicycle(v, clip(1.5 * heading, 0.8))
+
+
 class BackOff(Behaviour["Joh"]):
     """The reflex on Bumped: reverse `backoff_m`, then turn away from the side that was
     hit. A bump while servoing with the "litter" just ahead (within `reject_within_m`)
@@ -45,6 +62,7 @@ class BackOff(Behaviour["Joh"]):
     name = "BackOff"
 
     def initialise(self, robot: Joh) -> None:
+        robot.state.wants_forward = False
         self.phase, self.mark, self.elapsed = "reverse", robot.odometry_distance, 0.0
         self.turn_sign = -1.0 if robot.state.bump_bearing >= 0 else 1.0
         self.start_heading = robot.odometry_pose()[2]
@@ -55,11 +73,21 @@ class BackOff(Behaviour["Joh"]):
             if not s.against:
                 # the first such bump: the pile may lie against a wall or furniture
                 # (Flo dumps against what it meets): back away just enough for the
-                # vacuum's clearance and vacuum from there
+                # vacuum's clearance and vacuum from there, along it
                 s.against = self.against = True
+                x, y, th = robot.odometry_pose()
+                reach = robot.body.drive.radius
+                s.obstacle = (x + reach * math.cos(th + s.bump_bearing),
+                              y + reach * math.sin(th + s.bump_bearing))
             else:
                 s.rejected.append(s.litter)
                 robot.drop_target("bumped")
+        elif s.target is not None:
+            # on the way: remember what Joh met, so steering goes round it next time
+            x, y, th = robot.odometry_pose()
+            reach = robot.body.drive.radius
+            s.contacts.append((x + reach * math.cos(th + s.bump_bearing),
+                               y + reach * math.sin(th + s.bump_bearing)))
 
     def update(self, robot: Joh, dt: float) -> Status:
         c, drive = robot.config, robot.body.drive
@@ -90,63 +118,96 @@ class BackOff(Behaviour["Joh"]):
 
 
 class AvoidObstacle(Behaviour["Joh"]):
-    """The floor ahead is not free: turn on the spot towards the freer side until it is."""
+    """Blocked: turn on the spot towards the freer side until some corridor ahead is
+    free, then drive along it `detour_m` (turning straight back to the goal would face
+    the obstacle again), and Joh is no longer Blocked."""
 
     name = "AvoidObstacle"
 
     def initialise(self, robot: Joh) -> None:
         s = robot.state
         self.sign = 1.0 if s.free_left >= s.free_right else -1.0
-        self.elapsed = 0.0
+        self.elapsed, self.phase, self.mark = 0.0, "turn", 0.0
 
     def update(self, robot: Joh, dt: float) -> Status:
+        s, c, drive = robot.state, robot.config, robot.body.drive
         self.elapsed += dt
-        robot.body.drive.command_unicycle(0.0, 0.8 * self.sign)
-        return Status.FAILURE if self.elapsed > 10.0 else Status.RUNNING
+        if self.elapsed > 10.0:
+            s.blocked = False
+            return Status.FAILURE
+        heading = robot.steer(0.0)
+        if self.phase == "turn":
+            if heading is None:
+                drive.command_unicycle(0.0, 0.8 * self.sign)
+                return Status.RUNNING
+            self.phase, self.mark = "detour", robot.odometry_distance
+        if robot.odometry_distance - self.mark >= c.detour_m:
+            s.blocked = False
+            drive.stop()
+            return Status.SUCCESS
+        if heading is None:
+            self.phase = "turn"
+            drive.command_unicycle(0.0, 0.8 * self.sign)
+        else:
+            drive.command_unicycle(0.15 * max(0.0, math.cos(heading)), clip(1.5 * heading, 0.8))
+        return Status.RUNNING
 
     def terminate(self, robot: Joh, status: Status) -> None:
         robot.body.drive.stop()
 
 
 class Wander(Behaviour["Joh"]):
-    """Flo not in view: head for where Flo was last seen (Flo moves on, but not far), or
-    turn on the spot looking for it; after a full turn without it, hop forward
-    `wander_hop_m` (the free-space FDs stop it at anything) and look again."""
+    """Flo not in view: face where Flo should be by now (where it was last seen, moved on
+    along its heading at its sweeping speed), heading there if it is far; if Flo is not
+    there, turn on the spot all the way round looking for it; then go back to the watch
+    post (where Joh started, out in the room: from there Flo is in range wherever it
+    sweeps) and turn again; then hop forward `wander_hop_m` (Blocked stops it at
+    anything) and look again."""
 
     name = "Wander"
 
     def initialise(self, robot: Joh) -> None:
         self.phase, self.turned, self.mark = "turn", 0.0, robot.odometry_distance
         self.last_heading = robot.odometry_pose()[2]
-        last = robot.state.flo_odometry
-        self.goal = last
+        self.goal = robot.flo_expected()
         self.sign = 1.0
-        if last is not None:
-            distance, bearing = bearing_to(robot, last)
+        self.went_home = False
+        if self.goal is not None:
+            _, bearing = bearing_to(robot, self.goal)
             self.sign = 1.0 if bearing >= 0 else -1.0
-            if distance < robot.config.track_distance_m + 0.5:
-                self.goal = None
+            self.phase = "face"
 
     def update(self, robot: Joh, dt: float) -> Status:
-        drive = robot.body.drive
+        drive, c, s = robot.body.drive, robot.config, robot.state
         heading = robot.odometry_pose()[2]
         self.turned += abs(wrap(heading - self.last_heading))
         self.last_heading = heading
-        if self.goal is not None:
+        s.wants_forward = False
+        if self.phase == "face":
+            assert self.goal is not None
             distance, bearing = bearing_to(robot, self.goal)
-            if distance < robot.config.track_distance_m or self.turned > 2 * math.pi:
-                self.goal, self.turned = None, 0.0
-            else:
-                v = 0.15 if abs(bearing) < 0.4 else 0.0
-                drive.command_unicycle(v, clip(1.5 * bearing, 0.8))
+            if abs(bearing) > 0.15:
+                drive.command_unicycle(0.0, clip(1.5 * bearing, 0.8))
                 return Status.RUNNING
+            if distance > c.track_far_m + 0.3:
+                drive_on(robot, bearing, 0.15)
+                return Status.RUNNING
+            self.phase, self.turned = "turn", 0.0
         if self.phase == "turn":
             drive.command_unicycle(0.0, 0.6 * self.sign)
             if self.turned >= 2 * math.pi:
-                self.phase, self.mark = "hop", robot.odometry_distance
+                home = bearing_to(robot, robot.state.home)[0] > c.home_m
+                self.phase = "home" if home and not self.went_home else "hop"
+                self.mark = robot.odometry_distance
+        elif self.phase == "home":
+            distance, bearing = bearing_to(robot, robot.state.home)
+            if distance <= c.home_m:
+                self.phase, self.turned, self.went_home = "turn", 0.0, True
+            else:
+                drive_on(robot, bearing, 0.15)
         else:
-            drive.command_unicycle(0.15, 0.0)
-            if robot.odometry_distance - self.mark >= robot.config.wander_hop_m:
+            drive_on(robot, 0.0, 0.15)
+            if robot.odometry_distance - self.mark >= c.wander_hop_m:
                 self.phase, self.turned = "turn", 0.0
         return Status.RUNNING
 
@@ -156,10 +217,14 @@ class Wander(Behaviour["Joh"]):
 
 class TrackFlo(Behaviour["Joh"]):
     """Visual servoing that keeps Flo in view: turn to keep Flo's tracked position centred
-    (its bearing corrected by Joh's own turn since the frame) and keep about
-    `track_distance_m` from it."""
+    (its bearing corrected by Joh's own turn since the frame), close in when Flo is
+    farther than `track_far_m` (over free floor only) and back away when it is nearer
+    than `track_near_m`; in between, turn on the spot."""
 
     name = "TrackFlo"
+
+    def initialise(self, robot: Joh) -> None:
+        robot.state.wants_forward = False
 
     def update(self, robot: Joh, dt: float) -> Status:
         s, c = robot.state, robot.config
@@ -171,9 +236,11 @@ class TrackFlo(Behaviour["Joh"]):
         bearing = wrap(math.atan2(fy, fx) - turned)
         distance = math.hypot(fx, fy) + robot.body.camera.forward
         omega = clip(1.5 * bearing, 0.8)
-        v = clip(0.3 * (distance - c.track_distance_m), 0.15) if abs(bearing) < 0.5 else 0.0
-        if v > 0 and s.free_ahead < c.free_needed:
-            v = 0.0
+        v = 0.0
+        if distance > c.track_far_m and abs(bearing) < 0.5 and s.free_ahead >= c.free_needed:
+            v = clip(0.3 * (distance - c.track_far_m) + 0.05, 0.15)
+        elif distance < c.track_near_m:
+            v = -0.08
         robot.body.drive.command_unicycle(v, omega)
         return Status.RUNNING
 
@@ -182,8 +249,9 @@ class TrackFlo(Behaviour["Joh"]):
 
 
 class GoToPile(Behaviour["Joh"]):
-    """Head for the reported pile by odometry until `near_pile_m` from it (then it is in
-    view); gives the pile up after `goto_timeout_s`."""
+    """Head for the reported pile by odometry, along the free corridor nearest to it
+    (`Joh.steer`), until `near_pile_m` from it (then it is in view); gives the pile up
+    after `goto_timeout_s`."""
 
     name = "GoToPile"
 
@@ -200,11 +268,10 @@ class GoToPile(Behaviour["Joh"]):
             return Status.FAILURE
         distance, bearing = bearing_to(robot, s.target)
         if distance <= c.near_pile_m:
-            s.near = True
+            s.near, s.wants_forward = True, False
             robot.body.drive.stop()
             return Status.SUCCESS
-        v = 0.2 * max(0.0, math.cos(bearing)) if abs(bearing) < 0.6 else 0.0
-        robot.body.drive.command_unicycle(v, clip(1.5 * bearing, 0.8))
+        drive_on(robot, bearing, 0.2)
         return Status.RUNNING
 
     def terminate(self, robot: Joh, status: Status) -> None:
@@ -219,6 +286,7 @@ class SearchLitter(Behaviour["Joh"]):
     name = "SearchLitter"
 
     def initialise(self, robot: Joh) -> None:
+        robot.state.wants_forward = False
         self.elapsed, self.phase, self.mark = 0.0, "face", robot.odometry_distance
         self.sweep_sign = 1.0
 
@@ -262,12 +330,17 @@ class SearchLitter(Behaviour["Joh"]):
 class ServoLitter(Behaviour["Joh"]):
     """Visual servoing onto the litter: a PD controller on its bearing, driving over it
     (the vacuum is under Joh). The camera loses the pile about half a metre ahead, so the
-    last detection is driven to by odometry; the vacuum starts over the last stretch."""
+    last detection is driven to by odometry; the vacuum starts over the last stretch.
+    On the pile, Joh creeps `probe_m` on: a bump means the pile lies against a wall or
+    furniture (BackOff backs off to the vacuum's clearance), none that it does not (Joh
+    comes back onto the pile)."""
 
     name = "ServoLitter"
 
     def initialise(self, robot: Joh) -> None:
+        robot.state.wants_forward = False
         self.elapsed, self.last_error = 0.0, None
+        self.phase, self.mark = "servo", 0.0
 
     def update(self, robot: Joh, dt: float) -> Status:
         s, c, drive = robot.state, robot.config, robot.body.drive
@@ -277,11 +350,21 @@ class ServoLitter(Behaviour["Joh"]):
         if self.elapsed > c.servo_timeout_s:
             robot.drop_target("servo timeout")
             return Status.FAILURE
+        if self.phase != "servo":
+            return self._probe(robot)
         distance, bearing = bearing_to(robot, s.litter)
         if distance <= 0.03 or (distance < 0.12 and abs(bearing) > 1.2):
-            drive.stop()
-            s.on_pile = True
-            return Status.SUCCESS
+            if s.against:
+                drive.stop()
+                s.on_pile = True
+                return Status.SUCCESS
+            self.phase, self.mark = "probe", robot.odometry_distance
+            return self._probe(robot)
+        if distance > c.servo_steer_m or (s.contacts and distance > c.servo_straight_m):
+            # still far, or something met on the way: round it, as GoToPile does
+            drive_on(robot, bearing, 0.15)
+            return Status.RUNNING
+        s.wants_forward = False
         rate = 0.0 if self.last_error is None else wrap(bearing - self.last_error) / dt
         self.last_error = bearing
         omega = clip(2.0 * bearing + 0.1 * rate, 1.0)
@@ -294,6 +377,22 @@ class ServoLitter(Behaviour["Joh"]):
         drive.command_unicycle(v, omega)
         return Status.RUNNING
 
+    def _probe(self, robot: Joh) -> Status:
+        """Creep on `probe_m`, then back as far: a bump on the way hands over to BackOff."""
+        c, drive = robot.config, robot.body.drive
+        travelled = robot.odometry_distance - self.mark
+        if self.phase == "probe":
+            if travelled >= c.probe_m:
+                self.phase, self.mark = "return", robot.odometry_distance
+            drive.command_unicycle(0.08, 0.0)
+        else:
+            if travelled >= c.probe_m:
+                drive.stop()
+                robot.state.on_pile = True
+                return Status.SUCCESS
+            drive.command_unicycle(-0.08, 0.0)
+        return Status.RUNNING
+
     def terminate(self, robot: Joh, status: Status) -> None:
         robot.body.drive.stop()
         if status is not Status.SUCCESS:
@@ -302,26 +401,41 @@ class ServoLitter(Behaviour["Joh"]):
 
 class Vacuum(Behaviour["Joh"]):
     """On the pile: vacuum while driving a small circle, so the nozzle covers the whole
-    heap; then the pile is done (Clean)."""
+    heap; backed off from the wall or furniture the pile lies against, turn parallel to
+    it and slide to and fro along it (the vacuum is centred under Joh: turning on the
+    spot moves the nozzle nowhere); then the pile is done (Clean)."""
 
     name = "Vacuum"
 
     def initialise(self, robot: Joh) -> None:
+        s = robot.state
+        s.wants_forward = False
         self.elapsed = 0.0
+        self.along: float | None = None
+        if s.against and s.obstacle is not None:
+            x, y, _ = robot.odometry_pose()
+            self.along = math.atan2(y - s.obstacle[1], x - s.obstacle[0]) + math.pi / 2
         robot.body.vacuum.on()
 
     def update(self, robot: Joh, dt: float) -> Status:
-        c = robot.config
+        c, drive = robot.config, robot.body.drive
         self.elapsed += dt
         robot.body.vacuum.on()
-        if robot.state.against:
+        if self.along is not None:
+            # align with the wall (either way along it), then slide 0.1 m each way
+            error = wrap(robot.odometry_pose()[2] - self.along)
+            error = wrap(error - math.pi) if abs(error) > math.pi / 2 else error
+            omega = clip(-2.0 * error, 0.6)
+            v = 0.0 if abs(error) > 0.15 else (0.06 if self.elapsed % 3.4 < 1.7 else -0.06)
+            drive.command_unicycle(v, omega)
+        elif robot.state.against:
             # against a wall: rock a little and swing from side to side
             v = 0.04 if self.elapsed % 1.0 < 0.5 else -0.04
-            robot.body.drive.command_unicycle(v, 0.6 if self.elapsed % 4.0 < 2.0 else -0.6)
+            drive.command_unicycle(v, 0.6 if self.elapsed % 4.0 < 2.0 else -0.6)
         else:
             # a small circle (radius 0.08 m) about the pile: the nozzle (radius 0.12 m)
             # sweeps a disc of 0.2 m, the size of a heap
-            robot.body.drive.command_unicycle(0.08, 1.0)
+            drive.command_unicycle(0.08, 1.0)
         if self.elapsed >= c.vacuum_s:
             robot.state.last_clean_t = robot.t
             robot.drop_target("vacuumed")

@@ -67,7 +67,8 @@ def test_joh_servos_onto_and_vacuums_a_pile_ahead() -> None:
     world = _small_world((2.3, 1.5))
     joh, trace = _joh(world)
     joh.set_target((2.3, 1.5), -1)          # as if reported by Flo
-    _run(world, joh, 18.0)
+    # ~12 s to servo on and probe 0.12 m past the pile (no bump: open floor), 7 s vacuum
+    _run(world, joh, 22.0)
     assert world.accounting()["collected"] == 16
     assert joh.body.vacuum.collected == 16
     kinds = [(e["kind"], e.get("cm")) for e in trace.events]
@@ -119,3 +120,41 @@ def test_the_camera_sees_the_scenario_lighting_change() -> None:
     assert seen[1] / seen[0] == pytest.approx(0.75, rel=0.03)
     assert seen[2] / seen[0] == pytest.approx(0.5, rel=0.03)
     assert joh.state.percept.segmentation.free[-4:].mean() > 0.9   # still carpet ahead
+
+
+def test_steering_takes_the_free_corridor_nearest_the_goal() -> None:
+    world = _small_world((3.3, 2.5))
+    joh, _ = _joh(world)
+    dirs = joh._dirs                         # 13 directions, -0.45 .. 0.45 rad
+    assert dirs[2] == pytest.approx(-0.3) and dirs[10] == pytest.approx(0.3)
+    free = np.zeros(len(dirs))
+    free[[2, 10]] = 1.0
+    joh.state.corridor_free = free
+    assert joh.steer(0.1) == pytest.approx(0.3)      # nearer to +0.1 than -0.3 is
+    assert joh.steer(-0.2) == pytest.approx(-0.3)
+    assert joh.steer(0.9) == 0.9                      # out of view: turn to it first
+    # a bump 0.8 m ahead along +0.3 rad blocks that corridor, seen or not (it passes
+    # 0.8 sin 0.6 = 0.45 m from the -0.3 one: beyond its half width and margin, 0.38)
+    x, y, th = joh.odometry_pose()
+    joh.state.contacts = [(x + 0.8 * math.cos(th + 0.3), y + 0.8 * math.sin(th + 0.3))]
+    assert joh.steer(0.1) == pytest.approx(-0.3)
+    joh.state.corridor_free = np.zeros(len(dirs))
+    assert joh.steer(0.1) is None
+
+
+def test_flo_is_expected_ahead_of_where_it_was_last_seen() -> None:
+    world = _small_world((3.3, 2.5))
+    joh, _ = _joh(world)
+    s = joh.state
+    assert joh.flo_expected() is None                 # never seen
+    # seen 4 s ago at (2, 1), heading north in Joh's odometry frame (tracked heading
+    # +90 deg relative to a camera that faced east)
+    s.flo_odometry, s.flo, s.flo_frame_pose = (2.0, 1.0), (1.0, 0.0, math.pi / 2), \
+        (1.0, 1.0, 0.0)
+    s.flo_seen_t, joh.t = 10.0, 14.0
+    x, y = joh.flo_expected()
+    assert (x, y) == pytest.approx((2.0, 1.0 + 0.15 * 4.0))
+    joh.t = 30.0                                       # the lead stops at 1 m
+    assert joh.flo_expected() == pytest.approx((2.0, 2.0))
+    joh.t = 80.0                                       # forgotten after 60 s
+    assert joh.flo_expected() is None
