@@ -2,7 +2,11 @@
 Prints every count per seed and the share of the piles announced while Joh saw Flo that
 were vacuumed (goal, issue 5: >= 80 %), the same share of those lying at least the
 vacuum's clearance (0.3 m) from walls and furniture (ground truth: the others Joh cannot
-vacuum), and the litter collected. Not a test.
+vacuum), and the litter collected. For the seen piles that were not vacuumed it also
+counts, from ground truth, why not: swept away (10 s after the announcement fewer than
+half of the pile's particles lie within 0.25 m of it: Flo's brush took them again),
+empty (no particle within 0.2 m at the announcement), announced in the last 15 s, by
+furniture (within 0.15 m of it: the vacuum needs 0.3 m), or other. Not a test.
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/handoff_episodes.py [--seeds 1-10] [--duration 600]
 """
@@ -11,10 +15,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
 import cv2
+import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
@@ -24,6 +30,41 @@ from experiments.scenarios import resolve_scenario  # noqa: E402
 KEYS = ("piles_announced", "announced_while_seen", "piles_located", "piles_vacuumed",
         "empty_piles_while_seen", "seen_reachable", "vacuumed_reachable", "vacuumed_particles",
         "bumps", "flo_seen_fraction")
+WHY = ("swept_away", "empty", "late", "by_furniture", "other")
+
+
+class SweptAway:
+    """An episode observer: 10 s after each announcement, how many of the pile's
+    particles still lie within 0.25 m of it (ground truth, for the figures only)."""
+
+    def __init__(self) -> None:
+        self.left: dict[int, int] = {}
+
+    def __call__(self, episode: Episode) -> None:
+        ledger, world = episode.joh.ledger, episode.world
+        for i, p in enumerate(ledger.piles):
+            if i in self.left or world.time_s < p["t"] + 10.0:
+                continue
+            pos, ids = world.litter_positions(), world.litter_ids()
+            near = set(ids[np.hypot(pos[:, 0] - p["point"][0],
+                                    pos[:, 1] - p["point"][1]) <= 0.25].tolist())
+            self.left[i] = sum(1 for q in p["ids"] if q in near)
+
+
+def why_not(p: dict, left: int | None, world, duration: float) -> str:
+    """Why a seen pile was not vacuumed (ground truth)."""
+    if not p["ids"]:
+        return "empty"
+    if p["t"] > duration - 15.0:
+        return "late"
+    if left is not None and left < 0.5 * len(p["ids"]):
+        return "swept_away"
+    furniture = world.scenario.furniture
+    if furniture and world.distance_to_obstacles(p["point"]) < 0.15 and min(
+            math.hypot(f.center[0] - p["point"][0], f.center[1] - p["point"][1])
+            for f in furniture) < 0.6:
+        return "by_furniture"
+    return "other"
 
 
 def seeds(text: str) -> list[int]:
@@ -39,8 +80,11 @@ def main() -> None:
     args = ap.parse_args()
     cv2.setNumThreads(1)
     rows, totals = [], {k: 0.0 for k in (*KEYS, "collected", "initial")}
+    missed = {k: 0 for k in WHY}
     for seed in seeds(args.seeds):
         episode = Episode(resolve_scenario("handoff"), EpisodeConfig(seed=seed))
+        swept = SweptAway()
+        episode.observers.append(swept)
         s = episode.run(args.duration)
         joh = s["robots"]["joh"]
         # ground truth, for the figures only: the seen piles whose true place is at least
@@ -52,8 +96,14 @@ def main() -> None:
                  for p in ledger.piles]
         joh = {**joh, "seen_reachable": sum(reach),
                "vacuumed_reachable": sum(d for d, r in zip(done, reach, strict=True) if r)}
-        row = {"seed": seed, **{k: joh[k] for k in KEYS}, "litter": s["litter"],
-               "real_time_factor": s["real_time_factor"]}
+        why = {k: 0 for k in WHY}
+        for i, (p, d) in enumerate(zip(ledger.piles, done, strict=True)):
+            if p["seen"] and not d:
+                why[why_not(p, swept.left.get(i), world, args.duration)] += 1
+        for k in WHY:
+            missed[k] += why[k]
+        row = {"seed": seed, **{k: joh[k] for k in KEYS}, "seen_not_vacuumed": why,
+               "litter": s["litter"], "real_time_factor": s["real_time_factor"]}
         rows.append(row)
         for k in KEYS:
             totals[k] += joh[k]
@@ -66,6 +116,7 @@ def main() -> None:
     reach = totals["seen_reachable"]
     result = {"seeds": args.seeds, "duration_s": args.duration,
               "totals": {k: round(v, 4) for k, v in totals.items()},
+              "seen_not_vacuumed": missed,
               "vacuumed_share_of_seen": None if share is None else round(share, 4),
               "vacuumed_share_of_reachable": round(totals["vacuumed_reachable"] / reach, 4)
               if reach else None}

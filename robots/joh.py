@@ -157,6 +157,8 @@ class JohState:
     free_right: float = 1.0
     corridor_free: np.ndarray = field(default_factory=lambda: np.ones(1))
     """Free share of each steering corridor in the last frame."""
+    open_dirs: list[float] = field(default_factory=list)
+    """Directions (rad, from the last frame's heading) of the corridors open to drive."""
     wants_forward: bool = False
     want_heading: float = 0.0
     """The running behaviour means to drive on, towards this heading (odometry frame; set
@@ -299,26 +301,32 @@ class Joh:
 
     def steer(self, bearing: float) -> float | None:
         """A heading to drive on towards a goal at `bearing` (rad, from Joh's heading):
-        the goal's own when it is out of view (turn to it first), else the free corridor
-        nearest to it in the last frame; None when no corridor is free."""
+        the goal's own when it is out of view (turn to it first), else the open corridor
+        (`JohState.open_dirs`, from the last frame) nearest to it; None when none is."""
         c, s = self.config, self.state
-        if abs(bearing) > c.steer_max_rad:
+        turned = math.remainder(self.odometry_pose()[2] - s.frame_pose[2], 2 * math.pi)
+        b = bearing + turned                 # the goal's bearing from the frame's heading
+        if abs(b) > c.steer_max_rad:
             return bearing
+        if not s.open_dirs:
+            return None
+        return min(s.open_dirs, key=lambda d: abs(d - b)) - turned
+
+    def _open_corridors(self, pose: Pose3) -> None:
+        """The corridors free in this frame and clear of what bumped Joh on the way (from
+        close up, below the view, it would not be seen), as directions from the camera's
+        heading: what `steer` chooses from until the next frame."""
+        c, s = self.config, self.state
         ok = s.corridor_free >= c.free_on
         if s.contacts:
-            # what bumped Joh on the way blocks the corridors through it, seen or not
-            # (from close up it is below the view)
-            local = relative(self.odometry_pose(), np.array(s.contacts))
+            local = relative(pose, np.array(s.contacts))
             cs, sn = np.cos(self._dirs)[:, None], np.sin(self._dirs)[:, None]
             along = local[None, :, 0] * cs + local[None, :, 1] * sn
             across = -local[None, :, 0] * sn + local[None, :, 1] * cs
             hit = (along > 0.0) & (along < c.ahead_far_m) \
                 & (np.abs(across) < c.ahead_half_width_m + 0.5 * c.contact_block_m)
             ok &= ~hit.any(axis=1)
-        free = np.flatnonzero(ok)
-        if not len(free):
-            return None
-        return float(self._dirs[free[np.argmin(np.abs(self._dirs[free] - bearing))]])
+        s.open_dirs = self._dirs[ok].tolist()
 
     # ---- poses
     def odometry_pose(self) -> Pose3:
@@ -392,6 +400,7 @@ class Joh:
                 pose[1] + math.sin(pose[2]) * f.x + math.cos(pose[2]) * f.y
             state.flo_odometry = (fx, fy)
         self._free_space(percept)
+        self._open_corridors(pose)
         self._litter(percept)
 
     def _looking_for_litter(self) -> bool:

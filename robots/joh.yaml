@@ -7,11 +7,12 @@
 # about the reported place (SearchLitter) until it sees it (LitterSeen), servos onto it,
 # driving over it since the vacuum is under Joh (ServoLitter), until it is on the pile
 # (OnPile), and Vacuums it; the goal is Clean (true just after a pile was vacuumed).
-# AvoidObstacle turns away when Joh is Blocked: it means to drive on (Wander hopping or
-# heading for where Flo was last seen, GoToPile) and the floor ahead is not free (from
-# the camera's free-space grid), except near a pile (piles lie close to walls and
-# furniture). TrackFlo does not need the way ahead: it turns on the spot to keep Flo in
-# view and closes in only over free floor. BackOff is a reflex on Bumped (latched by the
+# Joh drives on (Wander heading for where Flo should be, or hopping; GoToPile; a far
+# ServoLitter) along the free corridor of the camera's free-space grid nearest its goal;
+# it is Blocked when none near its way is free, and AvoidObstacle then turns until one
+# is and drives along it, except near a pile (piles lie close to walls and furniture).
+# TrackFlo does not need the way ahead: it turns on the spot to keep Flo in view and
+# closes in only over free floor. BackOff is a reflex on Bumped (latched by the
 # bump sensor until BackOff has backed away): the bump fires when Joh servos onto an
 # obstacle that looked like litter, such as a book.
 #

@@ -200,11 +200,14 @@ class PlaneMap:
         p = ideal @ self.inverse[:, :2].T + self.inverse[:, 2]
         return ideal, p
 
-    def __call__(self, pixels: np.ndarray) -> np.ndarray:
-        """World points (n, 2) on the plane; NaN where the ray misses it."""
+    def __call__(self, pixels: np.ndarray, check: bool = True) -> np.ndarray:
+        """World points (n, 2) on the plane; NaN where the ray misses it (`check=False`
+        skips that test, for pixels known to see the plane)."""
         ideal, p = self._ideal(pixels)
         with np.errstate(divide="ignore", invalid="ignore"):
             xy = p[:, :2] / p[:, 2:3]
+        if not check:
+            return xy
         f = self.camera.focal
         cx, cy = self.camera.centre
         dz = (ideal[:, 0] - cx) / f * self._dz[0] + (ideal[:, 1] - cy) / f * self._dz[1] \

@@ -209,7 +209,7 @@ class FloTracker:
         pixels) with Flo at `pose`: each template pixel taken back to the pattern."""
         p = self.params
         pix = (centres[:, None, :] + self._offsets[None, :, :]).reshape(-1, 2)
-        plane = np.nan_to_num(self.plane(pix), nan=100.0)
+        plane = np.nan_to_num(self.plane(pix, check=False), nan=100.0)
         c, s = math.cos(pose[2]), math.sin(pose[2])
         t = self._texel
         # texel = T R(-heading) (plane - position): T R is one 2 x 2 matrix
@@ -256,7 +256,8 @@ class FloTracker:
         assert bank is not None
         self.scores = scores
         pred = bank.x[:, :2]
-        t = self._image_tangents(pose)
+        assert self._jac is not None
+        t = self._image_tangents(pose, self._jac)
         innov = np.nan_to_num(meas - pred, nan=1e9)
         along = np.einsum("ij,ij->i", innov, t)
         across = innov - along[:, None] * t
@@ -295,12 +296,14 @@ class FloTracker:
             keep = now
         return keep, pose
 
-    def _image_tangents(self, pose: tuple[float, float, float]) -> np.ndarray:
+    def _image_tangents(self, pose: tuple[float, float, float], jacobian: np.ndarray
+                        ) -> np.ndarray:
         """Unit image directions (10, 2) of the band through each template at `pose`
-        (zero for the corners)."""
-        tan = marker.TEMPLATE_TANGENTS
-        ends = self._project(pose, np.vstack([self.model - 0.01 * tan, self.model + 0.01 * tan]))
-        d = np.nan_to_num(ends[len(tan):] - ends[:len(tan)])
+        (zero for the corners): the model's band directions, turned by the heading and
+        taken through each point's plane-to-pixel Jacobian (`jacobian[:, :, :2]`)."""
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        tan = marker.TEMPLATE_TANGENTS @ np.array([[c, s], [-s, c]])
+        d = np.einsum("nij,nj->ni", jacobian[:, :, :2], tan)
         norm = np.hypot(d[:, 0], d[:, 1])
         return np.where((norm > 1e-9)[:, None], d / np.maximum(norm, 1e-9)[:, None], 0.0)
 

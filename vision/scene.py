@@ -67,8 +67,14 @@ class Scene:
     size: tuple[float, float] = (10.0, 8.0)
 
 
+_UNIT_OCTAGON = np.column_stack([np.cos(np.arange(8) * (math.pi / 4)),
+                                 np.sin(np.arange(8) * (math.pi / 4))]) / math.cos(math.pi / 8)
+
+
 def disc(centre: tuple[float, float], radius: float, sides: int = 8) -> np.ndarray:
     """A regular polygon (sides, 2) circumscribing a disc: people and Flo as prisms."""
+    if sides == 8:
+        return _UNIT_OCTAGON * radius + np.array(centre, dtype=float)
     a = np.arange(sides) * (2 * math.pi / sides)
     r = radius / math.cos(math.pi / sides)
     return np.column_stack([centre[0] + r * np.cos(a), centre[1] + r * np.sin(a)])

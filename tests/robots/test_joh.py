@@ -125,20 +125,25 @@ def test_the_camera_sees_the_scenario_lighting_change() -> None:
 def test_steering_takes_the_free_corridor_nearest_the_goal() -> None:
     world = _small_world((3.3, 2.5))
     joh, _ = _joh(world)
+    s = joh.state
+    s.frame_pose = pose = joh.camera_odometry_pose()   # as if a frame was just taken
     dirs = joh._dirs                         # 13 directions, -0.45 .. 0.45 rad
     assert dirs[2] == pytest.approx(-0.3) and dirs[10] == pytest.approx(0.3)
     free = np.zeros(len(dirs))
     free[[2, 10]] = 1.0
-    joh.state.corridor_free = free
+    s.corridor_free = free
+    joh._open_corridors(pose)
     assert joh.steer(0.1) == pytest.approx(0.3)      # nearer to +0.1 than -0.3 is
     assert joh.steer(-0.2) == pytest.approx(-0.3)
     assert joh.steer(0.9) == 0.9                      # out of view: turn to it first
     # a bump 0.8 m ahead along +0.3 rad blocks that corridor, seen or not (it passes
     # 0.8 sin 0.6 = 0.45 m from the -0.3 one: beyond its half width and margin, 0.38)
-    x, y, th = joh.odometry_pose()
-    joh.state.contacts = [(x + 0.8 * math.cos(th + 0.3), y + 0.8 * math.sin(th + 0.3))]
+    x, y, th = pose
+    s.contacts = [(x + 0.8 * math.cos(th + 0.3), y + 0.8 * math.sin(th + 0.3))]
+    joh._open_corridors(pose)
     assert joh.steer(0.1) == pytest.approx(-0.3)
-    joh.state.corridor_free = np.zeros(len(dirs))
+    s.corridor_free = np.zeros(len(dirs))
+    joh._open_corridors(pose)
     assert joh.steer(0.1) is None
 
 
