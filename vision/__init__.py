@@ -5,7 +5,8 @@
 - `vision.freespace`: free-floor segmentation by template matching against carpet;
 - `vision.interest`: the interest operator (isolated litter-coloured objects);
 - `vision.marker`, `vision.flo_tracker`: Flo's pattern and its tracking by ten templates
-  and a network of Kalman filters;
+  and a network of Kalman filters (`vision.kalman_bank`), acquired from one frame by
+  `vision.flo_acquire`, its pose fitted in the image by `vision.pattern_fit`;
 - `vision.pipeline`: one frame through all of it.
 
 `vision` imports only from `world` (DESIGN.md); robots pass poses in as plain tuples.
