@@ -240,6 +240,14 @@ class Network:
         self._append_goal(GoalSpec(lit, kind))
         self._rebuild()
 
+    def reset_activations(self) -> None:
+        """Forget the spreading state: every activation 0, the threshold back to theta.
+        Learned correlations, the active CM and refractory periods stay. For a new plan
+        whose goals replace the old ones: activation built up by a goal that is gone keeps
+        pulling toward it (rule 5 needs no goal) until normalisation wears it away."""
+        self._activation = np.zeros_like(self._activation)
+        self.threshold = float(self.params.theta)
+
     def remove_goal(self, literal: str | Literal) -> None:
         lit = literal if isinstance(literal, Literal) else Literal.parse(literal)
         keep = [i for i, g in enumerate(self._goals) if g.literal != lit]

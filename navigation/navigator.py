@@ -53,6 +53,9 @@ class NavigatorConfig:
     reconnect_after_m: float = 20.0
     """A neighbour Forward that was removed (it failed: a person in the way, a door) is
     made again, if the SOM still joins the two locations, after this much more travel."""
+    fresh_plan: bool = True
+    """A new goal starts from zero activation (Network.reset_activations): what the last
+    goal built up would otherwise keep pulling toward where it was."""
     gwr: GWRParams = field(default_factory=GWRParams)
 
 
@@ -252,6 +255,8 @@ class Navigator:
         if location not in self.locations.names:
             raise ValueError(f"no location {location!r}")
         self.clear_goal()
+        if self.config.fresh_plan:
+            self.network.reset_activations()
         self.network.add_goal(location, "once")
         self.goal = location
 

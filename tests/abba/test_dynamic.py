@@ -105,3 +105,18 @@ def test_finish_samples_with_the_next_confidences():
     assert net.correlation("M", "done") == 0.0
     net.step({"done": 1})                    # ... which the FDs report at the next step
     assert net.correlation("M", "done") == 1.0     # became true: Bt = 1
+
+
+def test_reset_activations_forgets_spreading_but_not_learning():
+    from abba import Network
+    net = Network.from_yaml("robots/flo.yaml")
+    for _ in range(5):
+        net.step({"ObstacleOnLeft": 0.9, "Timer": 0.0})
+    learned = {m: net.correlations_of(m) for m in net.modules}
+    active = net.active
+    assert net.activation_array().sum() > 0
+    net.reset_activations()
+    assert not net.activation_array().any()
+    assert net.threshold == net.params.theta
+    assert net.active == active
+    assert {m: net.correlations_of(m) for m in net.modules} == learned
