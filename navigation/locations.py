@@ -44,6 +44,8 @@ class LocationMap:
         self.names: list[str] = []
         self._sum_xy = np.zeros((0, 2))
         self._count = np.zeros(0)
+        self._assigned_xy = np.zeros((0, 2))
+        """Each node's x, y when it joined its location (what `_sum_xy` holds)."""
 
     # ------------------------------------------------------------------ structure
     def __len__(self) -> int:
@@ -67,31 +69,57 @@ class LocationMap:
         xy = self.som.nodes[: len(self.node_location)][members][:, [X, Y]].mean(axis=0)
         return float(xy[0]), float(xy[1])
 
+    def reassign_strays(self) -> list[str]:
+        """Nodes the SOM moved more than 1.5 spacings from their location's centre join
+        the nearest location within a spacing (or found one): otherwise a location would
+        win far from where it is. A location keeps at least one node. Returns the names of
+        locations founded on the way."""
+        founded: list[str] = []
+        if not len(self.names):
+            return founded
+        nodes = self.som.nodes[: len(self.node_location), [X, Y]]
+        centres = self.centres()
+        gap = np.hypot(*(nodes - centres[self.node_location]).T)
+        strays = np.nonzero(gap > 1.5 * self.spacing_m)[0]
+        for k in strays:
+            old = int(self.node_location[k])
+            if self._count[old] <= 1:
+                continue
+            self._count[old] -= 1
+            self._sum_xy[old] -= self._assigned_xy[k]
+            self.node_location[k] = self._nearest_or_new(self.som.nodes[k], founded)
+            self._assigned_xy[k] = self.som.nodes[k, [X, Y]]
+        return founded
+
+    def _nearest_or_new(self, node: np.ndarray, founded: list[str]) -> int:
+        xy = node[[X, Y]]
+        near = any(node[e] > 0.5 for e in self.contact_elements)
+        spacing = self.near_spacing_m if near else self.spacing_m
+        if self.names:
+            live = self._count > 0
+            centres = self._sum_xy / np.maximum(self._count, 1)[:, None]
+            d = np.where(live, np.hypot(*(centres - xy).T), np.inf)
+            nearest = int(np.argmin(d))
+            if d[nearest] <= spacing:
+                self._sum_xy[nearest] += xy
+                self._count[nearest] += 1
+                return nearest
+        location = len(self.names)
+        self.names.append(f"{LOCATION_PREFIX}L{location}")
+        self._sum_xy = np.vstack([self._sum_xy, xy[None, :]])
+        self._count = np.append(self._count, 1.0)
+        founded.append(self.names[-1])
+        return location
+
     def assign_new_nodes(self) -> list[str]:
         """Give every node the SOM grew since the last call a location; returns the names
         of locations founded on the way."""
         founded: list[str] = []
         nodes = self.som.nodes
         for k in range(len(self.node_location), self.som.size):
-            xy = nodes[k, [X, Y]]
-            near = any(nodes[k, e] > 0.5 for e in self.contact_elements)
-            spacing = self.near_spacing_m if near else self.spacing_m
-            location = -1
-            if self.names:
-                centres = self._sum_xy / self._count[:, None]
-                d = np.hypot(*(centres - xy).T)
-                nearest = int(np.argmin(d))
-                if d[nearest] <= spacing:
-                    location = nearest
-            if location < 0:
-                location = len(self.names)
-                self.names.append(f"{LOCATION_PREFIX}L{location}")
-                self._sum_xy = np.vstack([self._sum_xy, np.zeros((1, 2))])
-                self._count = np.append(self._count, 0.0)
-                founded.append(self.names[-1])
-            self.node_location = np.append(self.node_location, location)
-            self._sum_xy[location] += xy
-            self._count[location] += 1
+            self.node_location = np.append(self.node_location,
+                                           self._nearest_or_new(nodes[k], founded))
+            self._assigned_xy = np.vstack([self._assigned_xy, nodes[k, [X, Y]][None, :]])
         return founded
 
     # ------------------------------------------------------------------ the FDs

@@ -138,6 +138,8 @@ class Navigator:
         n = min(self.sample_count, len(self._samples))
         take = self.rng.choice(n, size=min(n, self.config.replay_batch), replace=False)
         self.som.train(self._samples[take], self.rng)
+        for name in self.locations.reassign_strays():
+            self.network.add_condition(name)
         self._add_locations()
 
     def _moved(self, x: float, y: float) -> bool:

@@ -108,3 +108,19 @@ def test_labels_carry_a_rendezvous_to_each_robots_own_location():
     # each robot is in the last location (1 m spacing) of its own 3 m track, own frame
     assert math.isclose(flo.locations.centre(flo.locations.index(flo_here))[0], 3.0, abs_tol=1.0)
     assert math.isclose(joh.locations.centre(joh.locations.index(joh_here))[0], 8.0, abs_tol=1.0)
+
+
+def test_a_node_the_som_moved_far_joins_the_nearest_location():
+    layout = StateLayout(position_weight=1.0, heading_weight=0.0)
+    som = GrowingSOM(layout.weights())
+    for x in (0.0, 0.2, 3.0):
+        som.add_node(layout.vector(x, 0.0, 0.0))
+    locations = LocationMap(som, spacing_m=1.0)
+    locations.assign_new_nodes()
+    assert locations.node_location.tolist() == [0, 0, 1]
+    som.move_node(1, layout.vector(3.5, 0.0, 0.0))      # L0's centre is now 1.75: 1.75 away
+    assert locations.reassign_strays() == []
+    assert locations.node_location.tolist() == [0, 1, 1]
+    assert locations.centres()[1, 0] == pytest.approx(3.25)
+    som.move_node(0, layout.vector(9.0, 0.0, 0.0))      # L0's last node: it stays
+    assert locations.reassign_strays() == [] and locations.node_location[0] == 0
