@@ -307,8 +307,10 @@ def rendezvous(seed: int, scenario: str | None, out: Path | None = None) -> dict
     def both() -> bool:
         for name, robot in (("flo", flo), ("joh", joh)):
             if not arrived[name] and robot.navigator.at_goal():
-                arrived[name] = True
+                arrived[name] = True          # wait there for the other
                 robot.stop_navigating()
+                robot.controller.paused = True
+                robot.body.drive.stop()
         return all(arrived.values())
 
     run.run(300.0, until=both)
