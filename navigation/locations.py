@@ -123,12 +123,6 @@ class LocationMap:
         return founded
 
     # ------------------------------------------------------------------ the FDs
-    def winner(self, state: np.ndarray) -> tuple[int, int, float]:
-        """(winning node, its location, the location's confidence)."""
-        conf, node = self.confidences(state)
-        location = int(self.node_location[node])
-        return node, location, float(conf[location])
-
     def confidences(self, state: np.ndarray, incumbent: int | None = None,
                     hysteresis: float = 0.0) -> tuple[np.ndarray, int]:
         """Every location FD's confidence for `state`, and the winning node.

@@ -24,7 +24,7 @@ import numpy as np
 
 from abba import Network
 from navigation.instances import NAVIGATING, Instance, InstanceRegistry
-from navigation.locations import LOCATION_PREFIX, LocationMap
+from navigation.locations import LocationMap
 from navigation.som import GrowingSOM, GWRParams
 from navigation.state import StateLayout
 
@@ -311,11 +311,3 @@ class Navigator:
             g.add_edge(start, target, cm=cm, cm_type=self.registry.type_of(cm),
                        correlation=round(corr, 4), length=float(np.hypot(x1 - x0, y1 - y0)))
         return g
-
-    def location_of_xy(self, x: float, y: float) -> str:
-        """The location whose centre is nearest to a point (for choosing goals)."""
-        centres = self.locations.centres()
-        return self.locations.name(int(np.argmin(np.hypot(*(centres - (x, y)).T))))
-
-    def is_location(self, condition: str) -> bool:
-        return condition.startswith(LOCATION_PREFIX)
