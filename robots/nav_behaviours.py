@@ -123,7 +123,10 @@ class ForwardTo(_Timed):
         self.avoider = Avoider()
 
     def done(self, robot: NavigatingFlo) -> Status | None:
-        return Status.SUCCESS if robot.arrived(self.location) else None
+        if robot.arrived(self.location):
+            robot.nav_state.arrived_t = robot.t
+            return Status.SUCCESS
+        return None
 
     def update(self, robot: NavigatingFlo, dt: float) -> Status:
         if self.tick_clock(robot, dt) or self.avoider.hits > robot.nav_config.max_hits:
@@ -155,7 +158,10 @@ class FollowTo(_Timed):
         self.aligned = self.found
 
     def done(self, robot: NavigatingFlo) -> Status | None:
-        return Status.SUCCESS if robot.arrived(self.location) else None
+        if robot.arrived(self.location):
+            robot.nav_state.arrived_t = robot.t
+            return Status.SUCCESS
+        return None
 
     def update(self, robot: NavigatingFlo, dt: float) -> Status:
         drive = robot.body.drive

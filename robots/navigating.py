@@ -31,6 +31,9 @@ class NavConfig:
     explore_open_s: float = 45.0
     """Timer: seconds of open-floor exploring before a spell of wall following."""
     follow_s: float = 25.0
+    arrive_settle_s: float = 0.0
+    """After each instance reaches its location, Navigating stays false this long: the
+    activation of the location just left fades before the next move is chosen."""
     plan_settle_s: float = 2.0
     """Navigating turns true this long after a goal is set: the goal's activation has
     spread through the map before Flo commits to a first move."""
@@ -60,6 +63,7 @@ class NavConfig:
 @dataclass
 class NavState:
     explore_s: float = 0.0
+    arrived_t: float = -math.inf
     follow_s: float = 0.0
     goal_set_t: float = math.inf
 
@@ -91,7 +95,9 @@ class NavigationMixin:
 
     def navigating(self) -> float:
         """The Navigating FD: a goal set at least `plan_settle_s` ago."""
-        settled = self.t - self.nav_state.goal_set_t >= self.nav_config.plan_settle_s
+        c, state = self.nav_config, self.nav_state
+        settled = self.t - state.goal_set_t >= c.plan_settle_s and \
+            self.t - state.arrived_t >= c.arrive_settle_s
         return 1.0 if self.navigator.goal is not None and settled else 0.0
 
     # ---- goals
