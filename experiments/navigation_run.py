@@ -45,7 +45,30 @@ class Trip:
     """Fewest instances from start to goal in the learnt graph when the goal was set."""
 
 
-class NavRun:
+class _SteppedRun:
+    """Simulated time and `run()` for a world stepped tick by tick (`step()`)."""
+
+    world: World
+
+    @property
+    def t(self) -> float:
+        return self.world.time_s
+
+    def step(self) -> None:
+        raise NotImplementedError
+
+    def run(self, seconds: float, until: Callable[[], bool] | None = None) -> bool:
+        """Step for `seconds` of simulated time, or until `until()` holds (checked every
+        0.1 s); returns whether it held."""
+        ticks = int(round(seconds / self.world.tick_s))
+        for i in range(ticks):
+            self.step()
+            if until is not None and i % 10 == 0 and until():
+                return True
+        return until() if until is not None else False
+
+
+class NavRun(_SteppedRun):
     """A world with a navigating Flo, stepped at the world's tick."""
 
     def __init__(self, scenario: str = "lab", seed: int = 1, noise: DriveNoise = NAV_NOISE,
@@ -67,26 +90,12 @@ class NavRun:
         self.rng = np.random.default_rng(exp_seed)
         self.observers: list[Callable[[NavRun], None]] = []
 
-    @property
-    def t(self) -> float:
-        return self.world.time_s
-
     def step(self) -> None:
         self.flo.before_physics()
         self.world.step()
         self.flo.after_physics(self.world.time_s)
         for observer in self.observers:
             observer(self)
-
-    def run(self, seconds: float, until: Callable[[], bool] | None = None) -> bool:
-        """Step for `seconds` of simulated time, or until `until()` holds (checked every
-        0.1 s); returns whether it held."""
-        ticks = int(round(seconds / self.world.tick_s))
-        for i in range(ticks):
-            self.step()
-            if until is not None and i % 10 == 0 and until():
-                return True
-        return until() if until is not None else False
 
     def explore(self, seconds: float) -> None:
         self.flo.stop_navigating()
@@ -138,7 +147,7 @@ class NavRun:
         return x, y
 
 
-class PairRun:
+class PairRun(_SteppedRun):
     """The same lab with a navigating Flo and a navigating Joh (rendezvous)."""
 
     def __init__(self, scenario: str = "lab", seed: int = 1, noise: DriveNoise = NAV_NOISE,
@@ -161,10 +170,6 @@ class PairRun:
         self.radio = Radio(radio or RadioParams(0.1, 0.0), np.random.default_rng(seeds[6]))
         self.observers: list[Callable[[PairRun], None]] = []
 
-    @property
-    def t(self) -> float:
-        return self.world.time_s
-
     def step(self) -> None:
         self.flo.before_physics()
         self.joh.before_physics()
@@ -174,11 +179,3 @@ class PairRun:
         self.joh.after_physics(t)
         for observer in self.observers:
             observer(self)
-
-    def run(self, seconds: float, until: Callable[[], bool] | None = None) -> bool:
-        ticks = int(round(seconds / self.world.tick_s))
-        for i in range(ticks):
-            self.step()
-            if until is not None and i % 10 == 0 and until():
-                return True
-        return until() if until is not None else False

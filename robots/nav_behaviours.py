@@ -109,24 +109,32 @@ class ExploreForward(_Timed):
         return Status.RUNNING
 
 
-class ForwardTo(_Timed):
-    """Drive to the location this instance is most correlated with."""
+class _Instance(_Timed):
+    """What every instance behaviour shares: its target location, and success as soon as
+    that location FD clearly wins."""
 
     def __init__(self, name: str) -> None:
         self.name = name
 
-    def initialise(self, robot: NavigatingFlo) -> None:
+    def aim(self, robot: NavigatingFlo) -> float:
+        """Take the most correlated location as the target; the distance to it (m)."""
         self.location, self.target = robot.navigator.target_xy(self.name)
         x, y, _ = robot.body.drive.odometry_pose
-        distance = math.hypot(self.target[0] - x, self.target[1] - y)
-        self.start_clock(robot, distance / robot.nav_config.speed * 2.5 + 6.0)
-        self.avoider = Avoider()
+        return math.hypot(self.target[0] - x, self.target[1] - y)
 
     def done(self, robot: NavigatingFlo) -> Status | None:
         if robot.arrived(self.location):
             robot.nav_state.arrived_t = robot.t
             return Status.SUCCESS
         return None
+
+
+class ForwardTo(_Instance):
+    """Drive to the location this instance is most correlated with."""
+
+    def initialise(self, robot: NavigatingFlo) -> None:
+        self.start_clock(robot, self.aim(robot) / robot.nav_config.speed * 2.5 + 6.0)
+        self.avoider = Avoider()
 
     def update(self, robot: NavigatingFlo, dt: float) -> Status:
         if self.tick_clock(robot, dt) or self.avoider.hits > robot.nav_config.max_hits:
@@ -135,33 +143,24 @@ class ForwardTo(_Timed):
         return Status.RUNNING
 
 
-class FollowTo(_Timed):
+class FollowTo(_Instance):
     """Follow the wall on the left to the location this instance is correlated with.
     An instance's only preconditions are its location and Navigating, so with no wall on
     the left at the start it first turns to the heading the learnt Follow run started
     with (the wall was on the left then) and bears left until the whiskers feel it."""
 
     def __init__(self, name: str) -> None:
-        self.name = name
+        super().__init__(name)
         self.follow = Follow()
 
     def initialise(self, robot: NavigatingFlo) -> None:
-        self.location, target = robot.navigator.target_xy(self.name)
-        x, y, _ = robot.body.drive.odometry_pose
-        distance = math.hypot(target[0] - x, target[1] - y)
-        self.start_clock(robot, distance / 0.08 * 2.0 + 20.0)
+        self.start_clock(robot, self.aim(robot) / 0.08 * 2.0 + 20.0)
         self.follow.initialise(robot)
         self.turning: float | None = None
         self.found = robot.body.wall.estimate.seen
         pose = robot.navigator.start_poses.get(self.name)
         self.heading = pose[2] if pose is not None else robot.body.drive.odometry_pose.theta
         self.aligned = self.found
-
-    def done(self, robot: NavigatingFlo) -> Status | None:
-        if robot.arrived(self.location):
-            robot.nav_state.arrived_t = robot.t
-            return Status.SUCCESS
-        return None
 
     def update(self, robot: NavigatingFlo, dt: float) -> Status:
         drive = robot.body.drive
