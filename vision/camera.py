@@ -103,7 +103,7 @@ class CameraModel:
         f = self.focal
         c = np.array(self.centre)
         d = (np.asarray(pixels, dtype=float) - c) / f
-        r2 = np.sum(d * d, axis=-1, keepdims=True)
+        r2 = (d * d).sum(axis=-1, keepdims=True)
         return d * (1.0 + self.k1 * r2) * f + c
 
     def distort(self, ideal: np.ndarray) -> np.ndarray:
@@ -204,8 +204,8 @@ class PlaneMap:
         """World points (n, 2) on the plane; NaN where the ray misses it (`check=False`
         skips that test, for pixels known to see the plane)."""
         ideal, p = self._ideal(pixels)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xy = p[:, :2] / p[:, 2:3]
+        w = p[:, 2:3]
+        xy = p[:, :2] / np.where(w != 0.0, w, np.nan)   # no warning, no `np.errstate`
         if not check:
             return xy
         f = self.camera.focal

@@ -37,10 +37,29 @@ from vision import marker
 from vision.camera import CameraModel, PlaneMap
 from vision.flo_acquire import AcquireParams, PatternFinder
 from vision.kalman_bank import KalmanBank
-from vision.pattern_fit import ImageFit, PlaneProjector, fit_in_image, leave_one_out, rigid_fit
+from vision.pattern_fit import (
+    ImageFit,
+    PlaneProjector,
+    finite_or_zero,
+    fit_in_image,
+    leave_one_out,
+    rigid_fit,
+)
 from vision.scene import FLO_BODY, FLO_HEIGHT
 
 ORIGIN = (0.0, 0.0, 0.0)
+_I2 = np.eye(2)
+
+
+def _inv2(m: np.ndarray) -> np.ndarray:
+    """Inverses of 2 x 2 matrices (n, 2, 2) in closed form (the filters' position
+    covariances: never singular)."""
+    a, b, c, d = m[:, 0, 0], m[:, 0, 1], m[:, 1, 0], m[:, 1, 1]
+    det = a * d - b * c
+    out = np.empty_like(m)
+    out[:, 0, 0], out[:, 0, 1] = d / det, -b / det
+    out[:, 1, 0], out[:, 1, 1] = -c / det, a / det
+    return out
 
 
 @dataclass(frozen=True)
@@ -180,7 +199,7 @@ class FloTracker:
                      ) -> ImageFit | None:
         """The pose fitted to the filters' positions, each weighted by its covariance."""
         assert self.bank is not None
-        info = np.linalg.inv(self.bank.P[:, :2, :2])
+        info = _inv2(self.bank.P[:, :2, :2])
         return fit_in_image(self.projector, self.model, pose, self.bank.positions, info,
                             iterations)
 
@@ -209,7 +228,8 @@ class FloTracker:
         pixels) with Flo at `pose`: each template pixel taken back to the pattern."""
         p = self.params
         pix = (centres[:, None, :] + self._offsets[None, :, :]).reshape(-1, 2)
-        plane = np.nan_to_num(self.plane(pix, check=False), nan=100.0)
+        plane = self.plane(pix, check=False)
+        plane = np.where(plane == plane, plane, 100.0)     # NaN: far off the pattern
         c, s = math.cos(pose[2]), math.sin(pose[2])
         t = self._texel
         # texel = T R(-heading) (plane - position): T R is one 2 x 2 matrix
@@ -258,14 +278,15 @@ class FloTracker:
         pred = bank.x[:, :2]
         assert self._jac is not None
         t = self._image_tangents(pose, self._jac)
-        innov = np.nan_to_num(meas - pred, nan=1e9)
+        innov = meas - pred
+        innov = np.where(innov == innov, innov, 1e9)       # unmatched: never gated in
         along = np.einsum("ij,ij->i", innov, t)
         across = innov - along[:, None] * t
         candidate = (scores >= p.min_score) & np.isfinite(meas).all(axis=1) \
             & (np.hypot(across[:, 0], across[:, 1]) <= p.gate_px)
-        self.matched, pose = self._consistent(np.nan_to_num(meas), candidate, t, pose)
+        self.matched, pose = self._consistent(finite_or_zero(meas), candidate, t, pose)
         tt = t[:, :, None] * t[:, None, :]
-        r = p.own_std_px ** 2 * np.eye(2) + (p.along_std_px ** 2 - p.own_std_px ** 2) * tt
+        r = p.own_std_px ** 2 * _I2 + (p.along_std_px ** 2 - p.own_std_px ** 2) * tt
         bank.update(pred + across, r, self.matched)
         return pose
 
@@ -279,8 +300,8 @@ class FloTracker:
         p = self.params
         if candidate.sum() <= p.min_points:
             return candidate, pose
-        nn = np.eye(2)[None] - t[:, :, None] * t[:, None, :]   # across-band projector
-        info = nn + 1e-3 * np.eye(2)[None]
+        nn = _I2[None] - t[:, :, None] * t[:, None, :]   # across-band projector
+        info = nn + 1e-3 * _I2[None]
         keep = candidate.copy()
         for _ in range(2):
             fit = fit_in_image(self.projector, self.model, pose, meas,

@@ -26,6 +26,15 @@ import numpy as np
 
 from vision.camera import CameraModel
 
+_I2 = np.eye(2)
+
+
+def finite_or_zero(a: np.ndarray) -> np.ndarray:
+    """`a` (float) with NaN entries as 0: `np.nan_to_num` without its checks and its
+    infinities (a pixel is NaN when unmatched, never infinite), at a fifth of its cost."""
+    a = np.asarray(a, dtype=float)
+    return np.where(a == a, a, 0.0)
+
 
 def rigid_fit(model: np.ndarray, points: np.ndarray, weights: np.ndarray
               ) -> tuple[float, float, float]:
@@ -56,7 +65,7 @@ class ImageFit:
 def distort_normalised(u: np.ndarray, k: float) -> np.ndarray:
     """Normalised ideal points (n, 2) to distorted ones: r_d (1 + k r_d^2) = r_u solved
     from the first-order inverse by two Newton steps (error ~ (k r^2)^8)."""
-    ru2 = np.sum(u * u, axis=1, keepdims=True)
+    ru2 = (u * u).sum(axis=1, keepdims=True)
     s = 1.0 - k * ru2                      # s = r_d / r_u
     for _ in range(2):
         s2 = s * s * ru2                   # r_d^2
@@ -86,8 +95,9 @@ class PlaneProjector:
         h = self.h
         q = pts @ h[:, :2].T + h[:, 2]
         w = q[:, 2:3]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ideal = np.where(w > 1e-9, q[:, :2] / w, np.nan)
+        # NaN for points behind the camera (dividing by NaN raises no warning, so no
+        # `np.errstate` is needed: it costs more than the division)
+        ideal = q[:, :2] / np.where(w > 1e-9, w, np.nan)
         d = distort_normalised((ideal - self.c) / self.f, self.k)
         return d * self.f + self.c, ideal, w, d
 
@@ -99,11 +109,11 @@ class PlaneProjector:
         px, ideal, w, d = self._project(pts)
         h = self.h
         jh = (h[None, :2, :2] - ideal[:, :, None] * h[None, 2:3, :2]) / w[:, :, None]
-        r2 = np.sum(d * d, axis=1)
+        r2 = (d * d).sum(axis=1)
         a = 1.0 + self.k * r2
         b = 2.0 * self.k
         dd = d[:, :, None] * d[:, None, :]
-        jd = (np.eye(2)[None] - (b / (a + b * r2))[:, None, None] * dd) / a[:, None, None]
+        jd = (_I2[None] - (b / (a + b * r2))[:, None, None] * dd) / a[:, None, None]
         return px, jd @ jh
 
 
@@ -140,7 +150,7 @@ def fit_in_image(project: PlaneProjector, model: np.ndarray,
     instead of linearising afresh (the chord method): within a frame the pose moves by
     millimetres, and the Jacobian with it by a fraction of a percent."""
     x = np.array(pose, dtype=float)
-    pixels = np.nan_to_num(np.asarray(pixels, dtype=float))
+    pixels = finite_or_zero(pixels)
     jac = jacobian
     normal = None
     if jac is not None:
@@ -170,10 +180,20 @@ def fit_in_image(project: PlaneProjector, model: np.ndarray,
 
 
 def _solve3(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-    """a x = b for a 3 x 3 normal matrix, None if it is (near) singular."""
-    if abs(np.linalg.det(a)) < 1e-9:
+    """a x = b for a 3 x 3 normal matrix, None if it is (near) singular: Cramer's rule
+    in plain floats (a LAPACK call costs more than the arithmetic of a 3 x 3)."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a.tolist()
+    b0, b1, b2 = b.tolist()
+    c0 = a11 * a22 - a12 * a21
+    c1 = a12 * a20 - a10 * a22
+    c2 = a10 * a21 - a11 * a20
+    det = a00 * c0 + a01 * c1 + a02 * c2
+    if abs(det) < 1e-9:
         return None
-    return np.linalg.solve(a, b)
+    x0 = (b0 * c0 + a01 * (a12 * b2 - b1 * a22) + a02 * (b1 * a21 - a11 * b2)) / det
+    x1 = (a00 * (b1 * a22 - a12 * b2) + b0 * c1 + a02 * (a10 * b2 - b1 * a20)) / det
+    x2 = (a00 * (a11 * b2 - b1 * a21) + a01 * (b1 * a20 - a10 * b2) + b0 * c2) / det
+    return np.array([x0, x1, x2])
 
 
 def leave_one_out(fit: ImageFit, pixels: np.ndarray, floor_px2: float = 0.0
@@ -182,7 +202,7 @@ def leave_one_out(fit: ImageFit, pixels: np.ndarray, floor_px2: float = 0.0
     prediction J_i A_i^-1 J_i' (n, 2, 2; plus `floor_px2` for what the model leaves
     out), and whether the others fix it at all (n,)."""
     j, w = fit.jacobian, fit.info
-    r = np.nan_to_num(np.asarray(pixels, dtype=float)) - fit.pixels
+    r = finite_or_zero(pixels) - fit.pixels
     jw = j.transpose(0, 2, 1) @ w                                   # (n, 3, 2)
     own = jw @ j                                                    # (n, 3, 3)
     b_all = np.einsum("nij,nj->i", jw, r)
@@ -192,5 +212,5 @@ def leave_one_out(fit: ImageFit, pixels: np.ndarray, floor_px2: float = 0.0
     a_inv = np.linalg.inv(a_i)
     delta = np.einsum("nij,nj->ni", a_inv, b_all[None] - np.einsum("nij,nj->ni", jw, r))
     z = fit.pixels + np.einsum("nij,nj->ni", j, delta)
-    cov = j @ a_inv @ j.transpose(0, 2, 1) + floor_px2 * np.eye(2)[None]
+    cov = j @ a_inv @ j.transpose(0, 2, 1) + floor_px2 * _I2[None]
     return z, cov, ok

@@ -3,7 +3,8 @@
 One frame, in order:
 
 1. the floor: litter is painted into a copy of the carpet texture (1 cm texels; only the
-   texels painted last frame are restored first), and the texture goes into an ideal
+   texels painted last frame are restored first, and nothing is done when no particle
+   moved since), and the texture goes into an ideal
    (undistorted) canvas padded by `MARGIN` pixels with **one floor homography**
    (`cv2.warpPerspective`), so the carpet and the litter on it are in perspective;
 2. the solids, walls first, then the rest far to near (painter's order): each is a
@@ -75,6 +76,8 @@ class Renderer:
         self.carpet = carpet_texture(room_size, rng)
         self._floor = self.carpet.copy()
         self._painted: np.ndarray = np.zeros(0, dtype=np.intp)
+        self._litter: np.ndarray | None = None
+        """The particles painted in `_floor` now (None: none yet)."""
         self._label_floor = np.zeros(self.carpet.shape, dtype=np.uint8)
         self.canvas_size = (camera.width + 2 * MARGIN, camera.height_px + 2 * MARGIN)
         self.map_x, self.map_y = camera.distortion_maps(MARGIN)
@@ -128,6 +131,9 @@ class Renderer:
     def _paint_litter(self, litter: np.ndarray) -> np.ndarray:
         """Paint the particles into the floor texture (a disc of texels each), restoring
         what was painted last frame; returns the painted texel indices."""
+        if self._litter is not None and np.array_equal(litter, self._litter):
+            return self._painted          # nothing moved since the last frame
+        self._litter = np.array(litter, copy=True)
         flat = self._floor.reshape(-1)
         if len(self._painted):
             flat[self._painted] = self.carpet.reshape(-1)[self._painted]
@@ -183,37 +189,42 @@ class Renderer:
                   ) -> list[np.ndarray | None]:
         """Convex hulls (k, 2) of the prisms' projections in canvas pixels (fixed point
         for `cv2.fillConvexPoly`), None for those behind the camera or out of view. All
-        vertices go through the camera transform in one matrix product."""
+        vertices go through the camera transform in one matrix product, and the prisms
+        wholly in front of the near plane are culled by their bounding boxes at once."""
         if not prisms:
             return []
-        counts = [len(p.vertices) for p in prisms]
+        counts = np.array([len(p.vertices) for p in prisms])
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
         cam = self.camera.to_camera(pose, np.vstack([p.vertices for p in prisms]))
         z = cam[:, 2]
         f = self.camera.focal
         cx, cy = self.camera.centre
-        with np.errstate(divide="ignore", invalid="ignore"):
-            px = np.column_stack([f * cam[:, 0] / z + cx + MARGIN,
-                                  f * cam[:, 1] / z + cy + MARGIN])
+        zz = np.where(z != 0.0, z, np.nan)          # in the camera's plane: not in front
+        px = np.column_stack([f * cam[:, 0] / zz + cx + MARGIN,
+                              f * cam[:, 1] / zz + cy + MARGIN])
+        front = z > NEAR
+        n_front = np.add.reduceat(front.astype(np.int32), starts)
         w, h = self.canvas_size
-        out: list[np.ndarray | None] = []
-        start = 0
-        for n in counts:
-            sl = slice(start, start + n)
-            start += n
-            front = z[sl] > NEAR
-            if not front.any():
-                out.append(None)
-                continue
-            pts = px[sl][front]
-            if not front.all():
-                pts = np.vstack([pts, self._near_cuts(cam[sl], front)])
-            lo, hi = pts.min(axis=0), pts.max(axis=0)
-            if hi[0] < 0 or lo[0] > w or hi[1] < 0 or lo[1] > h:
-                out.append(None)
-                continue
-            np.clip(pts, -4 * w, 4 * w, out=pts)
-            hull = cv2.convexHull(pts.astype(np.float32)).reshape(-1, 2)
-            out.append(np.rint(hull * (1 << _FILL_SHIFT)).astype(np.int32))
+        # bounding boxes of the prisms wholly in front (the others' come with their cuts)
+        safe = np.where(front[:, None], px, 0.0)
+        lo = np.minimum.reduceat(safe, starts)
+        hi = np.maximum.reduceat(safe, starts)
+        whole = n_front == counts
+        off = whole & ((hi[:, 0] < 0) | (lo[:, 0] > w) | (hi[:, 1] < 0) | (lo[:, 1] > h))
+        out: list[np.ndarray | None] = [None] * len(prisms)
+        scale = float(1 << _FILL_SHIFT)
+        for i in np.flatnonzero((n_front > 0) & ~off).tolist():
+            sl = slice(int(starts[i]), int(starts[i] + counts[i]))
+            if whole[i]:
+                pts = px[sl]
+            else:
+                pts = np.vstack([px[sl][front[sl]], self._near_cuts(cam[sl], front[sl])])
+                lo_i, hi_i = pts.min(axis=0), pts.max(axis=0)
+                if hi_i[0] < 0 or lo_i[0] > w or hi_i[1] < 0 or lo_i[1] > h:
+                    continue
+            pts = np.clip(pts, -4 * w, 4 * w)
+            hull = cv2.convexHull((pts * scale).astype(np.float32)).reshape(-1, 2)
+            out[i] = np.rint(hull).astype(np.int32)
         return out
 
     def _near_cuts(self, cam: np.ndarray, front: np.ndarray) -> np.ndarray:
