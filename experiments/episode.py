@@ -16,12 +16,13 @@ from typing import Any
 import numpy as np
 
 from abba.trace import EventTrace
+from experiments.params import ParamError
 from experiments.progress import StallMeter
 from robots.bodies import make_joh_body
 from robots.controller import behaviour_summary
 from robots.drive import DriveNoise
-from robots.flo import Flo
-from robots.joh import Joh
+from robots.flo import Flo, FloConfig
+from robots.joh import Joh, JohConfig
 from robots.radio import Radio, RadioParams
 from world import Scenario, World
 from world.scenario_file import scenario_to_dict
@@ -46,6 +47,16 @@ class EpisodeConfig:
     the active behaviour run at 100 Hz, spreading by default at 20 Hz, asynchronous as in
     the paper (section 3.3). The network's `dt` follows unless given explicitly."""
     noise: DriveNoise = DEFAULT_NOISE
+
+
+def _robot_config(cls: Any, scenario: Scenario, name: str) -> Any:
+    """A robot's settings from the scenario's `robots.NAME.config`; a bad name or value
+    is a user error naming the key (the world cannot check them: it knows no robots)."""
+    spec = getattr(scenario.robots, name)
+    try:
+        return cls.from_mapping(spec.config)
+    except (TypeError, ValueError) as exc:
+        raise ParamError(f"scenario {scenario.name}: robots.{name}.config: {exc}") from None
 
 
 class Episode:
@@ -78,14 +89,15 @@ class Episode:
             flo_params = {"dt": self.dt * config.spread_every, **config.params.get("flo", {})}
             self.flo = Flo(self.world.space, scenario.robots.flo.pose,
                            np.random.default_rng(flo_seed), self.trace, config.noise,
-                           flo_params, dt=self.dt,
+                           flo_params, _robot_config(FloConfig, scenario, "flo"), dt=self.dt,
                            spread_every=config.spread_every, radio=self.radio)
         if joh_active:
             assert joh_spec is not None
             joh_params = {"dt": self.dt * config.spread_every, **config.params.get("joh", {})}
             self.joh = Joh(self.world, joh_spec.pose, np.random.default_rng(joh_seed),
                            np.random.default_rng(vision_seed), self.trace, config.noise,
-                           self.radio, self._flo_pose, joh_params, dt=self.dt,
+                           self.radio, self._flo_pose, joh_params,
+                           _robot_config(JohConfig, scenario, "joh"), dt=self.dt,
                            spread_every=config.spread_every)
         elif joh_spec is not None:
             # Joh's camera and behaviours arrive with their own issue: parked until then

@@ -48,6 +48,18 @@ class FloConfig:
     dump_out_m: float = 0.55
     dump_back_m: float = 0.30
     dump_timeout_s: float = 20.0
+    dump_clear: bool = False
+    """DumpLitter leaves the load only where nothing touches Flo's whiskers: while a left
+    whisker still feels the wall (turned away from one wall in a corner, Flo faces along
+    the next) or a front one meets something on the way out (furniture, a book), it
+    turns on to the right (the scoop's lip holds the load) and goes out afresh, by at
+    most `dump_clear_max_rad` in all. Off by default (the `lab` figures); the `handoff`
+    scenario turns it on: a pile left against a wall is swept up again by Flo's next
+    pass, and one against furniture lies where Joh's vacuum cannot work."""
+    dump_clear_max_rad: float = math.radians(135.0)
+    announce_empty: bool = True
+    """Announce a dump whose scoop held nothing (`Brush.load`): there is no pile to hand
+    over. The `handoff` scenario turns it off."""
     reverse_m: float = 0.10
     reverse_turn_rad: float = math.radians(80.0)
     reverse_timeout_s: float = 8.0
@@ -70,7 +82,8 @@ class FloConfig:
         unknown = set(values) - known
         if unknown:
             raise ValueError(f"unknown Flo setting {sorted(unknown)[0]!r}")
-        return cls(**{k: float(v) for k, v in values.items()})
+        types = {f.name: type(f.default) for f in fields(cls)}
+        return cls(**{k: bool(v) if types[k] is bool else float(v) for k, v in values.items()})
 
 
 @dataclass
@@ -184,10 +197,14 @@ class Flo:
         odometry alone, the scoop centre at the dump taken into Flo's frame now."""
         if self.radio is None or self.state.pile_odometry is None:
             return
+        load = self.state.dumps[-1]["load"] if self.state.dumps else 0
+        if load == 0 and not self.config.announce_empty:
+            self.state.pile_odometry = None
+            return
         px, py = self.state.pile_odometry
         ox, oy, oth = self.body.drive.odometry_pose
         dx, dy = px - ox, py - oy
         c, s = math.cos(oth), math.sin(oth)
         self.radio.send(self.t, "flo", "dump_done", dx=c * dx + s * dy, dy=-s * dx + c * dy,
-                        load=self.state.dumps[-1]["load"] if self.state.dumps else 0)
+                        load=load)
         self.state.pile_odometry = None

@@ -46,7 +46,12 @@ class Follow(Behaviour["Flo"]):
 
 class DumpLitter(Behaviour["Flo"]):
     """Turn right away from the wall, carry the load out onto open floor, stop and back
-    off so that what the brush carried stays behind as a pile; resets the Timer."""
+    off so that what the brush carried stays behind as a pile; resets the Timer.
+
+    With `dump_clear` the load is left only where no whisker touches anything: a left
+    whisker still on a wall after the turn (in a corner Flo now faces along the next
+    wall) or a front one meeting something on the way out sends Flo into a further
+    right turn ("clear") until every whisker is free, and out afresh from there."""
 
     name = "DumpLitter"
 
@@ -58,6 +63,13 @@ class DumpLitter(Behaviour["Flo"]):
         self.start_heading = robot.body.drive.odometry_pose.theta
         self.mark = robot.odometry_distance
         self.elapsed = 0.0
+        self.cleared = 0.0
+        """How far (rad) Flo has turned on to get clear (`dump_clear`)."""
+
+    def _touching(self, robot: Flo) -> bool:
+        """A front whisker meets something or a left one still feels a wall."""
+        return robot.front_deflection() > 0.0 or any(
+            d is not None for d in robot.body.left_distances)
 
     def update(self, robot: Flo, dt: float) -> Status:
         c, drive = robot.config, robot.body.drive
@@ -71,9 +83,23 @@ class DumpLitter(Behaviour["Flo"]):
                 self.phase, self.mark = "out", robot.odometry_distance
             else:
                 drive.command_unicycle(0.02, -1.0)
+        elif self.phase == "clear":
+            turned = -wrap(drive.odometry_pose.theta - self.start_heading)
+            if (turned >= 0.35 and not self._touching(robot)) \
+                    or self.cleared + turned >= c.dump_clear_max_rad:
+                self.cleared += turned
+                self.phase, self.mark = "out", robot.odometry_distance
+            else:
+                drive.command_unicycle(0.02, -1.0)
         elif self.phase == "out":
+            if c.dump_clear and self.cleared < c.dump_clear_max_rad \
+                    and travelled < c.dump_out_m and self._touching(robot):
+                # still beside a wall, or something ahead: turn on before leaving it
+                self.phase = "clear"
+                self.start_heading = drive.odometry_pose.theta
+                drive.command_unicycle(0.02, -1.0)
             # far enough out, or something ahead (furniture, a person): leave it here
-            if travelled >= c.dump_out_m or robot.front_deflection() > 0.0:
+            elif travelled >= c.dump_out_m or robot.front_deflection() > 0.0:
                 self.phase, self.mark = "back", robot.odometry_distance
                 robot.record_dump()
             else:

@@ -46,6 +46,8 @@ from world.physics import ALL_CATEGORIES, CAT_LITTER, CAT_ROBOT, shape_filter
 
 Pose3 = tuple[float, float, float]
 _OPEN = np.ones((2, 2), np.uint8)
+_CLEAR_HEADINGS = np.linspace(-1.5, 1.5, 31).tolist()
+"""The headings (rad, from Joh's) `Joh.steer_clear` may choose from."""
 
 
 @dataclass(frozen=True)
@@ -68,9 +70,10 @@ class JohConfig:
     view: GoToPile and a far ServoLitter drive along the free one nearest the goal."""
     free_needed: float = 0.8
     """TrackFlo drives forward only while at least this share of the strip is free."""
-    free_on: float = 0.8
+    free_on: float = 0.93
     """A corridor is free when at least this share of its cells is (litter lying about
-    spoils a cell or two)."""
+    spoils a cell or two, and the opening in `_free_space` drops those; a book, flat and
+    small, covers a fifth of a corridor: at 0.8 Joh drove into it)."""
     detour_m: float = 0.4
     """AvoidObstacle, once a corridor is free, drives along it this far before handing
     back (turning back to the goal at once would face the obstacle again)."""
@@ -129,6 +132,11 @@ class JohConfig:
     `flo_forget_s` after it was last seen."""
     home_m: float = 0.4
     """Wander goes back to within this of the watch post (Joh's start)."""
+    flo_bump_s: float = 3.0
+    flo_bump_m: float = 0.4
+    """A bump within `flo_bump_s` of seeing Flo, where Flo's centre was seen (or should be
+    by now) within `flo_bump_m` of the point the bump met, met Flo: neither a wall the
+    pile lies against nor a book (from close up Flo is below the view)."""
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> JohConfig:
@@ -136,7 +144,8 @@ class JohConfig:
         unknown = set(values) - known
         if unknown:
             raise ValueError(f"unknown Joh setting {sorted(unknown)[0]!r}")
-        return cls(**{k: float(v) for k, v in values.items()})
+        types = {f.name: type(f.default) for f in fields(cls)}
+        return cls(**{k: bool(v) if types[k] is bool else float(v) for k, v in values.items()})
 
 
 @dataclass
@@ -327,6 +336,39 @@ class Joh:
                 & (np.abs(across) < c.ahead_half_width_m + 0.5 * c.contact_block_m)
             ok &= ~hit.any(axis=1)
         s.open_dirs = self._dirs[ok].tolist()
+
+    def steer_clear(self, bearing: float, reach: float) -> float | None:
+        """Near the pile, where walls and furniture fill the view and free space says
+        little: the goal's own heading (`bearing`, rad from Joh's heading) unless a bump
+        on the way to this pile met something that way within `reach`; then the heading
+        nearest to it that passes what was met; None if none does."""
+        s = self.state
+        if not s.contacts:
+            return bearing
+        x, y, th = self.odometry_pose()
+        local = relative((x, y, th), np.array(s.contacts))
+        half = JOH_RADIUS + 0.5 * self.config.contact_block_m
+        # what was met is remembered, not seen: any heading will do, in view or not
+        for h in sorted([bearing, *_CLEAR_HEADINGS], key=lambda d: abs(d - bearing)):
+            along = local[:, 0] * math.cos(h) + local[:, 1] * math.sin(h)
+            across = -local[:, 0] * math.sin(h) + local[:, 1] * math.cos(h)
+            if not ((along > 0.0) & (along < reach) & (np.abs(across) < half)).any():
+                return h
+        return None
+
+    def flo_at_bump(self, bearing: float) -> bool:
+        """The bump (at `bearing`, rad from Joh's heading) met Flo: Flo was seen within
+        `flo_bump_s`, and where it was seen or should be by now lies within `flo_bump_m`
+        of the point the bump met (odometry frame)."""
+        s, c = self.state, self.config
+        if s.flo_odometry is None or self.t - s.flo_seen_t > c.flo_bump_s:
+            return False
+        x, y, th = self.odometry_pose()
+        r = self.body.drive.radius
+        hit = (x + r * math.cos(th + bearing), y + r * math.sin(th + bearing))
+        places = [s.flo_odometry, self.flo_expected()]
+        return any(p is not None and math.hypot(p[0] - hit[0], p[1] - hit[1]) <= c.flo_bump_m
+                   for p in places)
 
     # ---- poses
     def odometry_pose(self) -> Pose3:

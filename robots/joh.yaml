@@ -11,6 +11,8 @@
 # ServoLitter) along the free corridor of the camera's free-space grid nearest its goal;
 # it is Blocked when none near its way is free, and AvoidObstacle then turns until one
 # is and drives along it, except near a pile (piles lie close to walls and furniture).
+# ServoLitter too waits while Blocked: a pile seen from afar with a book in the way
+# (bumped once, so the corridors through it are closed) is gone round, not stared at.
 # TrackFlo does not need the way ahead: it turns on the spot to keep Flo in view and
 # closes in only over free floor. BackOff is a reflex on Bumped (latched by the
 # bump sensor until BackOff has backed away): the bump fires when Joh servos onto an
@@ -61,7 +63,7 @@ modules:
     correlations: {LitterSeen: 0.8}
     track: [LitterSeen]
   - name: ServoLitter
-    preconditions: [LitterSeen, not OnPile]
+    preconditions: [LitterSeen, not OnPile, not Blocked]
     correlations: {OnPile: 0.8}
     track: [OnPile]
   - name: Vacuum

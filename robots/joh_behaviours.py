@@ -33,16 +33,20 @@ def bearing_to(robot: Joh, point: tuple[float, float]) -> tuple[float, float]:
                                                                     point[0] - x) - th)
 
 
-def drive_on(robot: Joh, bearing: float, speed: float) -> None:
-    """Towards a goal at `bearing` along the free corridor nearest to it (`Joh.steer`);
-    Joh means to drive on that way (with no corridor free near it, it is Blocked and
-    AvoidObstacle takes over; meanwhile Joh turns towards the freer side)."""
+def drive_on(robot: Joh, bearing: float, speed: float, distance: float | None = None
+             ) -> None:
+    """Towards a goal at `bearing` (and `distance`, if known) along the free corridor
+    nearest to it (`Joh.steer`); Joh means to drive on that way (with no corridor free
+    near it, it is Blocked and AvoidObstacle takes over; meanwhile Joh turns towards the
+    freer side). By the pile, with no corridor free, straight on unless a bump on the
+    way met something there (`Joh.steer_clear`: a book is not driven into again)."""
     s = robot.state
     s.wants_forward = True
     s.want_heading = robot.odometry_pose()[2] + bearing
     heading = robot.steer(bearing)
     if heading is None and s.near:
-        heading = bearing        # by the pile: straight on (a bump there tells)
+        reach = robot.config.ahead_far_m if distance is None else distance - 0.05
+        heading = robot.steer_clear(bearing, reach)
     if heading is None:
         robot.body.drive.command_unicycle(0.0, 0.6 if s.free_left >= s.free_right else -0.6)
         return
@@ -57,7 +61,9 @@ class BackOff(Behaviour["Joh"]):
     up; a bump farther from it (Flo, a person on the way) leaves the pile the target.
     The first bump at the pile is taken for a wall or furniture the pile lies against:
     Joh reverses `against_backoff_m` (to the vacuum's clearance) and vacuums from there
-    (Vacuum rocks instead of circling); a second one means a book."""
+    (Vacuum rocks instead of circling); a second one means a book. A bump where Flo
+    was just seen (`Joh.flo_at_bump`) is none of these: Flo moves on, so it is neither
+    remembered nor taken for the pile's wall."""
 
     name = "BackOff"
 
@@ -68,7 +74,11 @@ class BackOff(Behaviour["Joh"]):
         self.start_heading = robot.odometry_pose()[2]
         s = robot.state
         self.against = False
-        if robot.controller.previous in ("ServoLitter", "Vacuum") and s.litter is not None \
+        if robot.flo_at_bump(s.bump_bearing):
+            # Flo ran into Joh (or Joh into it): no wall, no book, and nothing that stays
+            # where it was met; the pile is still the target
+            robot.trace.record(robot.t, "joh", "bumped_flo")
+        elif robot.controller.previous in ("ServoLitter", "Vacuum") and s.litter is not None \
                 and bearing_to(robot, s.litter)[0] < robot.config.reject_within_m:
             if not s.against:
                 # the first such bump: the pile may lie against a wall or furniture
@@ -271,7 +281,7 @@ class GoToPile(Behaviour["Joh"]):
             s.near, s.wants_forward = True, False
             robot.body.drive.stop()
             return Status.SUCCESS
-        drive_on(robot, bearing, 0.2)
+        drive_on(robot, bearing, 0.2, distance)
         return Status.RUNNING
 
     def terminate(self, robot: Joh, status: Status) -> None:
@@ -362,7 +372,7 @@ class ServoLitter(Behaviour["Joh"]):
             return self._probe(robot)
         if distance > c.servo_steer_m or (s.contacts and distance > c.servo_straight_m):
             # still far, or something met on the way: round it, as GoToPile does
-            drive_on(robot, bearing, 0.15)
+            drive_on(robot, bearing, 0.15, distance)
             return Status.RUNNING
         s.wants_forward = False
         rate = 0.0 if self.last_error is None else wrap(bearing - self.last_error) / dt

@@ -77,11 +77,13 @@ class RobotSpec:
     defaults Flo 0.18, Joh 0.20). The world only keeps litter and people off this disc;
     the robot itself is built by `robots`. `active` (default False) matters for Joh
     only: Joh runs its camera and network when true and stays parked otherwise; Flo
-    always runs."""
+    always runs. `config` (default empty) overrides the robot's behaviour settings
+    (`robots.flo.FloConfig`, `robots.joh.JohConfig`) by name; `robots` checks the names."""
 
     pose: tuple[float, float, float]
     radius: float
     active: bool = False
+    config: dict[str, float | bool] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

@@ -323,12 +323,19 @@ def _robots(doc: Doc, value: Any, path: KeyPath) -> Robots:
     specs: dict[str, RobotSpec] = {}
     for name, spec in m.items():
         p = path + (name,)
-        r = doc.mapping(spec, p, ("pose", "radius", "active"), required=("pose",))
+        r = doc.mapping(spec, p, ("pose", "radius", "active", "config"), required=("pose",))
+        raw = r.get("config", {})
+        if not isinstance(raw, Mapping):
+            doc.fail(p + ("config",), f"expected a mapping, got {_kind(raw)}")
+        # the names are the robot's settings, checked by `robots` (the world knows none)
+        config = {str(k): doc.boolean(v, p + ("config", k)) if isinstance(v, bool)
+                  else doc.number(v, p + ("config", k)) for k, v in raw.items()}
         specs[name] = RobotSpec(
             pose=doc.vector(r["pose"], p + ("pose",), 3),  # type: ignore[arg-type]
             radius=doc.number(r.get("radius", DEFAULT_ROBOT_RADIUS[name]), p + ("radius",),
                               positive=True),
             active=doc.boolean(r.get("active", False), p + ("active",)),
+            config=config,
         )
     return Robots(**specs)
 

@@ -15,7 +15,10 @@ litter:
   near_wall_fraction: 0.8
   band: 0.3
 robots:
-  flo: {pose: [0.25, 1.5, 1.5708]}           # heading north, the west wall on its left
+  # heading north, the west wall on its left; Flo leaves its loads clear of walls and
+  # furniture (a pile against a wall is swept up again on the next pass, one against the
+  # desk or the book lies where Joh's vacuum cannot work) and announces only loads it had
+  flo: {pose: [0.25, 1.5, 1.5708], config: {dump_clear: true, announce_empty: false}}
   joh: {pose: [2.5, 2.0, 3.1416], active: true}   # in the middle, facing Flo
 radio: {latency_s: 0.05, loss: 0.0}
 piles: {min_particles: 5, link_distance: 0.05, clearance: 0.3}

@@ -42,3 +42,25 @@ def test_handoff_runs_joh_deterministically() -> None:
                 "behaviour_switches", "active_time_s", "collisions", "distance_m"):
         assert key in a
     assert a["frames"] >= 6
+
+
+def test_robot_config_key_reaches_the_robots() -> None:
+    text = ROOM % ", active: true, config: {near_pile_m: 0.8}" \
+        + "  flo: {pose: [1.0, 1.0, 0.0], config: {dump_clear: true, sweep_period_s: 30}}\n"
+    s = load_scenario_text(text)
+    assert s.robots.flo.config == {"dump_clear": True, "sweep_period_s": 30.0}
+    assert scenario_from_dict(scenario_to_dict(s)) == s
+    episode = Episode(s, EpisodeConfig(seed=1))
+    assert episode.flo.config.dump_clear is True and episode.flo.config.sweep_period_s == 30.0
+    assert episode.joh.config.near_pile_m == 0.8
+    with pytest.raises(ScenarioError, match="robots.joh.config.near_pile_m"):
+        load_scenario_text(ROOM % ", config: {near_pile_m: fast}")
+    with pytest.raises(ValueError, match="unknown Flo setting 'dump_far'"):
+        Episode(load_scenario_text(ROOM % "" + "  flo: {pose: [1.0, 1.0, 0.0], "
+                                   "config: {dump_far: 1}}\n"), EpisodeConfig(seed=1))
+
+
+def test_handoff_flo_dumps_clear_and_announces_only_loads() -> None:
+    flo = resolve_scenario("handoff").robots.flo
+    assert flo.config == {"dump_clear": True, "announce_empty": False}
+    assert resolve_scenario("lab").robots.flo.config == {}

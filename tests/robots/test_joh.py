@@ -163,3 +163,49 @@ def test_flo_is_expected_ahead_of_where_it_was_last_seen() -> None:
     assert joh.flo_expected() == pytest.approx((2.0, 2.0))
     joh.t = 80.0                                       # forgotten after 60 s
     assert joh.flo_expected() is None
+
+
+def test_a_bump_where_flo_was_just_seen_met_flo() -> None:
+    world = _small_world((3.3, 2.5))
+    joh, _ = _joh(world)
+    s = joh.state
+    x, y, _ = joh.odometry_pose()                      # (1.0, 1.5), facing east
+    s.flo, s.flo_frame_pose = (0.6, 0.0, math.pi), (x, y, 0.0)
+    s.flo_odometry, s.flo_seen_t, joh.t = (x + 0.55, y), 9.0, 10.0
+    # Joh's disc (0.2 m) meets Flo's (0.18 m) dead ahead: the contact 0.35 m from Flo
+    assert joh.flo_at_bump(0.0)
+    assert not joh.flo_at_bump(math.pi / 2)            # hit on the left: something else
+    joh.t = 13.0                                       # not seen for 4 s: not Flo
+    assert not joh.flo_at_bump(0.0)
+
+
+def test_a_bump_on_the_way_at_flo_leaves_no_contact_and_no_wall() -> None:
+    from robots.joh_behaviours import BackOff
+    world = _small_world((3.3, 2.5))
+    joh, trace = _joh(world)
+    joh.set_target((2.0, 1.5), -1)
+    s = joh.state
+    s.litter = (1.25, 1.5)                              # the pile just ahead ...
+    s.flo_odometry, s.flo_seen_t, s.flo = (1.55, 1.5), 0.0, (0.6, 0.0, 0.0)
+    s.bump_bearing = 0.0
+    joh.controller.previous = "ServoLitter"
+    BackOff().initialise(joh)                           # ... but Flo is what Joh met
+    assert not s.against and s.contacts == [] and s.target == (2.0, 1.5)
+    assert trace.events[-1]["kind"] == "bumped_flo"
+    s.flo_seen_t = -10.0                                # not Flo: the pile's wall
+    BackOff().initialise(joh)
+    assert s.against and s.obstacle == pytest.approx((1.2, 1.5))
+
+
+def test_by_the_pile_what_a_bump_met_is_gone_round() -> None:
+    world = _small_world((3.3, 2.5))
+    joh, _ = _joh(world)
+    s = joh.state
+    assert joh.steer_clear(0.2, 1.0) == 0.2             # nothing met: straight on
+    x, y, _ = joh.odometry_pose()
+    s.contacts = [(x + 0.5, y)]                          # met 0.5 m dead ahead
+    h = joh.steer_clear(0.0, 1.0)
+    # the nearest heading (0.1 rad steps) whose track, Joh's radius and half the
+    # block (0.2 + 0.1 m) to each side, passes it: 0.5 sin(h) >= 0.3, h >= 0.64
+    assert abs(h) == pytest.approx(0.7)
+    assert joh.steer_clear(0.0, 0.45) == 0.0            # beyond the goal: no matter
