@@ -90,6 +90,7 @@ class Renderer:
         h, w = camera.height_px, camera.width
         self._noise = (noise_std * rng.standard_normal((2 * h, 2 * w))).astype(np.float32)
         self._pattern = marker.texture()
+        self._texel_to_flo = np.linalg.inv(marker.flo_to_texel())
         texel = np.array([[1.0 / TEXEL, 0.0, TEXTURE_PAD / TEXEL - 0.5],
                           [0.0, 1.0 / TEXEL, TEXTURE_PAD / TEXEL - 0.5], [0.0, 0.0, 1.0]])
         self._world_to_texel = texel
@@ -244,7 +245,7 @@ class Renderer:
         """Warp Flo's pattern onto its top, into the bounding box it covers only."""
         shift = np.array([[1.0, 0.0, MARGIN], [0.0, 1.0, MARGIN], [0.0, 0.0, 1.0]])
         h_top = (shift @ self.camera.plane_homography(pose, FLO_HEIGHT)
-                 @ marker.flo_to_world(flo_pose) @ np.linalg.inv(marker.flo_to_texel()))
+                 @ marker.flo_to_world(flo_pose) @ self._texel_to_flo)
         sx, sy = marker.SIZE
         corners = marker.to_world(flo_pose, np.array(
             [[sx / 2, sy / 2], [-sx / 2, sy / 2], [-sx / 2, -sy / 2], [sx / 2, -sy / 2]]))
