@@ -6,6 +6,13 @@ teleporting), so the solver sees a moving body and contacts are resolved properl
 path is piecewise linear at constant speed; with `loop` it closes back to the first
 waypoint and repeats, otherwise the person stops at the last waypoint.
 
+People give way to robots as people in a lab do: with a `patience` above 0, a person
+whose next step would touch a robot stops (its path clock stops too, so it resumes
+where it stood) and waits until the robot has moved out of the way, or for `patience`
+seconds, after which it walks on, pushing the robot aside, until the way is clear.
+Without that, a person walking a loop bulldozes a robot along for metres, a motion its
+wheel encoders cannot see.
+
 Along a straight leg that velocity is the leg's constant walking velocity, so it is set
 once when the leg starts; on a tick that turns a corner (or ends an open path) it is the
 chord from where the body is to the path point, which puts the person back on the path
@@ -20,7 +27,7 @@ import math
 
 import pymunk
 
-from world.physics import CAT_PERSON, CT_PERSON, shape_filter
+from world.physics import CAT_PERSON, CAT_ROBOT, CT_PERSON, shape_filter
 from world.scenario import Person
 
 try:  # pymunk's private cffi binding: the C functions `Body.position` / `.velocity` call
@@ -29,6 +36,10 @@ except ImportError:  # pragma: no cover - depends on the installed pymunk
     _lib = None
 
 Vec = tuple[float, float]
+
+LOOK_AHEAD_M = 0.1
+"""A person waits when a robot touches the disc it would fill this far ahead."""
+_ROBOTS = pymunk.ShapeFilter(mask=CAT_ROBOT)
 
 
 class WaypointPath:
@@ -96,6 +107,10 @@ class Walker:
 
     def __init__(self, spec: Person, space: pymunk.Space) -> None:
         self.spec = spec
+        self.space = space
+        self.waited_s = 0.0
+        """Seconds spent waiting for robots in all (the path clock is this far behind)."""
+        self._waiting_s = 0.0   # in the current wait
         self.path = WaypointPath(spec.waypoints, spec.speed, spec.loop)
         self.body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         (x, y), self.heading = self.path.point_at(0.0)
@@ -114,8 +129,30 @@ class Walker:
         cum = self.path.cumulative
         self._leg = (cum[segment], cum[segment + 1]) if segment is not None else None
 
+    def _robot_ahead(self) -> bool:
+        x, y = self.body.position
+        ahead = (x + LOOK_AHEAD_M * math.cos(self.heading), y + LOOK_AHEAD_M * math.sin(self.heading))
+        return bool(self.space.point_query(ahead, self.spec.radius, _ROBOTS))
+
+    def _gives_way(self, tick_s: float) -> bool:
+        """Wait this tick for a robot in the way (while patience lasts)."""
+        if self.spec.patience <= 0.0 or not self._robot_ahead():
+            self._waiting_s = 0.0
+            return False
+        if self._waiting_s >= self.spec.patience:
+            return False                       # walk on, pushing, until the way is clear
+        self._waiting_s += tick_s
+        self.waited_s += tick_s
+        self.body.velocity = (0.0, 0.0)
+        self._walking = None
+        return True
+
     def drive(self, time_next_s: float, tick_s: float) -> None:
-        """Set the velocity that brings the person to its path point at `time_next_s`."""
+        """Set the velocity that brings the person to its path point at `time_next_s`
+        (less the time it has spent waiting for robots)."""
+        if self._gives_way(tick_s):
+            return
+        time_next_s -= self.waited_s
         path = self.path
         segment = self._segment
         if segment is not None:

@@ -121,12 +121,15 @@ class Door:
 class Person:
     """Someone walking a waypoint path at constant `speed` (default 1.0 m/s) as a disc of
     `radius` (default 0.25 m). With `loop` (default True) the path closes from the last
-    waypoint back to the first and repeats; otherwise the person stops at the last one."""
+    waypoint back to the first and repeats; otherwise the person stops at the last one.
+    A robot in the way makes the person stop and wait, for up to `patience` seconds
+    (default 0: never waits) before walking on and pushing it aside."""
 
     waypoints: tuple[Vec, ...]
     speed: float = 1.0
     radius: float = 0.25
     loop: bool = True
+    patience: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -372,6 +372,8 @@ def _person(doc: Doc, value: Any, path: KeyPath) -> Person:
         speed=doc.number(m.get("speed", Person.speed), path + ("speed",), positive=True),
         radius=doc.number(m.get("radius", Person.radius), path + ("radius",), positive=True),
         loop=doc.boolean(m.get("loop", Person.loop), path + ("loop",)),
+        patience=doc.number(m.get("patience", Person.patience), path + ("patience",),
+                            minimum=0.0),
     )
 
 

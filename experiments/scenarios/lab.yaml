@@ -12,8 +12,8 @@ furniture:
 doors:
   - {wall: north, at: 8.0, width: 0.9, schedule: [[30, 90], [200, 260], [400, 480]]}
 people:
-  - {waypoints: [[1.5, 1.5], [8.0, 1.5], [8.0, 4.5], [1.5, 4.5]], speed: 0.8, radius: 0.25}
-  - {waypoints: [[1.0, 5.4], [8.0, 5.4], [8.0, 7.4], [8.0, 5.4]], speed: 0.6, radius: 0.25}
+  - {waypoints: [[1.5, 1.5], [8.0, 1.5], [8.0, 4.5], [1.5, 4.5]], speed: 0.8, radius: 0.25, patience: 8.0}
+  - {waypoints: [[1.0, 5.4], [8.0, 5.4], [8.0, 7.4], [8.0, 5.4]], speed: 0.6, radius: 0.25, patience: 8.0}
 litter:
   count: 400
   distribution: near_walls
