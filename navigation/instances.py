@@ -30,8 +30,11 @@ from abba.literals import Literal
 from abba.spec import ModuleSpec
 
 NAVIGATING = "Navigating"
-"""The FD that is true while the robot has a navigation goal: instances need it, the
-exploring CMs need its negation (so exploring and navigating do not compete)."""
+"""The FD that is true while the robot navigates to a goal: instances need it."""
+PLANNING = "Planning"
+"""The FD that is true while the robot has a goal and its map knows a way on from the
+current location: the exploring CMs need its negation (so exploring and navigating do
+not compete, and a robot in a place with no instance leading out explores)."""
 
 
 @dataclass(frozen=True)
@@ -73,6 +76,7 @@ class InstanceRegistry:
         self.instances: dict[str, Instance] = {}
         self.created = 0
         self.removed = 0
+        self._leaving: dict[str, int] = {}
 
     def __contains__(self, name: str) -> bool:
         return name in self.instances
@@ -101,8 +105,13 @@ class InstanceRegistry:
         self.network.add_module(instance_spec(instance, extra, self.landmarks, prior,
                                               landmarks_seen))
         self.instances[name] = instance
+        self._leaving[start] = self._leaving.get(start, 0) + 1
         self.created += 1
         return instance
+
+    def leaving(self, location: str | None) -> int:
+        """How many instances start at `location`."""
+        return self._leaving.get(location, 0) if location is not None else 0
 
     def target(self, cm: str, locations: set[str] | None = None) -> tuple[str, float]:
         """The location an instance is most correlated with (and the correlation)."""
@@ -128,7 +137,7 @@ class InstanceRegistry:
         if self.network.active == cm:
             return False
         self.network.remove_module(cm)
-        del self.instances[cm]
+        self._leaving[self.instances.pop(cm).start] -= 1
         self.removed += 1
         return True
 

@@ -18,7 +18,7 @@ import numpy as np
 import pymunk
 
 from abba.trace import EventTrace
-from navigation.instances import NAVIGATING
+from navigation.instances import NAVIGATING, PLANNING
 from navigation.landmarks import LandmarkCorrector
 from navigation.navigator import Navigator, NavigatorConfig
 from navigation.state import StateLayout
@@ -114,6 +114,7 @@ class NavigatingFlo(NavigationMixin, Flo):
             if corrected is not None:
                 drive.reset_odometry(corrected)
         locations[NAVIGATING] = self.navigating()
+        locations[PLANNING] = self.planning()
         out.update(locations)
         return out
 

@@ -1,5 +1,5 @@
 # Joh exploring and navigating: the network of `abba experiment rendezvous`
-# (ABBA paper section 4.3, spec section 7). While exploring (`not Navigating`) Joh drives
+# (ABBA paper section 4.3, spec section 7). While exploring (`not Planning`) Joh drives
 # Forward toward the least-known direction, avoiding obstacles on its bump sensor; every
 # Forward run from one location to another leaves an instance `Forward@A>B` (added at
 # run time by navigation.Navigator), and SOM-neighbouring locations are joined both ways.
@@ -16,8 +16,8 @@ params:
   prior_strength: 4
   dt: 0.05
   refractory_s: 1.0
-conditions: [Navigating, FloSeen]
+conditions: [Navigating, Planning, FloSeen]
 modules:
   - name: Forward
-    preconditions: [not Navigating]
+    preconditions: [not Planning]
     track: []

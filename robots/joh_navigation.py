@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from abba.trace import EventTrace
-from navigation.instances import NAVIGATING
+from navigation.instances import NAVIGATING, PLANNING
 from navigation.navigator import Navigator, NavigatorConfig
 from navigation.state import StateLayout
 from robots.controller import NetworkController
@@ -108,6 +108,7 @@ class NavigatingJoh(NavigationMixin):
         out = self.navigator.observe(x, y, theta, (1.0 if self.bumped() else 0.0,),
                                      self.controller.active)
         out[NAVIGATING] = self.navigating()
+        out[PLANNING] = self.planning()
         out["FloSeen"] = 1.0 if self.sees_flo() else 0.0
         return out
 

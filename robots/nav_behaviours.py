@@ -124,7 +124,6 @@ class _Instance(_Timed):
 
     def done(self, robot: NavigatingFlo) -> Status | None:
         if robot.arrived(self.location):
-            robot.nav_state.arrived_t = robot.t
             return Status.SUCCESS
         return None
 

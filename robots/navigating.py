@@ -31,12 +31,10 @@ class NavConfig:
     explore_open_s: float = 45.0
     """Timer: seconds of open-floor exploring before a spell of wall following."""
     follow_s: float = 25.0
-    arrive_settle_s: float = 0.0
-    """After each instance reaches its location, Navigating stays false this long: the
-    activation of the location just left fades before the next move is chosen."""
     plan_settle_s: float = 2.0
-    """Navigating turns true this long after a goal is set: the goal's activation has
-    spread through the map before Flo commits to a first move."""
+    """Navigating turns true this long after a goal is set (Planning is true at once, and
+    the robot waits): the goal's activation has spread through the map before the robot
+    commits to a first move."""
     avoid_back_m: float = 0.12
     avoid_turn_rad: float = math.radians(60.0)
     avoid_clear_m: float = 0.35
@@ -63,7 +61,6 @@ class NavConfig:
 @dataclass
 class NavState:
     explore_s: float = 0.0
-    arrived_t: float = -math.inf
     follow_s: float = 0.0
     goal_set_t: float = math.inf
 
@@ -95,10 +92,14 @@ class NavigationMixin:
 
     def navigating(self) -> float:
         """The Navigating FD: a goal set at least `plan_settle_s` ago."""
-        c, state = self.nav_config, self.nav_state
-        settled = self.t - state.goal_set_t >= c.plan_settle_s and \
-            self.t - state.arrived_t >= c.arrive_settle_s
+        settled = self.t - self.nav_state.goal_set_t >= self.nav_config.plan_settle_s
         return 1.0 if self.navigator.goal is not None and settled else 0.0
+
+    def planning(self) -> float:
+        """The Planning FD: a goal is set and some instance leads on from here (the
+        exploring CMs and reflexes stand down; in a place no instance leaves, they run)."""
+        nav = self.navigator
+        return 1.0 if nav.goal is not None and nav.registry.leaving(nav.current) else 0.0
 
     # ---- goals
     def go_to(self, location: str) -> None:

@@ -84,8 +84,10 @@ def test_instance_is_learnt_and_pruned_after_two_failures():
         net.finish(inst.name, success=False)
         net.step(conf)
         assert net.correlation(inst.name, "At:B") == pytest.approx(value, abs=1e-12)
+    assert registry.leaving("At:A") == 1 and registry.leaving("At:B") == 0
     assert registry.prune(inst.name)
     assert inst.name not in net.modules and registry.removed == 1
+    assert registry.leaving("At:A") == 0 and registry.leaving(None) == 0
 
 
 def test_labels_carry_a_rendezvous_to_each_robots_own_location():

@@ -54,3 +54,24 @@ def test_a_neighbouring_goal_is_reached(explored):
     assert trip.reached
     assert nav.current == neighbours[0]
     assert trip.edges and all("@" in e for e in trip.edges)
+
+
+def test_a_new_goal_holds_flo_still_while_it_spreads(explored):
+    """Planning is true at once, Navigating only after `plan_settle_s`: in between, no
+    CM runs (the exploring CMs need `not Planning`, the instances need Navigating)."""
+    run = explored
+    flo, nav = run.flo, run.flo.navigator
+    here = nav.current
+    goal = next(n for n in nav.locations.names if n != here)
+    flo.go_to(goal)
+    try:
+        run.run(0.5 * flo.nav_config.plan_settle_s)
+        fds = flo.controller.confidences          # what the last tick's FDs gave
+        assert fds["Planning"] == 1.0 and fds["Navigating"] == 0.0
+        assert flo.controller.active is None
+        run.run(flo.nav_config.plan_settle_s)
+        assert flo.controller.confidences["Navigating"] == 1.0
+        assert flo.controller.active is not None and "@" in flo.controller.active
+    finally:
+        flo.stop_navigating()
+    assert flo.planning() == 0.0
