@@ -254,10 +254,14 @@ class FloTracker:
         flat_ok = (flat.max(axis=1) - flat.min(axis=1)) > 1e-3
         centres = np.rint(predicted).astype(int).tolist()
         for i, (cu, cv) in enumerate(centres):
-            x0, y0 = cu - p.half_w - p.search, cv - p.half_h - p.search
-            x1, y1 = cu + p.half_w + p.search + 1, cv + p.half_h + p.search + 1
-            if x0 < 0 or y0 < 0 or x1 > cols or y1 > rows or not flat_ok[i]:
+            # the template itself must lie in the frame; its search window is cut to the
+            # frame (far off, Flo is near the top of the view, within a search's reach)
+            if not (p.half_w <= cu < cols - p.half_w and p.half_h <= cv < rows - p.half_h) \
+                    or not flat_ok[i]:
                 continue
+            x0, y0 = max(cu - p.half_w - p.search, 0), max(cv - p.half_h - p.search, 0)
+            x1 = min(cu + p.half_w + p.search + 1, cols)
+            y1 = min(cv + p.half_h + p.search + 1, rows)
             res = cv2.matchTemplate(image[y0:y1, x0:x1], templates[i], cv2.TM_CCOEFF_NORMED)
             _, best, _, (bx, by) = cv2.minMaxLoc(res)
             scores[i] = best

@@ -102,39 +102,51 @@ class InterestOperator:
         box = stats[1:, cv2.CC_STAT_WIDTH] * stats[1:, cv2.CC_STAT_HEIGHT]
         keep = (peak[i.astype(int), j.astype(int)] >= p.min_response) \
             & (area >= p.min_pixels) & (box <= 4 * p.max_cells * g.stride ** 2)
-        out = []
-        for k in (np.flatnonzero(keep) + 1).tolist():
-            x, y, w, h, _ = stats[k].tolist()
-            region = labels[y:y + h, x:x + w] == k
-            lit = region & bright[y:y + h, x:x + w]
-            if np.count_nonzero(lit) < p.min_pixels:
-                continue
-            det = self._locate(pose, region, lit, x, y)
-            if det is not None:
-                out.append(det)
-        return out
+        ks = np.flatnonzero(keep) + 1
+        if not len(ks):
+            return []
+        # the litter-coloured pixels of every region at once: their count and centroid
+        # (a per-region loop over label crops cost a millisecond a frame)
+        vv, uu = np.nonzero(bright)
+        lab = labels[vv, uu]
+        count = np.bincount(lab, minlength=n)[ks]
+        su = np.bincount(lab, weights=uu, minlength=n)[ks]
+        sv = np.bincount(lab, weights=vv, minlength=n)[ks]
+        ok = count >= p.min_pixels
+        if not ok.any():
+            return []
+        ks, count, su, sv = ks[ok], count[ok], su[ok], sv[ok]
+        return self._locate(pose, stats[ks], count, su / count, sv / count)
 
-    def _locate(self, pose: tuple[float, float, float], region: np.ndarray, lit: np.ndarray,
-                x: int, y: int) -> Detection | None:
-        """Centroid of the litter-coloured pixels of a region and the region's floor
-        extent (half-resolution pixels, offset x, y)."""
-        vv, uu = np.nonzero(lit)
+    def _locate(self, pose: tuple[float, float, float], stats: np.ndarray,
+                count: np.ndarray, mu: np.ndarray, mv: np.ndarray) -> list[Detection]:
+        """Detections of the regions with `stats` (m, 5; half-resolution pixels) whose
+        litter-coloured pixels number `count` and lie about (`mu`, `mv`): the centroid
+        taken to the floor, and the floor extent of the region's box (too big: not
+        litter), all regions in one call to the camera model."""
+        m = len(stats)
+        x, y = stats[:, 0].astype(float), stats[:, 1].astype(float)
+        x1 = x + stats[:, 2] - 1
+        y1 = y + stats[:, 3] - 1
         # half-resolution pixel centres to full-resolution pixels
-        us, vs = (uu + x) * 2.0 + 0.5, (vv + y) * 2.0 + 0.5
-        centre = np.array([[us.mean(), vs.mean()]])
-        rv, ru = np.nonzero(region)
-        ru, rv = (ru + x) * 2.0 + 0.5, (rv + y) * 2.0 + 0.5
-        ends = np.array([[ru.min(), rv.min()], [ru.max(), rv.max()],
-                         [ru.min(), rv.max()], [ru.max(), rv.min()]])
-        floor = self.camera.pixels_to_plane(pose, np.vstack([centre, ends]), 0.0)
-        if not np.isfinite(floor).all():
-            return None
-        size = float(max(np.ptp(floor[1:, 0]), np.ptp(floor[1:, 1])))
-        if size > self.params.max_size_m:
-            return None
-        local = _local(pose, floor[0])
-        return Detection((float(centre[0, 0]), float(centre[0, 1])),
-                         (float(floor[0, 0]), float(floor[0, 1])), local, len(uu), size)
+        full = np.empty((m, 5, 2))
+        full[:, 0] = np.column_stack([mu, mv])
+        full[:, 1] = np.column_stack([x, y])
+        full[:, 2] = np.column_stack([x1, y1])
+        full[:, 3] = np.column_stack([x, y1])
+        full[:, 4] = np.column_stack([x1, y])
+        full = full * 2.0 + 0.5
+        floor = self.camera.pixels_to_plane(pose, full.reshape(-1, 2), 0.0).reshape(m, 5, 2)
+        ends = floor[:, 1:]
+        size = np.maximum(np.ptp(ends[:, :, 0], axis=1), np.ptp(ends[:, :, 1], axis=1))
+        good = np.isfinite(floor).all(axis=(1, 2)) & (size <= self.params.max_size_m)
+        out = []
+        for i in np.flatnonzero(good).tolist():
+            f = floor[i, 0]
+            out.append(Detection((float(full[i, 0, 0]), float(full[i, 0, 1])),
+                                 (float(f[0]), float(f[1])), _local(pose, f),
+                                 int(count[i]), float(size[i])))
+        return out
 
 
 def _local(pose: tuple[float, float, float], xy: np.ndarray) -> tuple[float, float]:
