@@ -147,6 +147,9 @@ class Network:
         self._reflex_lit = np.array([self._lit(mod.reflex) if mod.reflex else -1
                                      for mod in self._modules], dtype=np.int64)
         self._has_reflex = bool((self._reflex_lit >= 0).any())
+        self._pre_latched = np.array([lit in mod.latched for mod in self._modules
+                                      for lit in mod.preconditions], dtype=bool)
+        self._any_latched = bool(self._pre_latched.any())
         self._add_size = np.array([len(mod.add) for mod in self._modules], dtype=float)
         self._delete_size = np.array([len(mod.delete) for mod in self._modules], dtype=float)
         self._goal_lit = np.array([self._lit(g.literal) for g in self._goals], dtype=np.int64)
@@ -466,6 +469,11 @@ class Network:
         p, m = self.params, len(self._modules)
         n_lit = 2 * len(self._conditions)
         ready = self._ready_mask(lit_true)
+        if self._any_latched and self._active >= 0 and not ready[self._active]:
+            # while active, its latched preconditions count as met
+            mine = self._pre.pre_cm == self._active
+            ready[self._active] = bool(np.all(lit_true[self._pre.pre_lit[mine]]
+                                              | self._pre_latched[mine]))
         if len(self._goals):
             acting = goal_step(self._goal_index(links), self._corr.values(), self._goal_lit,
                                self._goal_permanent, self._retired, lit_true,

@@ -17,7 +17,8 @@ from .spec import GoalSpec, ModuleSpec, NetworkSpec, Params
 from .yamlfile import KeyPath, YamlSyntaxError, line_of, load_with_lines, read_text
 
 TOP_KEYS = {"params", "conditions", "modules", "goals"}
-MODULE_KEYS = {"name", "preconditions", "reflex", "correlations", "fixed", "track", "add", "delete"}
+MODULE_KEYS = {"name", "preconditions", "reflex", "correlations", "fixed", "track", "add", "delete",
+               "latched"}
 GOAL_KEYS = {"condition", "kind"}
 CHOICES = {"rules": ("abba", "maes1989"), "normalise": ("always", "above")}
 
@@ -195,8 +196,17 @@ def _module(raw: Any, path: KeyPath, known: set[str], params: Params) -> ModuleS
         key = "add" if add else "delete"
         raise NetworkError(path + (key,), "add and delete lists need params.rules: maes1989 "
                            "(with rules: abba give correlations)")
+    latched_raw = raw.get("latched") or []
+    if not isinstance(latched_raw, list):
+        raise NetworkError(path + ("latched",), "must be a list of the module's preconditions")
+    latched = tuple(_literal(t, path + ("latched", j), known) for j, t in enumerate(latched_raw))
+    for j, lit in enumerate(latched):
+        if lit not in pre:
+            raise NetworkError(path + ("latched", j),
+                               f"latched literal {str(lit)!r} is not one of the module's preconditions")
     return ModuleSpec(name=name, preconditions=pre, reflex=reflex, correlations=tuple(correlations),
-                      fixed=frozenset(fixed), track=track, add=add, delete=delete)
+                      fixed=frozenset(fixed), track=track, add=add, delete=delete,
+                      latched=latched)
 
 
 def _goal(raw: Any, path: KeyPath, known: set[str], maes: bool) -> GoalSpec:
@@ -232,6 +242,8 @@ def spec_to_mapping(spec: NetworkSpec) -> dict[str, Any]:
             out["add"] = list(m.add)
         if m.delete:
             out["delete"] = list(m.delete)
+        if m.latched:
+            out["latched"] = [str(lit) for lit in m.latched]
         modules.append(out)
     goals = [{"condition": str(g.literal), "kind": g.kind} for g in spec.goals]
     return {"params": params, "conditions": list(spec.conditions), "modules": modules, "goals": goals}

@@ -72,6 +72,10 @@ class ModuleSpec:
         conditions (plus the initialised and fixed ones).
     add / delete: Maes 1989 add and delete lists (rules="maes1989" only); they act as
         fixed correlations +1 and -1.
+    latched: preconditions that need to hold only when the CM is selected: while it
+        stays active they count as met (our option, for a behaviour whose run makes its
+        own precondition false, like a wall-following link from location A that leaves A
+        long before it reaches C). The others must hold throughout.
     """
 
     name: str
@@ -82,6 +86,7 @@ class ModuleSpec:
     track: tuple[str, ...] | None = None
     add: tuple[str, ...] = ()
     delete: tuple[str, ...] = ()
+    latched: tuple[Literal, ...] = ()
 
     @property
     def initial_correlations(self) -> dict[str, float]:

@@ -56,13 +56,16 @@ def instance_spec(instance: Instance, extra_preconditions: tuple[str, ...],
                   landmarks: tuple[str, ...], prior: float = 1.0,
                   seen: tuple[str, ...] = ()) -> ModuleSpec:
     """The module an instance adds: pre A (and Navigating and what its type needs), a
-    learned correlation with B, tracking B and the landmark FDs."""
+    learned correlation with B, tracking B and the landmark FDs. It is latched: A need
+    hold only when it starts (a Follow from A to C leaves A long before it reaches C, and
+    deselecting it there would count as a failed run); Navigating must hold throughout."""
     pre = (Literal(instance.start), Literal(NAVIGATING),
            *(Literal.parse(p) for p in extra_preconditions))
     return ModuleSpec(name=instance.name, preconditions=pre,
                       correlations=((instance.created_for, prior),
                                     *((m, prior) for m in seen if m in landmarks)),
-                      track=(instance.created_for, *landmarks))
+                      track=(instance.created_for, *landmarks),
+                      latched=(Literal(instance.start),))
 
 
 class InstanceRegistry:

@@ -124,6 +124,7 @@ class _Instance(_Timed):
 
     def done(self, robot: NavigatingFlo) -> Status | None:
         if robot.arrived(self.location):
+            robot.arrived_on_the_way()
             return Status.SUCCESS
         return None
 

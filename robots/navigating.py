@@ -35,6 +35,11 @@ class NavConfig:
     """Navigating turns true this long after a goal is set (Planning is true at once, and
     the robot waits): the goal's activation has spread through the map before the robot
     commits to a first move."""
+    settle_on_arrival: bool = False
+    """Each arrival on the way is a fresh start: Navigating false for `plan_settle_s`
+    again (the robot waits) so the spreading settles before the next move is chosen."""
+    replan_on_arrival: bool = False
+    """With `settle_on_arrival`, also forget the spreading (Network.reset_activations)."""
     avoid_back_m: float = 0.12
     avoid_turn_rad: float = math.radians(60.0)
     avoid_clear_m: float = 0.35
@@ -100,6 +105,14 @@ class NavigationMixin:
         exploring CMs and reflexes stand down; in a place no instance leaves, they run)."""
         nav = self.navigator
         return 1.0 if nav.goal is not None and nav.registry.leaving(nav.current) else 0.0
+
+    def arrived_on_the_way(self) -> None:
+        """An instance reached its location and the goal is still ahead."""
+        c = self.nav_config
+        if c.settle_on_arrival and self.navigator.goal is not None and not self.navigator.at_goal():
+            if c.replan_on_arrival:
+                self.navigator.network.reset_activations()
+            self.nav_state.goal_set_t = self.t
 
     # ---- goals
     def go_to(self, location: str) -> None:

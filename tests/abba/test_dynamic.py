@@ -120,3 +120,43 @@ def test_reset_activations_forgets_spreading_but_not_learning():
     assert net.threshold == net.params.theta
     assert net.active == active
     assert {m: net.correlations_of(m) for m in net.modules} == learned
+
+
+@pytest.mark.parametrize("latched,expected", [([], [None, None, None]), (["a"], ["M", "M", "M"])])
+def test_a_latched_cm_stays_active_when_its_precondition_turns_false(latched, expected):
+    net = Network.from_dict({"params": {"theta": 5}, "conditions": ["a", "b"],
+                             "modules": [{"name": "M", "preconditions": ["a", "b"],
+                                          "latched": latched}]})
+    assert net.step({"a": 1, "b": 1}).active == "M"
+    assert [net.step({"a": 0}).active for _ in range(3)] == expected
+    assert net.ready() == []                   # ready() is about preconditions alone
+    # b is not latched: it must hold throughout
+    assert net.step({"b": 0}).active is None
+    net.step({"a": 1, "b": 1})
+    if latched:
+        net.finish("M")
+        assert net.step({"a": 0, "b": 1}).active is None    # finished: the latch is gone
+
+
+def test_a_latched_cm_gives_way_to_a_stronger_ready_one():
+    net = Network.from_dict({"params": {"theta": 5}, "conditions": ["a"],
+                             "modules": [{"name": "M", "preconditions": ["a"], "latched": ["a"]},
+                                         {"name": "Idle", "preconditions": ["not a"]}]})
+    assert net.step({"a": 1}).active == "M"
+    # Step 1 left M at 40 (its situation input 20, normalised to mean pi = 20). `a` false:
+    # Idle gets the situation input (phi / 1 / 1 = 20), M none. Step 2: 40 and 20,
+    # normalised 26.67 and 13.33: M, latched, stays. Step 3: 26.67 and 33.33, normalised
+    # 17.78 and 22.22: Idle is stronger and takes over.
+    r = net.step({"a": 0})
+    assert r.active == "M" and r.activations["M"] == pytest.approx(80 / 3)
+    r = net.step({"a": 0})
+    assert r.active == "Idle" and r.activations["Idle"] == pytest.approx(200 / 9)
+
+
+def test_latched_round_trips_through_the_network_file_form():
+    net = Network.from_dict({"conditions": ["a"],
+                             "modules": [{"name": "M", "preconditions": ["a"], "latched": ["a"]},
+                                         {"name": "N", "preconditions": ["a"]}]})
+    back = Network.from_dict(net.to_dict())
+    assert [[str(x) for x in back.module(m).latched] for m in ("M", "N")] == [["a"], []]
+    assert "latched" not in net.to_dict()["modules"][1]

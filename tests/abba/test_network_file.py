@@ -43,6 +43,8 @@ CASES = [
     ("goals:\n  - {condition: a, kind: once}", "goals:\n  - {condition: a, kind: always}", 9,
      "goals[0].kind", "once or permanent"),
     ("conditions: [a, b]", "conditions: [a, b", 4, "", "YAML syntax error"),
+    ("    correlations: {b: 0.5}", "    correlations: {b: 0.5}\n    latched: [b]", 8,
+     "modules[0].latched[0]", "not one of the module's preconditions"),
 ]
 
 

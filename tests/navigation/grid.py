@@ -49,7 +49,8 @@ def confidences(grid: GridMap, here: str, navigating: bool) -> dict[str, float]:
 def travel(grid: GridMap, start: str, goal: str, settle_steps: int = 40,
            move_steps: int = 20, max_steps: int = 4000) -> tuple[list[str], list[str]]:
     """Set a goal and let the network drive: a selected instance takes `move_steps`
-    steps to reach its location (or fails at once if blocked). Returns (route of
+    steps to reach its location (or fails at once if blocked); if the network selects
+    another CM on the way, the robot turns back (stays where it was). Returns (route of
     locations, failed instances)."""
     net = grid.network
     net.add_goal(goal, "once")
@@ -66,12 +67,14 @@ def travel(grid: GridMap, start: str, goal: str, settle_steps: int = 40,
             failures.append(result.active)
             continue
         for _ in range(move_steps):
-            net.step(conf)
             steps += 1
-        here = instance.created_for
-        route.append(here)
-        net.finish(result.active, success=True)
-        net.step(confidences(grid, here, True))
+            if net.step(conf).active != instance.name:
+                break
+        else:
+            here = instance.created_for
+            route.append(here)
+            net.finish(instance.name, success=True)
+            net.step(confidences(grid, here, True))
     if any(g.literal.condition == goal for g, _ in net.goals):
         net.remove_goal(goal)
     return route, failures

@@ -29,13 +29,14 @@ def test_blocked_forward_fails_and_the_primed_detour_takes_over():
     direct = grid.graph.edges["At:L0", "At:L1"]["cm"]
     grid.blocked.add(direct)
     route, failures = travel(grid, "At:L0", "At:L2")
-    # the failed Forward is refractory for 1 s (20 steps): the next chain, already
-    # primed, takes over at once
-    assert failures == [direct]
+    # the failed Forward is refractory for 1 s (20 steps), then tried once more; after
+    # its second failure it is under the correlation threshold and the next chain,
+    # already primed, takes over
+    assert failures == [direct, direct]
     assert route[-1] == "At:L2"
     assert route[1] == "At:L3"       # round the block: L0 -> L3 -> L4 -> ...
-    # two samples with L1 still false (Rf): the failed run and its deactivation when
-    # selected once more; prior N0 = 4 at corr 1 is Bt = 4, and N/(N+1) decays
+    # two samples with L1 still false (Rf), one per failed run; prior N0 = 4 at corr 1
+    # is Bt = 4, and N/(N+1) decays
     bt, rf = 3.2 * 4.2 / 5.2, 4.2 / 5.2 + 1.0
     expected = (2 * bt - rf) / (2 * (bt + rf))
     assert abs(grid.network.correlation(direct, "At:L1") - expected) < 1e-12
