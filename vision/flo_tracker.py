@@ -118,6 +118,11 @@ class FloTracker:
         p = self.params
         dy, dx = np.mgrid[-p.half_h:p.half_h + 1, -p.half_w:p.half_w + 1]
         self._offsets = np.stack([dx.ravel(), dy.ravel()], axis=1).astype(float)
+        self._offsets_c = self._offsets - np.array(camera.centre)
+        self._k_f2 = camera.k1 / camera.focal ** 2
+        # ideal pixels relative to the image centre -> the plane of Flo's top
+        self._ideal_to_plane = self.plane.inverse @ np.array(
+            [[1.0, 0.0, camera.centre[0]], [0.0, 1.0, camera.centre[1]], [0.0, 0.0, 1.0]])
         self._texel = marker.flo_to_texel()
 
     @property
@@ -225,20 +230,20 @@ class FloTracker:
 
     def _templates(self, pose: tuple[float, float, float], centres: np.ndarray) -> np.ndarray:
         """The ten templates (10, h, w) as the pattern looks around `centres` (distorted
-        pixels) with Flo at `pose`: each template pixel taken back to the pattern."""
+        pixels) with Flo at `pose`: each template pixel taken back to the pattern (the
+        lens model undone, then one homography from the ideal image to the texture:
+        the plane's inverse, Flo's pose and the texel grid composed)."""
         p = self.params
-        pix = (centres[:, None, :] + self._offsets[None, :, :]).reshape(-1, 2)
-        plane = self.plane(pix, check=False)
-        plane = np.where(plane == plane, plane, 100.0)     # NaN: far off the pattern
+        e = centres[:, None, :] + self._offsets_c[None, :, :]     # from the image centre
+        r2 = np.einsum("nki,nki->nk", e, e)
+        ideal = e * (1.0 + self._k_f2 * r2)[:, :, None]
         c, s = math.cos(pose[2]), math.sin(pose[2])
-        t = self._texel
-        # texel = T R(-heading) (plane - position): T R is one 2 x 2 matrix
-        tr = np.array([[t[0, 0] * c, t[0, 0] * s], [-t[1, 1] * s, t[1, 1] * c]],
-                      dtype=np.float32)
-        shift = (t[:2, 2] - tr @ np.array(pose[:2])).astype(np.float32)
-        maps = plane.astype(np.float32) @ tr.T + shift
+        x, y = pose[0], pose[1]
+        to_flo = np.array([[c, s, -c * x - s * y], [-s, c, s * x - c * y], [0.0, 0.0, 1.0]])
+        maps = cv2.perspectiveTransform(ideal.reshape(1, -1, 2),
+                                        self._texel @ to_flo @ self._ideal_to_plane)
         h, w = 2 * p.half_h + 1, 2 * p.half_w + 1
-        out = cv2.remap(self.texture, maps[:, 0].reshape(-1, w), maps[:, 1].reshape(-1, w),
+        out = cv2.remap(self.texture, maps.astype(np.float32).reshape(-1, w, 2), None,
                         cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=FLO_BODY)
         return out.reshape(len(centres), h, w)
 

@@ -95,6 +95,8 @@ class Renderer:
                           [0.0, 1.0 / TEXEL, TEXTURE_PAD / TEXEL - 0.5], [0.0, 0.0, 1.0]])
         self._world_to_texel = texel
         self._texel_to_world = np.linalg.inv(texel)
+        self._edge_key: tuple[int, ...] | None = None
+        self._edge_cache = (np.zeros(0, np.intp),) * 3
 
     # -- public ----------------------------------------------------------------------
 
@@ -190,8 +192,9 @@ class Renderer:
                   ) -> list[np.ndarray | None]:
         """Convex hulls (k, 2) of the prisms' projections in canvas pixels (fixed point
         for `cv2.fillConvexPoly`), None for those behind the camera or out of view. All
-        vertices go through the camera transform in one matrix product, and the prisms
-        wholly in front of the near plane are culled by their bounding boxes at once."""
+        vertices go through the camera transform in one matrix product, the prisms
+        wholly in front of the near plane are culled by their bounding boxes at once,
+        and the edges of all the others are cut at the near plane at once."""
         if not prisms:
             return []
         counts = np.array([len(p.vertices) for p in prisms])
@@ -201,44 +204,73 @@ class Renderer:
         f = self.camera.focal
         cx, cy = self.camera.centre
         zz = np.where(z != 0.0, z, np.nan)          # in the camera's plane: not in front
-        px = np.column_stack([f * cam[:, 0] / zz + cx + MARGIN,
-                              f * cam[:, 1] / zz + cy + MARGIN])
+        w, h = self.canvas_size
+        scale = float(1 << _FILL_SHIFT)
+        # canvas pixels, clipped far outside the canvas (the culling tests below only
+        # compare them with the canvas's sides), in fixed point
+        px = np.column_stack([f * cam[:, 0] / zz + (cx + MARGIN),
+                              f * cam[:, 1] / zz + (cy + MARGIN)])
+        np.clip(px, -4 * w, 4 * w, out=px)
         front = z > NEAR
         n_front = np.add.reduceat(front.astype(np.int32), starts)
-        w, h = self.canvas_size
         # bounding boxes of the prisms wholly in front (the others' come with their cuts)
         safe = np.where(front[:, None], px, 0.0)
         lo = np.minimum.reduceat(safe, starts)
         hi = np.maximum.reduceat(safe, starts)
         whole = n_front == counts
         off = whole & ((hi[:, 0] < 0) | (lo[:, 0] > w) | (hi[:, 1] < 0) | (lo[:, 1] > h))
+        cuts, cut_at = self._near_cuts(cam, front, counts, starts,
+                                       (n_front > 0) & ~whole, w)
+        fixed = (px * scale).astype(np.float32)
         out: list[np.ndarray | None] = [None] * len(prisms)
-        scale = float(1 << _FILL_SHIFT)
         for i in np.flatnonzero((n_front > 0) & ~off).tolist():
-            sl = slice(int(starts[i]), int(starts[i] + counts[i]))
+            a, b = int(starts[i]), int(starts[i] + counts[i])
             if whole[i]:
-                pts = px[sl]
+                pts = fixed[a:b]
             else:
-                pts = np.vstack([px[sl][front[sl]], self._near_cuts(cam[sl], front[sl])])
+                c0, c1 = cut_at[i], cut_at[i + 1]
+                pts = np.vstack([fixed[a:b][front[a:b]], cuts[c0:c1]])
                 lo_i, hi_i = pts.min(axis=0), pts.max(axis=0)
-                if hi_i[0] < 0 or lo_i[0] > w or hi_i[1] < 0 or lo_i[1] > h:
+                if hi_i[0] < 0 or lo_i[0] > w * scale or hi_i[1] < 0 or lo_i[1] > h * scale:
                     continue
-            pts = np.clip(pts, -4 * w, 4 * w)
-            hull = cv2.convexHull((pts * scale).astype(np.float32)).reshape(-1, 2)
+            hull = cv2.convexHull(pts).reshape(-1, 2)
             out[i] = np.rint(hull).astype(np.int32)
         return out
 
-    def _near_cuts(self, cam: np.ndarray, front: np.ndarray) -> np.ndarray:
-        """Where the prism's edges cross the near plane, projected (canvas pixels)."""
-        k = len(cam) // 2
-        ring = np.arange(k)
-        a = np.concatenate([ring, ring + k, ring])
-        b = np.concatenate([(ring + 1) % k, (ring + 1) % k + k, ring + k])
-        cross = front[a] != front[b]
-        za, zb = cam[a[cross], 2], cam[b[cross], 2]
+    def _near_cuts(self, cam: np.ndarray, front: np.ndarray, counts: np.ndarray,
+                   starts: np.ndarray, cut: np.ndarray, w: int
+                   ) -> tuple[np.ndarray, list[int]]:
+        """Where the edges of the prisms flagged `cut` cross the near plane, projected
+        (canvas pixels, clipped and in fixed point like the vertices), in prism order,
+        and where each prism's cuts start in that list (prisms + 1 offsets)."""
+        a, b, owner = self._edges(tuple(counts.tolist()), starts)
+        cross = (front[a] != front[b]) & cut[owner]
+        a, b = a[cross], b[cross]
+        at = np.searchsorted(owner[cross], np.arange(len(counts) + 1)).tolist()
+        if not len(a):
+            return np.zeros((0, 2), np.float32), at
+        za, zb = cam[a, 2], cam[b, 2]
         s = ((NEAR - za) / (zb - za))[:, None]
-        return self.camera.project_ideal(cam[a[cross]] + s * (cam[b[cross]] - cam[a[cross]])
-                                         ) + MARGIN
+        px = self.camera.project_ideal(cam[a] + s * (cam[b] - cam[a])) + MARGIN
+        np.clip(px, -4 * w, 4 * w, out=px)
+        return (px * float(1 << _FILL_SHIFT)).astype(np.float32), at
+
+    def _edges(self, counts: tuple[int, ...], starts: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The edges (vertex pairs) of prisms with `counts` vertices stacked from
+        `starts` (base ring, top ring, verticals, prism by prism) and each edge's prism;
+        the same from frame to frame while the scene's prisms are."""
+        if self._edge_key != counts:
+            aa, bb, oo = [], [], []
+            for i, (n, st) in enumerate(zip(counts, starts.tolist(), strict=True)):
+                k = n // 2
+                ring = np.arange(k)
+                aa.append(st + np.concatenate([ring, ring + k, ring]))
+                bb.append(st + np.concatenate([(ring + 1) % k, (ring + 1) % k + k, ring + k]))
+                oo.append(np.full(3 * k, i))
+            self._edge_key = counts
+            self._edge_cache = (np.concatenate(aa), np.concatenate(bb), np.concatenate(oo))
+        return self._edge_cache
 
     def _draw_pattern(self, canvas: np.ndarray, flo_pose: tuple[float, float, float],
                       pose: tuple[float, float, float]) -> None:
