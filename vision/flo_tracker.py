@@ -45,9 +45,11 @@ from vision.pattern_fit import (
     leave_one_out,
     rigid_fit,
 )
-from vision.scene import FLO_BODY, FLO_HEIGHT
+from vision.scene import CARPET, FLO_BODY, FLO_HEIGHT, FLO_RADIUS, disc
 
 ORIGIN = (0.0, 0.0, 0.0)
+_FILL_SHIFT = 4
+"""Fixed-point bits of Flo's outline in the templates' patch (as the renderer's)."""
 _I2 = np.eye(2)
 
 
@@ -118,12 +120,12 @@ class FloTracker:
         p = self.params
         dy, dx = np.mgrid[-p.half_h:p.half_h + 1, -p.half_w:p.half_w + 1]
         self._offsets = np.stack([dx.ravel(), dy.ravel()], axis=1).astype(float)
-        self._offsets_c = self._offsets - np.array(camera.centre)
-        self._k_f2 = camera.k1 / camera.focal ** 2
-        # ideal pixels relative to the image centre -> the plane of Flo's top
-        self._ideal_to_plane = self.plane.inverse @ np.array(
-            [[1.0, 0.0, camera.centre[0]], [0.0, 1.0, camera.centre[1]], [0.0, 0.0, 1.0]])
-        self._texel = marker.flo_to_texel()
+        mx, my = camera.distortion_maps(0)
+        self._ideal_map = np.dstack([mx, my])
+        self._floor = camera.plane_homography(ORIGIN, 0.0)
+        self._texel_to_flo = np.linalg.inv(marker.flo_to_texel())
+        self._octagon = (disc((0.0, 0.0), FLO_RADIUS)[None]).astype(float)
+        self._fill_scale = float(1 << _FILL_SHIFT)
 
     @property
     def tracking(self) -> bool:
@@ -230,22 +232,43 @@ class FloTracker:
 
     def _templates(self, pose: tuple[float, float, float], centres: np.ndarray) -> np.ndarray:
         """The ten templates (10, h, w) as the pattern looks around `centres` (distorted
-        pixels) with Flo at `pose`: each template pixel taken back to the pattern (the
-        lens model undone, then one homography from the ideal image to the texture:
-        the plane's inverse, Flo's pose and the texel grid composed)."""
+        pixels) with Flo at `pose`, imaged as a frame is: Flo drawn into a patch of the
+        ideal (undistorted) image over plain carpet (`_ideal_patch`), and each template
+        pixel, the lens model undone, interpolated from it. Far off, the board is a few
+        pixels across: a template is mostly off it (Flo's body, the carpet beyond), and
+        its band is finer than a pixel."""
         p = self.params
-        e = centres[:, None, :] + self._offsets_c[None, :, :]     # from the image centre
-        r2 = np.einsum("nki,nki->nk", e, e)
-        ideal = e * (1.0 + self._k_f2 * r2)[:, :, None]
-        c, s = math.cos(pose[2]), math.sin(pose[2])
-        x, y = pose[0], pose[1]
-        to_flo = np.array([[c, s, -c * x - s * y], [-s, c, s * x - c * y], [0.0, 0.0, 1.0]])
-        maps = cv2.perspectiveTransform(ideal.reshape(1, -1, 2),
-                                        self._texel @ to_flo @ self._ideal_to_plane)
         h, w = 2 * p.half_h + 1, 2 * p.half_w + 1
-        out = cv2.remap(self.texture, maps.astype(np.float32).reshape(-1, w, 2), None,
-                        cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=FLO_BODY)
-        return out.reshape(len(centres), h, w)
+        pix = (centres[:, None, :] + self._offsets[None, :, :]).astype(np.float32)
+        # the lens model undone by interpolating it, worked out per pixel (smooth: the
+        # interpolation is good to 1e-4 px)
+        ideal = cv2.remap(self._ideal_map, pix.reshape(-1, w, 2), None, cv2.INTER_LINEAR)
+        corners = ideal.reshape(len(centres), h, w, 2)[:, ::h - 1, ::w - 1].reshape(-1, 2)
+        lo = np.floor(corners.min(axis=0)).astype(int) - 2
+        hi = np.ceil(corners.max(axis=0)).astype(int) + 3
+        patch = self._ideal_patch(pose, int(lo[0]), int(lo[1]), int(hi[0] - lo[0]),
+                                  int(hi[1] - lo[1]))
+        ideal -= lo.astype(np.float32)
+        return cv2.remap(patch, ideal, None, cv2.INTER_LINEAR).reshape(len(centres), h, w)
+
+    def _ideal_patch(self, pose: tuple[float, float, float], x0: int, y0: int, w: int,
+                     h: int) -> np.ndarray:
+        """The ideal image's pixels [x0, x0 + w) x [y0, y0 + h) with Flo at `pose` on
+        plain carpet, drawn as the renderer draws it: Flo's body (its octagon prism's
+        outline), then the pattern warped onto its top."""
+        patch = np.full((h, w), CARPET, dtype=np.float32)
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        flo = np.array([[c, -s, pose[0]], [s, c, pose[1]], [0.0, 0.0, 1.0]])
+        move = np.array([[1.0, 0.0, -x0], [0.0, 1.0, -y0], [0.0, 0.0, 1.0]])
+        top = move @ self.plane.homography @ flo
+        ring = np.vstack([cv2.perspectiveTransform(self._octagon, top)[0],
+                          cv2.perspectiveTransform(self._octagon, move @ self._floor @ flo)[0]])
+        hull = cv2.convexHull((ring * self._fill_scale).astype(np.float32))
+        cv2.fillConvexPoly(patch, np.rint(hull).astype(np.int32), FLO_BODY, cv2.LINE_8,
+                           _FILL_SHIFT)
+        cv2.warpPerspective(self.texture, top @ self._texel_to_flo, (w, h), dst=patch,
+                            flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_TRANSPARENT)
+        return patch
 
     def _match(self, image: np.ndarray, predicted: np.ndarray,
                pose: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
