@@ -67,22 +67,30 @@ class CameraModel:
         """World-to-camera rotation (rows: camera x right, y down, z optical axis)."""
         c, s = math.cos(heading), math.sin(heading)
         ct, st = math.cos(self.tilt), math.sin(self.tilt)
-        forward = np.array([c, s, 0.0])
-        up = np.array([0.0, 0.0, 1.0])
-        right = np.array([s, -c, 0.0])
-        axis = ct * forward - st * up
-        down = -(st * forward + ct * up)
-        return np.vstack([right, down, axis])
+        # right (s, -c, 0); down -(st forward + ct up); axis ct forward - st up
+        return np.array([[s, -c, 0.0], [-st * c, -st * s, -ct], [ct * c, ct * s, -st]])
 
     def centre_3d(self, pose: tuple[float, float, float]) -> np.ndarray:
         return np.array([pose[0], pose[1], self.height])
 
     def plane_homography(self, pose: tuple[float, float, float], h: float = 0.0) -> np.ndarray:
-        """Homography from points (x, y) of the world plane z = h to ideal pixels."""
-        r = self.rotation(pose[2])
-        t = -r @ self.centre_3d(pose)
-        m = np.column_stack([r[:, 0], r[:, 1], r[:, 2] * h + t])
-        return self.intrinsics() @ m
+        """Homography from points (x, y) of the world plane z = h to ideal pixels:
+        K [r1 r2 r3 h + t] with t = -R c, in plain floats (it is worked out a few times a
+        frame, and numpy's small-array calls cost more than the arithmetic)."""
+        x, y, th = pose
+        c, s = math.cos(th), math.sin(th)
+        ct, st = math.cos(self.tilt), math.sin(self.tilt)
+        f = self.focal
+        cx, cy = self.centre
+        dz = h - self.height
+        # rows of R, and R (p - c) for the plane's origin p = (0, 0, h)
+        r0, r1, r2 = (s, -c, 0.0), (-st * c, -st * s, -ct), (ct * c, ct * s, -st)
+        t0 = -(r0[0] * x + r0[1] * y) + r0[2] * dz
+        t1 = -(r1[0] * x + r1[1] * y) + r1[2] * dz
+        t2 = -(r2[0] * x + r2[1] * y) + r2[2] * dz
+        return np.array([[f * r0[0] + cx * r2[0], f * r0[1] + cx * r2[1], f * t0 + cx * t2],
+                         [f * r1[0] + cy * r2[0], f * r1[1] + cy * r2[1], f * t1 + cy * t2],
+                         [r2[0], r2[1], t2]])
 
     def to_camera(self, pose: tuple[float, float, float], points: np.ndarray) -> np.ndarray:
         """World points (n, 3) in camera coordinates (n, 3)."""

@@ -40,6 +40,14 @@ TEXTURE_PAD = 1.0
 NEAR = 0.05
 LABELS = {"floor": 0, "litter": 1, "obstacle": 2, "book": 3, "flo": 4}
 _FILL_SHIFT = 4
+_DISC_R = LITTER_RADIUS / TEXEL
+_DISC_K = int(np.ceil(_DISC_R))
+_DISC_DY, _DISC_DX = np.mgrid[-_DISC_K:_DISC_K + 1, -_DISC_K:_DISC_K + 1]
+_DISC_IN = (_DISC_DX * _DISC_DX + _DISC_DY * _DISC_DY) <= (_DISC_R + 0.3) ** 2
+_DISC_DX, _DISC_DY = _DISC_DX[_DISC_IN], _DISC_DY[_DISC_IN]
+"""The texels (offsets) of a litter particle's disc."""
+_SHIFT = np.array([[1.0, 0.0, MARGIN], [0.0, 1.0, MARGIN], [0.0, 0.0, 1.0]])
+"""Ideal pixels -> the padded canvas."""
 
 
 def carpet_texture(size: tuple[float, float], rng: np.random.Generator,
@@ -91,9 +99,11 @@ class Renderer:
         self._noise = (noise_std * rng.standard_normal((2 * h, 2 * w))).astype(np.float32)
         self._pattern = marker.texture()
         self._texel_to_flo = np.linalg.inv(marker.flo_to_texel())
+        sx, sy = marker.SIZE
+        self._board_corners = np.array([[sx / 2, sy / 2, 1.0], [-sx / 2, sy / 2, 1.0],
+                                        [-sx / 2, -sy / 2, 1.0], [sx / 2, -sy / 2, 1.0]])
         texel = np.array([[1.0 / TEXEL, 0.0, TEXTURE_PAD / TEXEL - 0.5],
                           [0.0, 1.0 / TEXEL, TEXTURE_PAD / TEXEL - 0.5], [0.0, 0.0, 1.0]])
-        self._world_to_texel = texel
         self._texel_to_world = np.linalg.inv(texel)
         self._edge_key: tuple[int, ...] | None = None
         self._edge_cache = (np.zeros(0, np.intp),) * 3
@@ -143,14 +153,11 @@ class Renderer:
         if len(litter) == 0:
             self._painted = np.zeros(0, dtype=np.intp)
             return self._painted
-        t = np.column_stack([litter, np.ones(len(litter))]) @ self._world_to_texel.T
-        r = LITTER_RADIUS / TEXEL
-        k = int(np.ceil(r))
-        dy, dx = np.mgrid[-k:k + 1, -k:k + 1]
-        inside = (dx * dx + dy * dy) <= (r + 0.3) ** 2
-        dx, dy = dx[inside], dy[inside]
-        cx = np.rint(t[:, 0]).astype(np.intp)[:, None] + dx
-        cy = np.rint(t[:, 1]).astype(np.intp)[:, None] + dy
+        # world -> texel is a scale and a shift
+        t = np.rint(np.asarray(litter, dtype=float) * (1.0 / TEXEL)
+                    + (TEXTURE_PAD / TEXEL - 0.5)).astype(np.intp)
+        cx = t[:, 0:1] + _DISC_DX
+        cy = t[:, 1:2] + _DISC_DY
         h, w = self._floor.shape
         ok = (cx >= 0) & (cx < w) & (cy >= 0) & (cy < h)
         idx = (cy * w + cx)[ok]            # repeats are harmless: every one is litter
@@ -160,8 +167,7 @@ class Renderer:
 
     def _floor_homography(self, pose: tuple[float, float, float]) -> np.ndarray:
         """Texel coordinates -> padded ideal canvas pixels."""
-        shift = np.array([[1.0, 0.0, MARGIN], [0.0, 1.0, MARGIN], [0.0, 0.0, 1.0]])
-        return shift @ self.camera.plane_homography(pose, 0.0) @ self._texel_to_world
+        return _SHIFT @ self.camera.plane_homography(pose, 0.0) @ self._texel_to_world
 
     def _canvas_floor(self, scene: Scene, pose: tuple[float, float, float],
                       painted: np.ndarray) -> np.ndarray:
@@ -275,16 +281,14 @@ class Renderer:
     def _draw_pattern(self, canvas: np.ndarray, flo_pose: tuple[float, float, float],
                       pose: tuple[float, float, float]) -> None:
         """Warp Flo's pattern onto its top, into the bounding box it covers only."""
-        shift = np.array([[1.0, 0.0, MARGIN], [0.0, 1.0, MARGIN], [0.0, 0.0, 1.0]])
-        h_top = (shift @ self.camera.plane_homography(pose, FLO_HEIGHT)
-                 @ marker.flo_to_world(flo_pose) @ self._texel_to_flo)
-        sx, sy = marker.SIZE
-        corners = marker.to_world(flo_pose, np.array(
-            [[sx / 2, sy / 2], [-sx / 2, sy / 2], [-sx / 2, -sy / 2], [sx / 2, -sy / 2]]))
-        cam = self.camera.to_camera(pose, np.column_stack([corners, np.full(4, FLO_HEIGHT)]))
-        if (cam[:, 2] <= NEAR).any():
+        to_canvas = _SHIFT @ self.camera.plane_homography(pose, FLO_HEIGHT) \
+            @ marker.flo_to_world(flo_pose)
+        h_top = to_canvas @ self._texel_to_flo
+        # the board's corners: the third coordinate is their depth in the camera's frame
+        q = self._board_corners @ to_canvas.T
+        if (q[:, 2] <= NEAR).any():
             return
-        px = self.camera.project_ideal(cam) + MARGIN
+        px = q[:, :2] / q[:, 2:3]
         w, h = self.canvas_size
         x0, y0 = np.floor(px.min(axis=0)).astype(int)
         x1, y1 = np.ceil(px.max(axis=0)).astype(int) + 1
