@@ -110,9 +110,9 @@ class CameraModel:
         """Distorted pixels (n, 2) to the ideal pixels they show (closed form)."""
         f = self.focal
         c = np.array(self.centre)
-        d = (np.asarray(pixels, dtype=float) - c) / f
-        r2 = (d * d).sum(axis=-1, keepdims=True)
-        return d * (1.0 + self.k1 * r2) * f + c
+        e = np.asarray(pixels, dtype=float) - c
+        r2 = e[..., 0] * e[..., 0] + e[..., 1] * e[..., 1]
+        return e * (1.0 + (self.k1 / (f * f)) * r2)[..., None] + c
 
     def distort(self, ideal: np.ndarray) -> np.ndarray:
         """Ideal pixels (n, 2) to distorted pixels: invert `undistort` along the radius,
@@ -145,21 +145,18 @@ class CameraModel:
         ray does not meet the plane in front of the camera come out NaN."""
         ideal = self.undistort(np.asarray(pixels, dtype=float).reshape(-1, 2))
         hom = np.linalg.inv(self.plane_homography(pose, h))
-        p = np.column_stack([ideal, np.ones(len(ideal))]) @ hom.T
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xy = p[:, :2] / p[:, 2:3]
+        p = ideal @ hom[:, :2].T + hom[:, 2]
+        w = p[:, 2:3]
+        xy = p[:, :2] / np.where(w != 0.0, w, np.nan)   # no warning, no `np.errstate`
         # a ray above the plane's horizon meets it behind the camera: w flips sign
-        behind = self._behind(pose, ideal, h)
-        xy[behind] = np.nan
+        xy[self._behind(ideal, h)] = np.nan
         return xy
 
-    def _behind(self, pose: tuple[float, float, float], ideal: np.ndarray,
-                h: float) -> np.ndarray:
-        f = self.focal
-        cx, cy = self.centre
-        rays = np.column_stack([(ideal[:, 0] - cx) / f, (ideal[:, 1] - cy) / f,
-                                np.ones(len(ideal))])
-        world_dz = rays @ self.rotation(pose[2])[:, 2]
+    def _behind(self, ideal: np.ndarray, h: float) -> np.ndarray:
+        """Rays (ideal pixels, n x 2) that do not head towards the plane z = h. A ray's
+        world z component is -cos(tilt) (v - cy) / f - sin(tilt), whatever the heading."""
+        ct, st = math.cos(self.tilt), math.sin(self.tilt)
+        world_dz = (ideal[:, 1] - self.centre[1]) * (-ct / self.focal) - st
         # the plane lies (h - camera height) below: the ray must head towards it
         return world_dz * (h - self.height) <= 1e-9
 
