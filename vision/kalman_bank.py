@@ -64,22 +64,31 @@ class KalmanBank:
         (n, 2) of noise covariance `R`: a variance (px^2, isotropic, for all), or one
         covariance (n, 2, 2) per filter."""
         n = len(self.x)
-        idx = np.arange(n) if use is None else np.flatnonzero(use)
-        if not len(idx):
+        every = use is None or bool(np.all(use))
+        idx = slice(None) if every else np.flatnonzero(use)
+        m = n if every else len(idx)
+        if not m:
             return
         r = np.asarray(R, dtype=float)
-        r = (r * np.eye(2) if r.ndim == 0 else r)
-        r = np.broadcast_to(r, (n, 2, 2))[idx]
+        if r.ndim == 0:
+            r = np.broadcast_to(r * np.eye(2), (m, 2, 2))
+        elif r.ndim == 2:
+            r = np.broadcast_to(r, (m, 2, 2))
+        elif not every:
+            r = r[idx]
         x, p = self.x[idx], self.P[idx]
         s00, s01 = p[:, 0, 0] + r[:, 0, 0], p[:, 0, 1] + r[:, 0, 1]
         s10, s11 = p[:, 1, 0] + r[:, 1, 0], p[:, 1, 1] + r[:, 1, 1]
-        det = s00 * s11 - s01 * s10
-        s_inv = np.empty((len(idx), 2, 2))
-        s_inv[:, 0, 0], s_inv[:, 0, 1] = s11 / det, -s01 / det
-        s_inv[:, 1, 0], s_inv[:, 1, 1] = -s10 / det, s00 / det
+        inv_det = 1.0 / (s00 * s11 - s01 * s10)
+        s_inv = np.empty((m, 2, 2))
+        s_inv[:, 0, 0], s_inv[:, 0, 1] = s11 * inv_det, -s01 * inv_det
+        s_inv[:, 1, 0], s_inv[:, 1, 1] = -s10 * inv_det, s00 * inv_det
         k = p[:, :, :2] @ s_inv                                   # (m, 4, 2)
         y = np.asarray(z, dtype=float)[idx] - x[:, :2]
-        self.x[idx] = x + np.einsum("mij,mj->mi", k, y)
-        ikh = np.broadcast_to(_I4, p.shape).copy()
+        self.x[idx] = x + (k @ y[:, :, None])[:, :, 0]
+        # Joseph form: (I - K H) P (I - K H)' + K R K'
+        ikh = np.empty((m, 4, 4))
+        ikh[:] = _I4
         ikh[:, :, :2] -= k
-        self.P[idx] = ikh @ p @ ikh.transpose(0, 2, 1) + k @ r @ k.transpose(0, 2, 1)
+        kt = k.transpose(0, 2, 1)
+        self.P[idx] = ikh @ p @ ikh.transpose(0, 2, 1) + k @ r @ kt

@@ -41,10 +41,8 @@ def rigid_fit(model: np.ndarray, points: np.ndarray, weights: np.ndarray
     """Weighted least-squares rigid transform (tx, ty, angle) taking model to points."""
     w = weights / weights.sum()
     mc, pc = w @ model, w @ points
-    m, p = model - mc, points - pc
-    s = np.sum(w * (m[:, 0] * p[:, 1] - m[:, 1] * p[:, 0]))
-    c = np.sum(w * (m[:, 0] * p[:, 0] + m[:, 1] * p[:, 1]))
-    a = math.atan2(s, c)
+    cross = (model - mc).T @ ((points - pc) * w[:, None])        # sum w m p'
+    a = math.atan2(cross[0, 1] - cross[1, 0], cross[0, 0] + cross[1, 1])
     ca, sa = math.cos(a), math.sin(a)
     return pc[0] - (ca * mc[0] - sa * mc[1]), pc[1] - (sa * mc[0] + ca * mc[1]), a
 
@@ -83,6 +81,8 @@ class PlaneProjector:
         self.f = camera.focal
         self.c = np.array(camera.centre)
         self.k = camera.k1
+        self._hl = self.h.tolist()
+        self._cx, self._cy = (float(v) for v in camera.centre)
 
     def __call__(self, pts: np.ndarray) -> np.ndarray:
         """Distorted pixels (n, 2); NaN for points behind the camera."""
@@ -116,25 +116,59 @@ class PlaneProjector:
         jd = (_I2[None] - (b / (a + b * r2))[:, None, None] * dd) / a[:, None, None]
         return px, jd @ jh
 
-
-def _model_points(model: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray,
-                                                                np.ndarray]:
-    """The model points at pose x on the plane (n, 2), and their offsets from x rotated
-    (rx, ry), which the heading column of the Jacobian needs."""
-    c, s = math.cos(x[2]), math.sin(x[2])
-    rx = c * model[:, 0] - s * model[:, 1]
-    ry = s * model[:, 0] + c * model[:, 1]
-    return np.column_stack([x[0] + rx, x[1] + ry]), rx, ry
+    def at_pose(self, model: np.ndarray, x: np.ndarray, jacobian: bool = True
+                ) -> tuple[np.ndarray, np.ndarray | None]:
+        """Pixels (n, 2) of the model points (n, 2, in the pattern's frame) with the
+        pattern at pose x on the plane, and (with `jacobian`) their Jacobians (n, 2, 3)
+        with respect to the pose: `with_jacobian` of the posed points, with the heading
+        column, in plain floats (ten points: numpy's small-array calls cost more than
+        the arithmetic). NaN rows for points behind the camera."""
+        (h00, h01, h02), (h10, h11, h12), (h20, h21, h22) = self._hl
+        f, cx, cy, k = self.f, self._cx, self._cy, self.k
+        inv_f = 1.0 / f
+        px, py, th = float(x[0]), float(x[1]), float(x[2])
+        c, s = math.cos(th), math.sin(th)
+        nan = math.nan
+        pix, jac = [], []
+        for mx, my in model.tolist():
+            rx, ry = c * mx - s * my, s * mx + c * my
+            wx, wy = px + rx, py + ry
+            w = h20 * wx + h21 * wy + h22
+            if w <= 1e-9:
+                pix.append((nan, nan))
+                jac.append(((nan, nan, nan), (nan, nan, nan)))
+                continue
+            iw = 1.0 / w
+            ix, iy = (h00 * wx + h01 * wy + h02) * iw, (h10 * wx + h11 * wy + h12) * iw
+            ux, uy = (ix - cx) * inv_f, (iy - cy) * inv_f
+            ru2 = ux * ux + uy * uy
+            sc = 1.0 - k * ru2                 # r_d / r_u: two Newton steps
+            s2 = sc * sc * ru2
+            sc -= (sc * (1.0 + k * s2) - 1.0) / (1.0 + 3.0 * k * s2)
+            s2 = sc * sc * ru2
+            sc -= (sc * (1.0 + k * s2) - 1.0) / (1.0 + 3.0 * k * s2)
+            dx, dy = ux * sc, uy * sc
+            pix.append((dx * f + cx, dy * f + cy))
+            if not jacobian:
+                continue
+            a00, a01 = (h00 - ix * h20) * iw, (h01 - ix * h21) * iw
+            a10, a11 = (h10 - iy * h20) * iw, (h11 - iy * h21) * iw
+            r2 = dx * dx + dy * dy
+            a = 1.0 + k * r2
+            coef = 2.0 * k / (a + 2.0 * k * r2)
+            d00, d01 = (1.0 - coef * dx * dx) / a, -coef * dx * dy / a
+            d11 = (1.0 - coef * dy * dy) / a
+            j00, j01 = d00 * a00 + d01 * a10, d00 * a01 + d01 * a11
+            j10, j11 = d01 * a00 + d11 * a10, d01 * a01 + d11 * a11
+            jac.append(((j00, j01, j01 * rx - j00 * ry), (j10, j11, j11 * rx - j10 * ry)))
+        return np.array(pix), (np.array(jac) if jacobian else None)
 
 
 def linearise(project: PlaneProjector, model: np.ndarray, x: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray]:
     """Model pixels at pose x (n, 2) and their Jacobian (n, 2, 3) with respect to it."""
-    pts, rx, ry = _model_points(model, np.asarray(x, dtype=float))
-    px, jp = project.with_jacobian(pts)
-    jac = np.empty((len(model), 2, 3))
-    jac[:, :, :2] = jp
-    jac[:, :, 2] = jp[:, :, 0] * -ry[:, None] + jp[:, :, 1] * rx[:, None]
+    px, jac = project.at_pose(model, x)
+    assert jac is not None
     return px, jac
 
 
@@ -162,7 +196,7 @@ def fit_in_image(project: PlaneProjector, model: np.ndarray,
             jw = jac.transpose(0, 2, 1) @ info
             normal = (jw @ jac).sum(axis=0)
         else:
-            pred = project(_model_points(model, x)[0])
+            pred = project.at_pose(model, x, jacobian=False)[0]
         if not np.isfinite(pred).all():
             return None
         if k == iterations:
@@ -207,10 +241,34 @@ def leave_one_out(fit: ImageFit, pixels: np.ndarray, floor_px2: float = 0.0
     own = jw @ j                                                    # (n, 3, 3)
     b_all = np.einsum("nij,nj->i", jw, r)
     a_i = fit.normal[None] - own
-    ok = np.abs(np.linalg.det(a_i)) > 1e-9
-    a_i[~ok] = np.eye(3)
-    a_inv = np.linalg.inv(a_i)
+    a_inv, det = _inv3(a_i)
+    ok = np.abs(det) > 1e-9
+    if not ok.all():
+        a_inv[~ok] = np.eye(3)
     delta = np.einsum("nij,nj->ni", a_inv, b_all[None] - np.einsum("nij,nj->ni", jw, r))
     z = fit.pixels + np.einsum("nij,nj->ni", j, delta)
     cov = j @ a_inv @ j.transpose(0, 2, 1) + floor_px2 * _I2[None]
     return z, cov, ok
+
+
+def _inv3(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Inverses (n, 3, 3) and determinants (n,) of 3 x 3 matrices (n, 3, 3) by their
+    cofactors (LAPACK's batched inverse and determinant cost more than this arithmetic);
+    a singular one's inverse is garbage, its determinant says so."""
+    a00, a01, a02 = a[:, 0, 0], a[:, 0, 1], a[:, 0, 2]
+    a10, a11, a12 = a[:, 1, 0], a[:, 1, 1], a[:, 1, 2]
+    a20, a21, a22 = a[:, 2, 0], a[:, 2, 1], a[:, 2, 2]
+    out = np.empty_like(a)
+    out[:, 0, 0] = a11 * a22 - a12 * a21
+    out[:, 0, 1] = a02 * a21 - a01 * a22
+    out[:, 0, 2] = a01 * a12 - a02 * a11
+    out[:, 1, 0] = a12 * a20 - a10 * a22
+    out[:, 1, 1] = a00 * a22 - a02 * a20
+    out[:, 1, 2] = a02 * a10 - a00 * a12
+    out[:, 2, 0] = a10 * a21 - a11 * a20
+    out[:, 2, 1] = a01 * a20 - a00 * a21
+    out[:, 2, 2] = a00 * a11 - a01 * a10
+    det = a00 * out[:, 0, 0] + a01 * out[:, 1, 0] + a02 * out[:, 2, 0]
+    safe = np.where(det != 0.0, det, 1.0)
+    out /= safe[:, None, None]
+    return out, det
