@@ -197,6 +197,8 @@ class PlaneMap:
         self._det = abs(float(np.linalg.det(self.inverse)))
         self._dz = camera.rotation(pose[2])[:, 2]
         self._below = h - camera.height
+        self._inverse = self.inverse.tolist()
+        self._dz_f = tuple(float(v) for v in self._dz)
 
     def _ideal(self, pixels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Ideal pixels (n, 2) of distorted ones and the plane points in homogeneous
@@ -208,6 +210,8 @@ class PlaneMap:
     def __call__(self, pixels: np.ndarray, check: bool = True) -> np.ndarray:
         """World points (n, 2) on the plane; NaN where the ray misses it (`check=False`
         skips that test, for pixels known to see the plane)."""
+        if len(pixels) <= 16:
+            return self._few(pixels, check)
         ideal, p = self._ideal(pixels)
         w = p[:, 2:3]
         xy = p[:, :2] / np.where(w != 0.0, w, np.nan)   # no warning, no `np.errstate`
@@ -219,6 +223,31 @@ class PlaneMap:
             + self._dz[2]
         xy[dz * self._below <= 1e-9] = np.nan
         return xy
+
+    def _few(self, pixels: np.ndarray, check: bool) -> np.ndarray:
+        """`__call__` for a few pixels (the tracker's ten) in plain floats: numpy's
+        small-array calls cost more than the arithmetic."""
+        cam = self.camera
+        f = cam.focal
+        cx, cy = cam.centre
+        kf = cam.k1 / (f * f)
+        (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = self._inverse
+        dz0, dz1, dz2 = self._dz_f
+        out = []
+        nan = math.nan
+        for u, v in np.asarray(pixels, dtype=float).reshape(-1, 2).tolist():
+            eu, ev = u - cx, v - cy
+            g = 1.0 + kf * (eu * eu + ev * ev)
+            iu, iv = eu * g, ev * g                       # ideal, from the centre
+            x = i00 * iu + i01 * iv + (i00 * cx + i01 * cy + i02)
+            y = i10 * iu + i11 * iv + (i10 * cx + i11 * cy + i12)
+            w = i20 * iu + i21 * iv + (i20 * cx + i21 * cy + i22)
+            if w == 0.0 or (check and (iu / f * dz0 + iv / f * dz1 + dz2) * self._below
+                            <= 1e-9):
+                out.append((nan, nan))
+            else:
+                out.append((x / w, y / w))
+        return np.array(out).reshape(-1, 2)
 
     def area(self, pixels: np.ndarray) -> np.ndarray:
         """Plane area (m^2) each distorted pixel covers: the Jacobian determinant of the

@@ -120,6 +120,17 @@ def _blocks(half: np.ndarray) -> np.ndarray:
         .reshape(r, c, BLOCK * BLOCK)
 
 
+def _median(a: np.ndarray) -> np.floating:
+    """`np.median` of a 1-d array by one partial sort (np.median's checks and general
+    path cost five times as much on a frame's thousand windows)."""
+    n = len(a)
+    k = n // 2
+    if n % 2:
+        return np.partition(a, k)[k]
+    part = np.partition(a, (k - 1, k))
+    return (part[k - 1] + part[k]) / 2
+
+
 def window_vectors(half: np.ndarray) -> np.ndarray:
     """Every window as a vector (cells, 64) in block order (its four blocks, each row
     by row): the order the templates are stored in."""
@@ -203,7 +214,7 @@ class FreeSpace:
         means = win.means[keep]
         if len(means) < 8:
             return max(self.reference, 1e-3)
-        return max(float(np.median(means)), 1e-3)
+        return max(float(_median(means)), 1e-3)
 
     def raw_values(self, win: Windows, brightness: float) -> np.ndarray:
         """Best (lowest) mean squared difference of each brightness-normalised window

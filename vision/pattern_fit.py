@@ -27,6 +27,9 @@ import numpy as np
 from vision.camera import CameraModel
 
 _I2 = np.eye(2)
+_FEW = 16
+"""Up to this many points go through plain-float arithmetic rather than numpy."""
+_ORIGIN = np.zeros(3)
 
 
 def finite_or_zero(a: np.ndarray) -> np.ndarray:
@@ -86,7 +89,10 @@ class PlaneProjector:
 
     def __call__(self, pts: np.ndarray) -> np.ndarray:
         """Distorted pixels (n, 2); NaN for points behind the camera."""
-        return self._project(np.asarray(pts, dtype=float))[0]
+        pts = np.asarray(pts, dtype=float)
+        if len(pts) <= _FEW:
+            return self.at_pose(pts, _ORIGIN, jacobian=False)[0]
+        return self._project(pts)[0]
 
     def _project(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                   np.ndarray]:
