@@ -31,7 +31,8 @@ from robots.drive import DriveNoise
 from robots.flo_navigation import NavFloConfig
 
 EXPLORE_S = 600.0
-TRIP_S = 150.0
+TRIP_S = 300.0
+"""Longest trip to one goal (s): routes of 10 links and more take 150 s and longer."""
 
 
 def _scenario(scenario: str | None) -> str:

@@ -35,11 +35,13 @@ class NavConfig:
     """Navigating turns true this long after a goal is set (Planning is true at once, and
     the robot waits): the goal's activation has spread through the map before the robot
     commits to a first move."""
-    settle_on_arrival: bool = False
-    """Each arrival on the way is a fresh start: Navigating false for `plan_settle_s`
-    again (the robot waits) so the spreading settles before the next move is chosen."""
-    replan_on_arrival: bool = False
-    """With `settle_on_arrival`, also forget the spreading (Network.reset_activations)."""
+    replan_on_arrival: bool = True
+    """Each arrival on the way plans afresh, as a new goal does: activations back to zero
+    (Network.reset_activations) and Navigating false for `plan_settle_s` while the robot
+    waits. Otherwise the instances of the location just left keep the activation their
+    situation input built up, rule 5 hands it to the instance leading back there, and
+    far from the goal, where its pull is weak, the robot shuttles between two locations.
+    `lab` planning, seeds 3 and 4: 18 and 16 of 20 goals with it, 10 and 9 without."""
     avoid_back_m: float = 0.12
     avoid_turn_rad: float = math.radians(60.0)
     avoid_clear_m: float = 0.35
@@ -108,10 +110,9 @@ class NavigationMixin:
 
     def arrived_on_the_way(self) -> None:
         """An instance reached its location and the goal is still ahead."""
-        c = self.nav_config
-        if c.settle_on_arrival and self.navigator.goal is not None and not self.navigator.at_goal():
-            if c.replan_on_arrival:
-                self.navigator.network.reset_activations()
+        if self.nav_config.replan_on_arrival and self.navigator.goal is not None \
+                and not self.navigator.at_goal():
+            self.navigator.network.reset_activations()
             self.nav_state.goal_set_t = self.t
 
     # ---- goals
