@@ -277,6 +277,8 @@ class Joh:
         self.renderer = Renderer(self.camera, tuple(world.scenario.size), vision_rng)
         self.scenes = SceneBuilder(world)
         self._ahead = self._ahead_cells()
+        self._strips = np.array(self._ahead, dtype=float)
+        self._strip_cells = self._strips.sum(axis=1)
         self._ticks = 0
         self.last_image: np.ndarray | None = None
         self.network = load_network(network_file or NETWORK_FILES["joh"], network_params)
@@ -421,7 +423,10 @@ class Joh:
         pose = self.camera_odometry_pose()
         state = self.state
         px, py, pth = state.frame_pose
-        d = relative((px, py, pth), np.array([pose[:2]]))[0]
+        # the camera's motion since the last frame, in that frame's axes
+        c, s = math.cos(pth), math.sin(pth)
+        ex, ey = pose[0] - px, pose[1] - py
+        d = (c * ex + s * ey, -s * ex + c * ey)
         dth = math.remainder(pose[2] - pth, 2 * math.pi)
         # the pipeline of `Vision.process`, with the interest operator only when there is
         # a pile to look for (it is a fifth of a frame's cost)
@@ -481,11 +486,11 @@ class Joh:
             cells = self._cell_floor
             free |= (cells[:, 0] - f.x) ** 2 + (cells[:, 1] - f.y) ** 2 \
                 <= self.config.flo_ignore_m ** 2
-        strip, left, right = self._ahead
         state.corridor_free = (self._corridors @ free.astype(np.float32)) / self._corridor_cells
-        state.free_ahead = float(free[strip].mean()) if strip.any() else 1.0
-        state.free_left = float(free[left].mean()) if left.any() else 1.0
-        state.free_right = float(free[right].mean()) if right.any() else 1.0
+        # the strip's free share and its halves' as one product (an empty one reads free)
+        shares = (self._strips @ free.astype(float)) / np.maximum(self._strip_cells, 1.0)
+        state.free_ahead, state.free_left, state.free_right = \
+            np.where(self._strip_cells > 0, shares, 1.0).tolist()
 
     def _litter(self, percept: Percept) -> None:
         """Keep the litter being servoed on up to date: the detection nearest to it (or,
