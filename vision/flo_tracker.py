@@ -7,11 +7,12 @@ velocity; the ten run as one `vision.kalman_bank.KalmanBank`, filterpy's equatio
 which, every frame,
 
 1. predicts (constant velocity);
-2. is updated by its own match: the template, sampled from the pattern model at the
-   predicted pose (so scale and orientation changes do not lose it), is correlated
-   (`cv2.matchTemplate`, normalised, so lighting does not matter) over a search window
-   around the prediction; a weak peak (occlusion) or one far outside the filter's
-   uncertainty (a mismatch) is not used;
+2. is updated by its own match: the template, imaged from a model of Flo (its body and
+   pattern over plain carpet) at the predicted pose as the camera images them (so
+   scale and orientation changes do not lose it, nor does the carpet round a far-off
+   Flo), is correlated (`cv2.matchTemplate`, normalised, so lighting does not matter)
+   over a search window around the prediction, cut to the frame; a weak peak
+   (occlusion) or one far outside the filter's uncertainty (a mismatch) is not used;
 3. is updated by the position that the other nine predict: the pattern is rigid and lies
    in the plane of Flo's top (known height), so the other nine filtered points, taken to
    that plane, fix the pattern's pose by a weighted rigid fit, which places the tenth.
