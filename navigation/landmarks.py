@@ -8,9 +8,12 @@ odometry reading and the SOM coordinates. The actual position depends on the con
 of the location FD's condition and the current error bounds on the odometry readings."
 
 Here the error bounds are standard deviations, fused as variances. Odometry's grow with
-travel: the heading's by `heading_drift_per_m` per metre and a fraction of every turn
-(encoder noise, but mostly what encoders cannot see: a bump that turns the robot), the
-position's by the heading bound times the distance plus `position_drift_per_m`. A node
+each encoder increment as the drive's noise model says: each wheel's travel is off by
+`encoder_std` of itself, independently per tick, so the heading's variance grows by
+`encoder_std^2 (left^2 + right^2) / wheel_base^2` (a random walk), plus
+`heading_var_per_m` per metre for what the encoders cannot see (a bump that turns the
+robot). A heading error turns every later metre, so the position bound grows by the
+heading bound times the distance (errors that add up, not a random walk). A node
 inherits the bounds odometry had when it was created. A correction is made only against
 a node learnt with a clearly tighter bound than odometry has now (`min_ratio`): a node
 just made from the current drift would only confirm it.
@@ -28,6 +31,15 @@ estimate's relative angle) and the robot's heading; the wall now, seen from the 
 heading, should run the same way. The same fusion applies to the heading, at most once
 per `heading_every_m` of travel (successive readings of one wall are not independent).
 This part is ours: the paper names "straight walls" as landmarks without details.
+
+With `manhattan` (default), straight walls also correct heading without a node: the
+walls of a lab meet at right angles, so the directions of the straight walls Flo follows
+agree modulo 90 degrees. The frame is the mean direction of the first `frame_votes`
+straight runs that agree within 3 degrees (the room's walls, not a table turned askew);
+every later straight run within `manhattan_gate_rad` of a multiple of 90 degrees from it
+says what the heading error is (walls at other angles are left alone). It is fused as
+above, with the wall estimate's own error `wall_sd_rad`. This is also ours: an
+assumption about rooms, not the paper's.
 """
 
 from __future__ import annotations
@@ -60,15 +72,24 @@ class LandmarkCorrector:
     """Keeps odometry's error bounds and corrects odometry and nodes at landmarks."""
 
     def __init__(self, navigator: Navigator, landmarks: tuple[str, ...], encoder_std: float,
-                 wall_seen: str = "wall_seen", wall_alpha: str = "wall_alpha",
+                 wheel_base: float, wall_seen: str = "wall_seen", wall_alpha: str = "wall_alpha",
                  heading_every_m: float = 0.5, max_heading_error_rad: float = math.radians(15.0),
-                 heading_drift_per_m: float = math.radians(0.5), min_ratio: float = 1.5,
-                 straight_alpha_rad: float = math.radians(6.0)) -> None:
+                 heading_var_per_m: float = math.radians(0.1) ** 2, min_ratio: float = 1.5,
+                 straight_alpha_rad: float = math.radians(6.0), manhattan: bool = True,
+                 manhattan_gate_rad: float = math.radians(8.0),
+                 wall_sd_rad: float = math.radians(1.5), frame_votes: int = 5) -> None:
         self.navigator = navigator
         self.landmarks = landmarks
         self.encoder_std = max(encoder_std, 1e-4)
-        self.heading_drift_per_m = heading_drift_per_m
-        self.position_drift_per_m = 0.5 * self.encoder_std
+        self.wheel_base = wheel_base
+        self.heading_var_per_m = heading_var_per_m
+        self.manhattan = manhattan
+        self.manhattan_gate = manhattan_gate_rad
+        self.wall_var = wall_sd_rad ** 2
+        self.frame: float | None = None
+        """The room's wall direction modulo 90 degrees in the odometry frame (manhattan)."""
+        self.frame_votes = frame_votes
+        self._votes: list[float] = []
         self.min_ratio = min_ratio
         self.straight_alpha = straight_alpha_rad
         sensing = navigator.layout.sensing
@@ -85,9 +106,13 @@ class LandmarkCorrector:
         self.corrections: list[Correction] = []
 
     def advance(self, ds: float, dtheta: float) -> None:
-        """Grow the error bounds by one odometry increment."""
-        self.sd_theta += self.heading_drift_per_m * abs(ds) + self.encoder_std * abs(dtheta)
-        self.sd_xy += (self.sd_theta + self.position_drift_per_m) * abs(ds)
+        """Grow the error bounds by one odometry increment (ds m, dtheta rad)."""
+        half = 0.5 * self.wheel_base * dtheta
+        wheels = (ds - half) ** 2 + (ds + half) ** 2
+        var_theta = self.sd_theta ** 2 + self.encoder_std ** 2 * wheels / self.wheel_base ** 2 \
+            + self.heading_var_per_m * abs(ds)
+        self.sd_theta = math.sqrt(var_theta)
+        self.sd_xy += self.sd_theta * abs(ds) + self.encoder_std * math.sqrt(0.5 * wheels)
         self._since_heading_m += abs(ds)
 
     @property
@@ -119,7 +144,9 @@ class LandmarkCorrector:
                 changed = True
         if wall_seen and abs(wall_alpha) < self.straight_alpha and \
                 self._since_heading_m >= self.heading_every_m:
-            new_theta = self._fuse_heading(theta, wall_alpha)
+            new_theta = self._fuse_manhattan(theta, wall_alpha) if self.manhattan else None
+            if new_theta is None:
+                new_theta = self._fuse_heading(theta, wall_alpha)
             if new_theta is not None:
                 theta, changed = new_theta, True
         return (x, y, theta) if changed else None
@@ -159,6 +186,35 @@ class LandmarkCorrector:
         self.corrections.append(Correction("position", landmark, nav.current or "",
                                            w_o * math.hypot(gx, gy)))
         return x + w_o * gx, y + w_o * gy
+
+    def _fuse_manhattan(self, theta: float, alpha: float) -> float | None:
+        quarter = 0.5 * math.pi
+        direction = theta + alpha               # the wall's direction, odometry frame
+        if self.frame is None:
+            self._since_heading_m = 0.0
+            self._vote(direction % quarter)
+            return None
+        error = (direction - self.frame + 0.5 * quarter) % quarter - 0.5 * quarter
+        if abs(error) > self.manhattan_gate:
+            return None
+        self._since_heading_m = 0.0
+        w = self.var_theta / (self.var_theta + self.wall_var)
+        self.sd_theta *= math.sqrt(1.0 - w)
+        self.corrections.append(Correction("heading", "manhattan", self.navigator.current or "",
+                                           -w * error))
+        return theta - w * error
+
+    def _vote(self, direction: float) -> None:
+        """One straight run's wall direction (mod 90 degrees) toward the frame."""
+        quarter, near = 0.5 * math.pi, math.radians(3.0)
+        self._votes.append(direction)
+        votes = np.array(self._votes)
+        gaps = (votes[:, None] - votes[None, :] + 0.5 * quarter) % quarter - 0.5 * quarter
+        agree = np.abs(gaps) <= near
+        best = int(np.argmax(agree.sum(axis=1)))
+        if agree[best].sum() >= self.frame_votes:
+            # gaps[best, j] = votes[best] - votes[j], wrapped: the agreeing votes' mean
+            self.frame = float((votes[best] - gaps[best, agree[best]].mean()) % quarter)
 
     def _fuse_heading(self, theta: float, alpha: float) -> float | None:
         nav = self.navigator

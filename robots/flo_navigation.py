@@ -75,7 +75,8 @@ class NavigatingFlo(NavigationMixin, Flo):
         self.navigator = Navigator(self.network, flo_layout(), self._nav_rng,
                                    self._navigator_config)
         self.corrector = LandmarkCorrector(self.navigator, LANDMARKS,
-                                           encoder_std=self._encoder_std)
+                                           encoder_std=self._encoder_std,
+                                           wheel_base=self.body.drive.wheel_base)
         self.navigator.on_instance.append(self._add_instance)
         self.navigator.on_removed.append(self._remove_instance)
         behaviours = {"Forward": ExploreForward(), "Follow": TimedFollow(),
