@@ -207,3 +207,20 @@ def test_tracker_acquires_and_follows_flo_with_two_templates_occluded():
     err = np.array(errors[10:])
     assert err[:, 0].mean() < 0.05
     assert math.degrees(err[:, 1].mean()) < 5.0
+
+
+def test_tracker_follows_flo_far_up_the_view():
+    """Flo 3 m ahead: its pattern lies ten rows from the top of the frame, closer than
+    a template's search reaches; the searches are cut to the frame, not skipped."""
+    renderer = Renderer(CAM, (12.0, 12.0), np.random.default_rng(7))
+    tracker = FloTracker(CAM)
+    cam = (6.0, 6.0, 0.0)
+    for k in range(10):
+        flo = (9.0, 6.0 + 0.01 * k, 0.3)
+        image = renderer.render(Scene(solids=[flo_prism(flo)], flo_pose=flo,
+                                      size=(12.0, 12.0)), cam).image
+        est = tracker.update(image, CARPET)
+        assert est is not None, f"lost Flo at frame {k}"
+        assert math.hypot(est.x - 3.0, est.y - 0.01 * k) < 0.03
+        assert tracker.points()[:, 1].min() < 11.0
+    assert tracker.acquisitions == 5          # tracked on from the frame before in 5 of 10
