@@ -15,7 +15,8 @@
 #
 # gamma/phi = 14 (flo.yaml: 3.5): goal-oriented. With phi = 20, gamma = 70 the
 # situation input of the location just left pulls Flo back to it (ping-pong between two
-# locations); lab seed 1 reached 2 of 20 goals that way, 20 of 20 with these values.
+# locations): in session 2, lab seed 1 reached 2 of 20 goals that way, 16 of 20 with
+# these values (before NavConfig.replan_on_arrival, which now also prevents it).
 params:
   pi: 20
   theta: 45
