@@ -154,7 +154,9 @@ class FollowTo(_Instance):
         self.follow = Follow()
 
     def initialise(self, robot: NavigatingFlo) -> None:
-        self.start_clock(robot, self.aim(robot) / 0.08 * 2.0 + 20.0)
+        # along the walls up to twice the straight distance, at the wall-following speed
+        # (0.2 m/s) with half as long again in hand, plus the time to find the wall
+        self.start_clock(robot, self.aim(robot) * 2.0 / 0.2 * 1.5 + 20.0)
         self.follow.initialise(robot)
         self.turning: float | None = None
         self.found = robot.body.wall.estimate.seen
