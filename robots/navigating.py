@@ -41,7 +41,8 @@ class NavConfig:
     waits. Otherwise the instances of the location just left keep the activation their
     situation input built up, rule 5 hands it to the instance leading back there, and
     far from the goal, where its pull is weak, the robot shuttles between two locations.
-    `lab` planning, seeds 3 and 4: 18 and 16 of 20 goals with it, 10 and 9 without."""
+    `lab` planning, seeds 3 and 4, 150 s trips: 18 and 16 of 20 goals with it, 10 and 9
+    without."""
     avoid_back_m: float = 0.12
     avoid_turn_rad: float = math.radians(60.0)
     avoid_clear_m: float = 0.35
@@ -55,12 +56,14 @@ class NavConfig:
     """Avoidance keeps turning while the front still reads a hit and starts over on a hit
     while clearing (Joh: its camera sees the obstacle from afar and it would otherwise
     grind along furniture); Flo's whiskers touch walls while it turns in corners, and it
-    turns its fixed angle (lab planning seed 1: 7 of 20 goals with, 18 of 20 without)."""
+    turns its fixed angle (session 2, lab planning seed 1: 7 of 20 goals with, 18 of 20
+    without)."""
     free_ahead_min: float = 0.6
     """Joh: the way ahead counts as blocked when less of the camera's strip is free."""
     landmark_correction: bool = False
-    """Off by default: in lab seed 1 over 30 minutes it made odometry worse (4.95 m
-    largest error against 1.26 m without), so it is not yet fit to run under planning."""
+    """Off by default: it does not beat plain odometry (`abba experiment odometry`, lab
+    seeds 1-5, 30 minutes at 2 % encoder noise: largest error 0.56-0.77 m with it,
+    0.26-0.70 m without), so it is not yet fit to run under planning."""
     arrive_margin: float = 0.08
     """A Forward has arrived when its location's confidence exceeds T by this much."""
 
@@ -70,8 +73,6 @@ class NavState:
     explore_s: float = 0.0
     follow_s: float = 0.0
     goal_set_t: float = math.inf
-
-
 
 
 class NavigationMixin:
