@@ -5,8 +5,10 @@ ABBA paper section 4 and spec section 7, run on a navigating Flo in the lab
 figures; none reads ground truth to decide anything, only to measure.
 
 - `planning`: explore 10 simulated minutes, then 20 random goal locations one after the
-  other: how many are reached, and how many routes are within 10 % of the fewest
-  instances (edges) from start to goal in the learnt graph when the goal was set.
+  other: how many are reached, and how many routes are within 10 % of the shortest in
+  the learnt graph when the goal was set: by the number of instances (`near_shortest`;
+  a Follow along two walls counts as one) and by length, centre to centre of the
+  locations passed (`near_shortest_by_length`).
 - `contingency`: a learnt Forward A->D with another route A->B->...->D; Flo goes to A, a
   box is put across the middle of A-D (as long as leaves the other route open), and Flo
   is sent to D: the failures of A->D before it detours, and whether and when it reaches D.
@@ -85,9 +87,11 @@ def planning(seed: int, scenario: str | None, out: Path | None = None) -> dict[s
     reached = [t for t in trips if t.reached]
     routed = [t for t in reached if t.shortest_hops]
     near = [t for t in routed if len(t.edges) <= 1.1 * t.shortest_hops]
+    near_m = [t for t in routed if t.route_m <= 1.1 * t.shortest_m]
     return {"goals": len(trips), "reached": len(reached),
             "reachable_in_map": sum(t.shortest_hops is not None for t in trips),
-            "near_shortest": len(near), "routes_compared": len(routed),
+            "near_shortest": len(near), "near_shortest_by_length": len(near_m),
+            "routes_compared": len(routed),
             "mean_time_to_goal_s": round(float(np.mean([t.time_s for t in reached])), 2)
             if reached else None,
             **figures}

@@ -43,6 +43,10 @@ class Trip:
     failures: list[str] = field(default_factory=list)
     shortest_hops: int | None = None
     """Fewest instances from start to goal in the learnt graph when the goal was set."""
+    shortest_m: float | None = None
+    """The shortest route by length (between location centres) in that graph."""
+    route_m: float = 0.0
+    """The length of the route taken: the successful instances, centre to centre."""
 
 
 class _SteppedRun:
@@ -116,17 +120,24 @@ class NavRun(_SteppedRun):
         g = self.learnt_graph()
         try:
             hops = nx.shortest_path_length(g, start, goal) if start is not None else None
+            metres = nx.shortest_path_length(g, start, goal, weight="length") \
+                if start is not None else None
         except (nx.NetworkXNoPath, nx.NodeNotFound):
-            hops = None
+            hops = metres = None
         mark = len(self.trace.events)
         t0 = self.t
         self.flo.go_to(goal)
         reached = self.run(max_s, nav.at_goal)
         self.flo.stop_navigating()
-        trip = Trip(start, goal, reached, round(self.t - t0, 2), shortest_hops=hops)
+        trip = Trip(start, goal, reached, round(self.t - t0, 2), shortest_hops=hops,
+                    shortest_m=metres)
         for event in self.trace.events[mark:]:
             if event["kind"] == "cm_finished" and "@" in event["cm"]:
                 (trip.edges if event["status"] == "success" else trip.failures).append(event["cm"])
+        nodes = nav.graph().nodes
+        for cm in trip.edges:
+            a, b = (f"At:{n}" for n in cm.split("@", 1)[1].split(">"))
+            trip.route_m += math.hypot(nodes[b]["x"] - nodes[a]["x"], nodes[b]["y"] - nodes[a]["y"])
         return trip
 
     def add_block(self, a: tuple[float, float], b: tuple[float, float], length: float = 1.2,

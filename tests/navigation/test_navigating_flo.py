@@ -4,6 +4,8 @@ spreading activation alone."""
 
 from __future__ import annotations
 
+import math
+
 import networkx as nx
 import pytest
 
@@ -54,6 +56,14 @@ def test_a_neighbouring_goal_is_reached(explored):
     assert trip.reached
     assert nav.current == neighbours[0]
     assert trip.edges and all("@" in e for e in trip.edges)
+    # one link: the shortest by length is that edge's, centre to centre
+    assert trip.shortest_hops == 1
+    assert trip.shortest_m == pytest.approx(g.edges[here, neighbours[0]]["length"])
+    assert trip.edges == [g.edges[here, neighbours[0]]["cm"]]
+    nodes = nav.graph().nodes
+    a, b = here, neighbours[0]
+    assert trip.route_m == pytest.approx(math.hypot(nodes[b]["x"] - nodes[a]["x"],
+                                                    nodes[b]["y"] - nodes[a]["y"]))
 
 
 def test_a_new_goal_holds_flo_still_while_it_spreads(explored):
