@@ -304,8 +304,7 @@ def rendezvous(seed: int, scenario: str | None, out: Path | None = None) -> dict
     run.run(120.0)                    # go on exploring: they drift apart
     apart = math.hypot(*(np.subtract(flo.body.drive.true_pose[:2], joh.true_xy())))
     for robot in (flo, joh):
-        robot.navigator.goal_for_label(label)
-        robot.nav_state.goal_set_t = run.t
+        robot.go_to(robot.navigator.goal_for_label(label))
     t0 = run.t
     arrived = {"flo": False, "joh": False}
 

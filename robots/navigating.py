@@ -10,7 +10,7 @@ instances its navigator creates and removes.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -43,6 +43,12 @@ class NavConfig:
     far from the goal, where its pull is weak, the robot shuttles between two locations.
     `lab` planning, seeds 3 and 4, 150 s trips: 18 and 16 of 20 goals with it, 10 and 9
     without."""
+    max_visits: int = 3
+    """On one trip, arriving at the same location more often than this means the map
+    offers no way on from where the robot shuttles (the links out were removed after
+    failures): it explores for `explore_when_stuck_s` instead (Planning false), which
+    can learn a new way, then plans afresh."""
+    explore_when_stuck_s: float = 30.0
     avoid_back_m: float = 0.12
     avoid_turn_rad: float = math.radians(60.0)
     avoid_clear_m: float = 0.35
@@ -73,6 +79,10 @@ class NavState:
     explore_s: float = 0.0
     follow_s: float = 0.0
     goal_set_t: float = math.inf
+    explore_until_t: float = -math.inf
+    """While a trip is stuck: explore until then (see NavConfig.max_visits)."""
+    visits: dict[str, int] = field(default_factory=dict)
+    """Arrivals per location on the current trip."""
 
 
 class NavigationMixin:
@@ -101,25 +111,41 @@ class NavigationMixin:
     def navigating(self) -> float:
         """The Navigating FD: a goal set at least `plan_settle_s` ago."""
         settled = self.t - self.nav_state.goal_set_t >= self.nav_config.plan_settle_s
-        return 1.0 if self.navigator.goal is not None and settled else 0.0
+        return 1.0 if self.navigator.goal is not None and settled and not self.stuck() else 0.0
+
+    def stuck(self) -> bool:
+        """Exploring out of a place the map offers no way on from (NavConfig.max_visits)."""
+        return self.t < self.nav_state.explore_until_t
 
     def planning(self) -> float:
         """The Planning FD: a goal is set and some instance leads on from here (the
         exploring CMs and reflexes stand down; in a place no instance leaves, they run)."""
         nav = self.navigator
-        return 1.0 if nav.goal is not None and nav.registry.leaving(nav.current) else 0.0
+        return 1.0 if nav.goal is not None and nav.registry.leaving(nav.current) \
+            and not self.stuck() else 0.0
 
     def arrived_on_the_way(self) -> None:
         """An instance reached its location and the goal is still ahead."""
-        if self.nav_config.replan_on_arrival and self.navigator.goal is not None \
-                and not self.navigator.at_goal():
-            self.navigator.network.reset_activations()
-            self.nav_state.goal_set_t = self.t
+        nav, c, state = self.navigator, self.nav_config, self.nav_state
+        if nav.goal is None or nav.at_goal() or nav.current is None:
+            return
+        state.visits[nav.current] = state.visits.get(nav.current, 0) + 1
+        if state.visits[nav.current] > c.max_visits:
+            state.visits.clear()
+            state.explore_until_t = self.t + c.explore_when_stuck_s
+            state.goal_set_t = state.explore_until_t     # then settle and plan afresh
+            nav.network.reset_activations()
+            self.trace.record(self.t, self.name, "stuck", location=nav.current)
+        elif c.replan_on_arrival:
+            nav.network.reset_activations()
+            state.goal_set_t = self.t
 
     # ---- goals
     def go_to(self, location: str) -> None:
         self.navigator.set_goal(location)
         self.nav_state.goal_set_t = self.t
+        self.nav_state.visits.clear()
+        self.nav_state.explore_until_t = -math.inf
 
     def stop_navigating(self) -> None:
         self.navigator.clear_goal()

@@ -85,3 +85,25 @@ def test_a_new_goal_holds_flo_still_while_it_spreads(explored):
     finally:
         flo.stop_navigating()
     assert flo.planning() == 0.0
+
+
+def test_shuttling_through_one_location_turns_to_exploring_then_plans_afresh(explored):
+    """The fourth arrival at one location on a trip (max_visits 3): Planning and
+    Navigating false for explore_when_stuck_s (the exploring CMs run), then a settle."""
+    run = explored
+    flo, nav, c = run.flo, run.flo.navigator, run.flo.nav_config
+    goal = next(n for n in nav.locations.names if n != nav.current)
+    flo.go_to(goal)
+    try:
+        for _ in range(c.max_visits):
+            flo.arrived_on_the_way()
+            assert not flo.stuck() and flo.nav_state.goal_set_t == flo.t    # replanned
+        flo.arrived_on_the_way()
+        assert flo.stuck() and flo.planning() == 0.0 and flo.navigating() == 0.0
+        assert flo.nav_state.explore_until_t == pytest.approx(flo.t + c.explore_when_stuck_s)
+        run.run(c.explore_when_stuck_s + 0.5)
+        assert not flo.stuck() and flo.navigating() == 0.0     # settling again
+        run.run(c.plan_settle_s)
+        assert flo.navigating() == 1.0 or nav.at_goal()
+    finally:
+        flo.stop_navigating()
