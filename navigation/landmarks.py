@@ -31,6 +31,10 @@ estimate's relative angle) and the robot's heading; the wall now, seen from the 
 heading, should run the same way. The same fusion applies to the heading, at most once
 per `heading_every_m` of travel (successive readings of one wall are not independent).
 This part is ours: the paper names "straight walls" as landmarks without details.
+A *straight run* is at least `run_min_m` of travel with the wall seen nearly parallel
+(`straight_alpha_rad`) and its direction in the odometry frame (heading + the wall
+estimate's angle) steady within `run_steady_rad`: while Flo turns onto a wall the
+estimate's angle lags, and a reading then would correct the heading the wrong way.
 
 With `manhattan` (default), straight walls also correct heading without a node: the
 walls of a lab meet at right angles, so the directions of the straight walls Flo follows
@@ -40,6 +44,13 @@ every later straight run within `manhattan_gate_rad` of a multiple of 90 degrees
 says what the heading error is (walls at other angles are left alone). It is fused as
 above, with the wall estimate's own error `wall_sd_rad`. This is also ours: an
 assumption about rooms, not the paper's.
+
+In the same frame, straight walls also correct position, across the wall
+(`navigation.wall_lines`): the first straight run along a wall stores its line, and a
+later run along the same line fuses the line's offset with the one odometry and the wall
+estimate's distance give, as above. The position bound is therefore kept per axis of the
+frame (along and across its walls); a landmark at a node corrects both axes. Only the
+first matching observation of a run is fused: the rest of the run would only confirm it.
 """
 
 from __future__ import annotations
@@ -51,6 +62,7 @@ import numpy as np
 
 from navigation.navigator import Navigator
 from navigation.state import SENSING, X, Y, heading_of
+from navigation.wall_lines import WallLine, WallLineMap
 
 
 def _wrap(a: float) -> float:
@@ -74,10 +86,12 @@ class LandmarkCorrector:
     def __init__(self, navigator: Navigator, landmarks: tuple[str, ...], encoder_std: float,
                  wheel_base: float, wall_seen: str = "wall_seen", wall_alpha: str = "wall_alpha",
                  heading_every_m: float = 0.5, max_heading_error_rad: float = math.radians(15.0),
-                 heading_var_per_m: float = math.radians(0.1) ** 2, min_ratio: float = 1.5,
+                 heading_var_per_m: float = math.radians(0.5) ** 2, min_ratio: float = 1.5,
                  straight_alpha_rad: float = math.radians(6.0), manhattan: bool = True,
                  manhattan_gate_rad: float = math.radians(8.0),
-                 wall_sd_rad: float = math.radians(1.5), frame_votes: int = 5) -> None:
+                 wall_sd_rad: float = math.radians(1.5), frame_votes: int = 5,
+                 wall_lines: bool = True, line_gate_m: float = 0.4, run_min_m: float = 0.4,
+                 run_steady_rad: float = math.radians(1.5)) -> None:
         self.navigator = navigator
         self.landmarks = landmarks
         self.encoder_std = max(encoder_std, 1e-4)
@@ -97,7 +111,14 @@ class LandmarkCorrector:
         self._alpha = SENSING + sensing.index(wall_alpha) if wall_alpha in sensing else None
         self.heading_every_m = heading_every_m
         self.max_heading_error = max_heading_error_rad
-        self.sd_xy = 0.01
+        self.sd_axes = [0.01, 0.01]
+        """Position bounds (m) along and across the frame's direction (x, y before it)."""
+        self.lines = WallLineMap(gate_m=line_gate_m) if wall_lines else None
+        self._line_run: WallLine | None = None
+        self.run_min_m, self.run_steady = run_min_m, run_steady_rad
+        self._odometer_m = 0.0
+        self._run: tuple[float, float] | None = None
+        """The straight run under way: its start (odometer, m) and direction (rad)."""
         self.sd_theta = math.radians(0.5)
         self.node_var_xy = np.zeros(0)
         self.node_var_theta = np.zeros(0)
@@ -112,8 +133,19 @@ class LandmarkCorrector:
         var_theta = self.sd_theta ** 2 + self.encoder_std ** 2 * wheels / self.wheel_base ** 2 \
             + self.heading_var_per_m * abs(ds)
         self.sd_theta = math.sqrt(var_theta)
-        self.sd_xy += self.sd_theta * abs(ds) + self.encoder_std * math.sqrt(0.5 * wheels)
+        grow = self.sd_theta * abs(ds) + self.encoder_std * math.sqrt(0.5 * wheels)
+        self.sd_axes = [self.sd_axes[0] + grow, self.sd_axes[1] + grow]
         self._since_heading_m += abs(ds)
+        self._odometer_m += abs(ds)
+
+    @property
+    def sd_xy(self) -> float:
+        """The larger of the two position bounds (m)."""
+        return max(self.sd_axes)
+
+    @sd_xy.setter
+    def sd_xy(self, value: float) -> None:
+        self.sd_axes = [value, value]
 
     @property
     def var_xy(self) -> float:
@@ -124,9 +156,11 @@ class LandmarkCorrector:
         return self.sd_theta ** 2
 
     def update(self, pose: tuple[float, float, float], confidences: dict[str, float],
-               wall_seen: bool, wall_alpha: float) -> tuple[float, float, float] | None:
+               wall_seen: bool, wall_alpha: float, wall_d: float | None = None,
+               wall_d_std: float = 0.0) -> tuple[float, float, float] | None:
         """After the navigator observed this tick: the corrected odometry pose, if a
-        landmark or a straight wall corrected it."""
+        landmark or a straight wall corrected it. `wall_d` (m): the wall estimate's
+        distance, for the wall lines."""
         self._adopt_new_nodes()
         nav = self.navigator
         truth = nav.network.params.confidence_threshold
@@ -142,16 +176,32 @@ class LandmarkCorrector:
             if self._shares_cm(landmark, nav.current):
                 x, y = self._fuse_position(landmark, x, y)
                 changed = True
-        if wall_seen and abs(wall_alpha) < self.straight_alpha and \
-                self._since_heading_m >= self.heading_every_m:
+        straight = self._straight_run(wall_seen, theta + wall_alpha, wall_alpha)
+        if straight and self._since_heading_m >= self.heading_every_m:
             new_theta = self._fuse_manhattan(theta, wall_alpha) if self.manhattan else None
+            along_frame = new_theta is not None
             if new_theta is None:
                 new_theta = self._fuse_heading(theta, wall_alpha)
             if new_theta is not None:
+                if self._run is not None:
+                    self._run = (self._run[0], self._run[1] + new_theta - theta)
                 theta, changed = new_theta, True
+            if along_frame and wall_d is not None and self.lines is not None:
+                moved = self._fuse_wall_line(x, y, theta + wall_alpha, wall_d, wall_d_std)
+                if moved is not None:
+                    x, y = moved
         return (x, y, theta) if changed else None
 
     # ------------------------------------------------------------------ internals
+    def _straight_run(self, wall_seen: bool, direction: float, alpha: float) -> bool:
+        """Keep track of the straight run; is one under way, long enough to read?"""
+        if not wall_seen or abs(alpha) >= self.straight_alpha:
+            self._run = self._line_run = None
+            return False
+        if self._run is None or abs(_wrap(direction - self._run[1])) > self.run_steady:
+            self._run, self._line_run = (self._odometer_m, direction), None
+        return self._odometer_m - self._run[0] >= self.run_min_m
+
     def _adopt_new_nodes(self) -> None:
         n = self.navigator.som.size
         if n > len(self.node_var_xy):
@@ -168,24 +218,68 @@ class LandmarkCorrector:
                 return True
         return False
 
+    def _axes(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Unit vectors along and across the frame's direction (x and y before it)."""
+        phi = self.frame or 0.0
+        return (math.cos(phi), math.sin(phi)), (-math.sin(phi), math.cos(phi))
+
     def _fuse_position(self, landmark: str, x: float, y: float) -> tuple[float, float]:
         nav = self.navigator
         k = nav.current_node
         node = nav.som.nodes[k].copy()
         c = nav.current_confidence
-        v_o, v_n = self.var_xy, self.node_var_xy[k]
-        if v_o < self.min_ratio ** 2 * v_n:
+        v_n = self.node_var_xy[k]
+        if self.var_xy < self.min_ratio ** 2 * v_n:
             return x, y
-        w_o, w_n = c * v_o / (v_o + v_n), c * v_n / (v_o + v_n)
         gx, gy = node[X] - x, node[Y] - y
-        node[X] -= w_n * gx
-        node[Y] -= w_n * gy
+        odo_shift, node_shift, node_weight = [0.0, 0.0], [0.0, 0.0], 0.0
+        for i, (ux, uy) in enumerate(self._axes()):
+            v_o = self.sd_axes[i] ** 2
+            w_o, w_n = c * v_o / (v_o + v_n), c * v_n / (v_o + v_n)
+            gap = gx * ux + gy * uy
+            odo_shift = [odo_shift[0] + w_o * gap * ux, odo_shift[1] + w_o * gap * uy]
+            node_shift = [node_shift[0] + w_n * gap * ux, node_shift[1] + w_n * gap * uy]
+            self.sd_axes[i] *= math.sqrt(1.0 - w_o)
+            node_weight += 0.5 * w_n
+        node[X] -= node_shift[0]
+        node[Y] -= node_shift[1]
         nav.som.move_node(k, node)
-        self.sd_xy *= math.sqrt(1.0 - w_o)
-        self.node_var_xy[k] *= 1.0 - w_n
+        self.node_var_xy[k] *= 1.0 - node_weight
         self.corrections.append(Correction("position", landmark, nav.current or "",
-                                           w_o * math.hypot(gx, gy)))
-        return x + w_o * gx, y + w_o * gy
+                                           math.hypot(*odo_shift)))
+        return x + odo_shift[0], y + odo_shift[1]
+
+    def _fuse_wall_line(self, x: float, y: float, direction: float, d: float,
+                        d_std: float) -> tuple[float, float] | None:
+        """A straight run along a wall (direction in the odometry frame, distance d):
+        fuse it with the line it matches, or store it as a new line. The corrected
+        position, or None if nothing moved."""
+        quarter = 0.5 * math.pi
+        assert self.frame is not None and self.lines is not None
+        k = round((direction - self.frame) / quarter) % 4
+        phi = self.frame + k * quarter
+        ux, uy = math.cos(phi), math.sin(phi)
+        nx, ny = -uy, ux
+        offset, along = nx * x + ny * y + d, ux * x + uy * y
+        axis = 1 if k % 2 == 0 else 0          # the frame axis across this wall
+        v_o = self.sd_axes[axis] ** 2 + d_std ** 2
+        line = self.lines.match(k, offset, along)
+        if line is None:
+            self._line_run = self.lines.add(k, offset, along, v_o)
+            return None
+        self.lines.extend(line, along)
+        if line is self._line_run:
+            return None
+        self._line_run = line
+        gap = line.offset - offset
+        w_o = v_o / (v_o + line.var)
+        line.offset -= (1.0 - w_o) * gap
+        line.var *= w_o
+        line.fusions += 1
+        self.sd_axes[axis] *= math.sqrt(1.0 - w_o)
+        self.corrections.append(Correction("position", "wall", self.navigator.current or "",
+                                           w_o * gap))
+        return x + w_o * gap * nx, y + w_o * gap * ny
 
     def _fuse_manhattan(self, theta: float, alpha: float) -> float | None:
         quarter = 0.5 * math.pi
@@ -215,6 +309,7 @@ class LandmarkCorrector:
         if agree[best].sum() >= self.frame_votes:
             # gaps[best, j] = votes[best] - votes[j], wrapped: the agreeing votes' mean
             self.frame = float((votes[best] - gaps[best, agree[best]].mean()) % quarter)
+            self.sd_xy = self.sd_xy             # the axes turn to the frame's: both the larger
 
     def _fuse_heading(self, theta: float, alpha: float) -> float | None:
         nav = self.navigator

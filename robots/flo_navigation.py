@@ -111,7 +111,8 @@ class NavigatingFlo(NavigationMixin, Flo):
         locations = self.navigator.observe(x, y, theta, self.sensing(out), self.controller.active)
         if self.nav_config.landmark_correction:
             wall = self.body.wall.estimate
-            corrected = self.corrector.update((x, y, theta), out, wall.seen, wall.alpha)
+            corrected = self.corrector.update((x, y, theta), out, wall.seen, wall.alpha,
+                                              wall.d, wall.d_std)
             if corrected is not None:
                 drive.reset_odometry(corrected)
         locations[NAVIGATING] = self.navigating()
