@@ -8,6 +8,7 @@ from types import SimpleNamespace
 import pytest
 
 from navigation.landmarks import LandmarkCorrector
+from navigation.wall_lines import WallLineMap
 
 
 def _corrector(**kw) -> LandmarkCorrector:
@@ -38,7 +39,7 @@ def test_position_bound_adds_up_the_heading_bound_over_the_distance():
 
 
 def test_the_frame_is_the_walls_most_runs_agree_on_and_corrects_heading():
-    c = _corrector(frame_votes=3)
+    c = _corrector(frame_votes=3, frame_from=2)
     deg = math.radians
     # straight runs along walls at 10.0, 100.5 and 9.5 degrees (mod 90: 10, 10.5, 9.5),
     # and a table edge at 27 degrees in between, which does not agree with them
@@ -46,12 +47,67 @@ def test_the_frame_is_the_walls_most_runs_agree_on_and_corrects_heading():
         assert c._fuse_manhattan(deg(direction), 0.0) is None
         assert c.frame is None
     assert c._fuse_manhattan(deg(9.5), 0.0) is None
-    assert c.frame == pytest.approx(deg(10.0))
-    # a wall at 192 degrees now: 2 degrees off the frame (mod 90), within the gate
+    # three agree; the frame is the mean of the earliest two (10.0 and 10.5)
+    assert c.frame == pytest.approx(deg(10.25))
+    # a wall at 192 degrees now: 1.75 degrees off the frame (mod 90), within the gate
     c.sd_theta = deg(1.5)
     w = deg(1.5) ** 2 / (deg(1.5) ** 2 + deg(1.5) ** 2)       # 0.5
     theta = c._fuse_manhattan(deg(190.0), deg(2.0))
-    assert theta == pytest.approx(deg(190.0) - w * deg(2.0))
+    assert theta == pytest.approx(deg(190.0) - w * deg(1.75))
     assert c.sd_theta == pytest.approx(deg(1.5) * math.sqrt(0.5))
     # 20 degrees off (the table): left alone
     assert c._fuse_manhattan(deg(30.0), 0.0) is None
+
+
+def test_a_wall_line_is_matched_by_direction_offset_and_extent():
+    lines = WallLineMap(gate_m=0.4, margin_m=0.5)
+    wall = lines.add(0, 2.0, along=1.0, var=0.01)
+    lines.extend(wall, 3.0)                                   # seen from 1 m to 3 m along
+    table = lines.add(0, 2.3, along=2.0, var=0.01)            # a face 0.3 m in front of it
+    assert lines.match(0, 2.1, along=2.5) is wall              # the nearer offset
+    assert lines.match(0, 2.2, along=2.5) is table
+    assert lines.match(0, 2.1, along=3.4) is wall              # within the 0.5 m margin
+    assert lines.match(0, 2.0, along=3.6) is None              # beyond it
+    assert lines.match(2, 2.0, along=2.0) is None              # the other face's direction
+    assert lines.match(0, 1.55, along=2.0) is None             # 0.45 m off: outside the gate
+
+
+def test_a_second_run_along_a_wall_line_fuses_its_offset_with_odometry():
+    c = _corrector(frame_votes=3, frame_from=2)
+    c.frame = 0.0
+    c.sd_axes = [0.1, 0.1]
+    # a wall along +x with the wall on the left at d = 0.3: its left normal is +y, so its
+    # offset is y + d = 1.0 + 0.3; the first run stores it with the bound across it
+    assert c._fuse_wall_line(2.0, 1.0, 0.0, 0.3, 0.0) is None
+    (line,) = c.lines.lines
+    assert (line.k, line.offset, line.var) == (0, pytest.approx(1.3), pytest.approx(0.01))
+    assert c._fuse_wall_line(2.5, 1.0, 0.0, 0.3, 0.0) is None  # the same run: no fusion
+    # later, a new run along it, odometry now 0.2 m off across the wall (y = 1.2)
+    c._line_run = None
+    c.sd_axes = [0.3, 0.3]
+    w = 0.09 / (0.09 + 0.01)                                   # 0.9 of the gap to odometry
+    x, y = c._fuse_wall_line(3.0, 1.2, 0.0, 0.3, 0.0)
+    assert (x, y) == (pytest.approx(3.0), pytest.approx(1.2 - w * 0.2))
+    assert line.offset == pytest.approx(1.3 + (1 - w) * 0.2)     # the line moves 0.02 m
+    assert line.var == pytest.approx(0.01 * w)
+    assert c.sd_axes == [pytest.approx(0.3), pytest.approx(0.3 * math.sqrt(1 - w))]
+    assert (line.start, line.end) == (2.0, 3.0)
+    # a wall along +y (k = 1, wall on the left toward -x) corrects x, the other axis
+    assert c._fuse_wall_line(5.0, 0.0, 0.5 * math.pi, 0.3, 0.0) is None
+    assert c.lines.lines[1].k == 1 and c.lines.lines[1].offset == pytest.approx(-5.0 + 0.3)
+
+
+def test_only_a_long_enough_steady_straight_run_is_read():
+    c = _corrector(run_min_m=0.405)                             # no ties in 1 cm steps
+    deg = math.radians
+    reads = []
+    for i in range(100):                                        # 1 m at 1 cm a tick
+        c.advance(0.01, 0.0)
+        turning = deg(2.0) if i >= 50 else 0.0                  # from 0.51 m: a new wall
+        reads.append(c._straight_run(True, deg(10.0) + turning, deg(1.0)))
+    # the run began at 0.01 m: readable from 0.42 m (i = 41); the new wall restarted it at
+    # 0.51 m: readable again from 0.92 m (i = 91)
+    assert reads.index(True) == 41
+    assert not any(reads[50:91]) and all(reads[91:])
+    assert not c._straight_run(True, deg(10.0), deg(7.0))      # not parallel: run over
+    assert c._run is None
