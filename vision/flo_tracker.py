@@ -127,6 +127,8 @@ class FloTracker:
         self._texel_to_flo = np.linalg.inv(marker.flo_to_texel())
         self._octagon = (disc((0.0, 0.0), FLO_RADIUS)[None]).astype(float)
         self._fill_scale = float(1 << _FILL_SHIFT)
+        self._guess: tuple[float, float, float] | None = None
+        """The last frame's pose, moved by the camera's motion since (None: none)."""
 
     @property
     def tracking(self) -> bool:
@@ -143,7 +145,7 @@ class FloTracker:
         return np.zeros((0, 2)) if self.bank is None else self.bank.positions
 
     def reset(self) -> None:
-        self.bank, self.estimate = None, None
+        self.bank, self.estimate, self._guess = None, None, None
 
     def ego_motion(self, dx: float, dy: float, dtheta: float) -> None:
         """The camera moved by (dx, dy) (m, in its old frame) and turned by `dtheta` since
@@ -163,6 +165,9 @@ class FloTracker:
             self.reset()
             return
         self.bank.x[:, :2] = px
+        if self._guess is not None:
+            gx, gy = self._guess[0] - dx, self._guess[1] - dy
+            self._guess = (c * gx + s * gy, -s * gx + c * gy, self._guess[2] - dtheta)
 
     # -- one frame -------------------------------------------------------------------
 
@@ -187,7 +192,10 @@ class FloTracker:
         bank.predict()
         predicted = bank.positions
         self._jac = None                  # the first fit linearises at every step
-        fit = self._fit_filters(self._plane_pose(predicted), self.iters[0])
+        # it starts from the last frame's pose moved by the camera's motion, or after an
+        # acquisition from the rigid fit of the predictions on the plane
+        start = self._guess if self._guess is not None else self._plane_pose(predicted)
+        fit = self._fit_filters(start, self.iters[0])
         if fit is None:
             self.reset()
             return None
@@ -201,6 +209,7 @@ class FloTracker:
         d = (bank.positions - fit.pixels)[self.matched]
         resid = float(np.sqrt(np.mean(np.sum(d * d, axis=1))))
         self.estimate = FloEstimate(*fit.pose, int(self.matched.sum()), resid)
+        self._guess = fit.pose
         return self.estimate
 
     def _fit_filters(self, pose: tuple[float, float, float], iterations: int = 4
@@ -277,26 +286,27 @@ class FloTracker:
         p = self.params
         templates = self._templates(pose, predicted)
         rows, cols = image.shape
-        meas = np.full((len(predicted), 2), np.nan)
-        scores = np.zeros(len(predicted))
-        flat = templates.reshape(len(templates), -1)
-        flat_ok = (flat.max(axis=1) - flat.min(axis=1)) > 1e-3
-        centres = np.rint(predicted).astype(int).tolist()
-        for i, (cu, cv) in enumerate(centres):
+        n = len(predicted)
+        flat = templates.reshape(n, -1)
+        flat_ok = ((flat.max(axis=1) - flat.min(axis=1)) > 1e-3).tolist()
+        hw, hh, sr = p.half_w, p.half_h, p.search
+        # plain lists, filled per template and made arrays once (numpy's item
+        # assignment costs more than the arithmetic)
+        meas = [(math.nan, math.nan)] * n
+        scores = [0.0] * n
+        match = cv2.matchTemplate
+        for i, (cu, cv) in enumerate(np.rint(predicted).astype(int).tolist()):
             # the template itself must lie in the frame; its search window is cut to the
             # frame (far off, Flo is near the top of the view, within a search's reach)
-            if not (p.half_w <= cu < cols - p.half_w and p.half_h <= cv < rows - p.half_h) \
-                    or not flat_ok[i]:
+            if not (hw <= cu < cols - hw and hh <= cv < rows - hh) or not flat_ok[i]:
                 continue
-            x0, y0 = max(cu - p.half_w - p.search, 0), max(cv - p.half_h - p.search, 0)
-            x1 = min(cu + p.half_w + p.search + 1, cols)
-            y1 = min(cv + p.half_h + p.search + 1, rows)
-            res = cv2.matchTemplate(image[y0:y1, x0:x1], templates[i], cv2.TM_CCOEFF_NORMED)
+            x0, y0 = max(cu - hw - sr, 0), max(cv - hh - sr, 0)
+            res = match(image[y0:min(cv + hh + sr + 1, rows), x0:min(cu + hw + sr + 1, cols)],
+                        templates[i], cv2.TM_CCOEFF_NORMED)
             _, best, _, (bx, by) = cv2.minMaxLoc(res)
             scores[i] = best
-            meas[i] = (x0 + p.half_w + bx + _peak(res, bx, by, 1),
-                       y0 + p.half_h + by + _peak(res, bx, by, 0))
-        return meas, scores
+            meas[i] = (x0 + hw + bx + _peak(res, bx, by, 1), y0 + hh + by + _peak(res, bx, by, 0))
+        return np.array(meas), np.array(scores)
 
     def _own_updates(self, meas: np.ndarray, scores: np.ndarray,
                      pose: tuple[float, float, float]) -> tuple[float, float, float]:
@@ -387,10 +397,10 @@ def _peak(res: np.ndarray, bx: int, by: int, axis: int) -> float:
     if axis == 1:
         if bx <= 0 or bx >= res.shape[1] - 1:
             return 0.0
-        a, b, c = res[by, bx - 1], res[by, bx], res[by, bx + 1]
+        a, b, c = res[by, bx - 1:bx + 2].tolist()
     else:
         if by <= 0 or by >= res.shape[0] - 1:
             return 0.0
-        a, b, c = res[by - 1, bx], res[by, bx], res[by + 1, bx]
+        a, b, c = res[by - 1:by + 2, bx].tolist()
     den = a - 2 * b + c
-    return float(0.5 * (a - c) / den) if abs(den) > 1e-9 else 0.0
+    return 0.5 * (a - c) / den if abs(den) > 1e-9 else 0.0

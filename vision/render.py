@@ -32,7 +32,10 @@ from vision import marker
 from vision.camera import CameraModel
 from vision.scene import CARPET, FLO_HEIGHT, LITTER, LITTER_RADIUS, Prism, Scene
 
-MARGIN = 16
+MARGIN = 8
+"""Padding (px) of the ideal canvas: the lens pulls the frame's corners in by ~7 px, so
+the frame samples the ideal image up to 6.6 px beyond its sides (checked at
+construction); every canvas pixel costs a warp, so no more."""
 TEXEL = 0.01
 """Carpet texture resolution (m per texel)."""
 TEXTURE_PAD = 1.0
@@ -40,6 +43,11 @@ TEXTURE_PAD = 1.0
 NEAR = 0.05
 LABELS = {"floor": 0, "litter": 1, "obstacle": 2, "book": 3, "flo": 4}
 _FILL_SHIFT = 4
+_CLIP_LO, _CLIP_HI = -1424.0 + MARGIN, 1392.0 + MARGIN
+"""Projected vertices are clipped to these canvas pixels, ideal pixels -1424 to 1392:
+four widths either way of the canvas once padded by 16 px. A vertex beside the camera,
+just in front of the near plane, projects thousands of pixels out; the clip bends its
+edges (kept as it was: the frames stay the same)."""
 _DISC_R = LITTER_RADIUS / TEXEL
 _DISC_K = int(np.ceil(_DISC_R))
 _DISC_DY, _DISC_DX = np.mgrid[-_DISC_K:_DISC_K + 1, -_DISC_K:_DISC_K + 1]
@@ -89,6 +97,9 @@ class Renderer:
         self._label_floor = np.zeros(self.carpet.shape, dtype=np.uint8)
         self.canvas_size = (camera.width + 2 * MARGIN, camera.height_px + 2 * MARGIN)
         self.map_x, self.map_y = camera.distortion_maps(MARGIN)
+        w, h = self.canvas_size
+        assert self.map_x.min() >= 0 and self.map_x.max() <= w - 2 \
+            and self.map_y.min() >= 0 and self.map_y.max() <= h - 2, "MARGIN too small"
         self.mask = camera.horizon_mask()
         v, u = np.mgrid[0:camera.height_px, 0:camera.width].astype(np.float32)
         cx, cy = camera.centre
@@ -216,7 +227,7 @@ class Renderer:
         # compare them with the canvas's sides), in fixed point
         px = np.column_stack([f * cam[:, 0] / zz + (cx + MARGIN),
                               f * cam[:, 1] / zz + (cy + MARGIN)])
-        np.clip(px, -4 * w, 4 * w, out=px)
+        np.clip(px, _CLIP_LO, _CLIP_HI, out=px)
         front = z > NEAR
         n_front = np.add.reduceat(front.astype(np.int32), starts)
         # bounding boxes of the prisms wholly in front (the others' come with their cuts)
@@ -258,7 +269,7 @@ class Renderer:
         za, zb = cam[a, 2], cam[b, 2]
         s = ((NEAR - za) / (zb - za))[:, None]
         px = self.camera.project_ideal(cam[a] + s * (cam[b] - cam[a])) + MARGIN
-        np.clip(px, -4 * w, 4 * w, out=px)
+        np.clip(px, _CLIP_LO, _CLIP_HI, out=px)
         return (px * float(1 << _FILL_SHIFT)).astype(np.float32), at
 
     def _edges(self, counts: tuple[int, ...], starts: np.ndarray

@@ -224,3 +224,28 @@ def test_tracker_follows_flo_far_up_the_view():
         assert math.hypot(est.x - 3.0, est.y - 0.01 * k) < 0.03
         assert tracker.points()[:, 1].min() < 11.0
     assert tracker.acquisitions == 5          # tracked on from the frame before in 5 of 10
+
+
+def test_tracker_starts_its_first_fit_from_the_last_pose_moved_by_the_camera():
+    """The first fit of a frame starts from the last frame's pose carried through the
+    camera's motion: it lands where the filters, carried the same way, put the pattern."""
+    renderer = Renderer(CAM, (12.0, 12.0), np.random.default_rng(10))
+    tracker = FloTracker(CAM)
+    flo = (7.5, 6.1, 0.4)
+    for cam in ((6.0, 6.0, 0.0), (6.02, 6.0, 0.0)):
+        image = renderer.render(Scene(solids=[flo_prism(flo)], flo_pose=flo,
+                                      size=(12.0, 12.0)), cam).image
+        assert tracker.update(image, CARPET) is not None
+    assert tracker._guess == (tracker.estimate.x, tracker.estimate.y,
+                              tracker.estimate.heading)
+    # the camera moves 5 cm forward and turns 0.1 rad: the pattern where the filters go
+    tracker.ego_motion(0.05, 0.0, 0.1)
+    x, y, th = tracker._guess
+    c, s = math.cos(0.1), math.sin(0.1)
+    ex, ey = tracker.estimate.x - 0.05, tracker.estimate.y
+    assert (x, y) == pytest.approx((c * ex + s * ey, -s * ex + c * ey), abs=1e-12)
+    assert th == pytest.approx(tracker.estimate.heading - 0.1, abs=1e-12)
+    px = tracker._project(tracker._guess, tracker.model)
+    np.testing.assert_allclose(px, tracker.points(), atol=1.0)
+    tracker.reset()
+    assert tracker._guess is None
