@@ -117,6 +117,8 @@ class Renderer:
                           [0.0, 1.0 / TEXEL, TEXTURE_PAD / TEXEL - 0.5], [0.0, 0.0, 1.0]])
         self._texel_to_world = np.linalg.inv(texel)
         self._edge_key: tuple[int, ...] | None = None
+        self._layout_key: tuple[int, ...] | None = None
+        self._layout_cache: tuple[np.ndarray, list[int]] = (np.zeros(0, np.intp), [])
         self._edge_cache = (np.zeros(0, np.intp),) * 3
 
     # -- public ----------------------------------------------------------------------
@@ -211,48 +213,59 @@ class Renderer:
         for `cv2.fillConvexPoly`), None for those behind the camera or out of view. All
         vertices go through the camera transform in one matrix product, the prisms
         wholly in front of the near plane are culled by their bounding boxes at once,
-        and the edges of all the others are cut at the near plane at once."""
+        and the edges of all the others are cut at the near plane at once; the vertices
+        are put in fixed point at once too, and each hull is taken of those."""
         if not prisms:
             return []
-        counts = np.array([len(p.vertices) for p in prisms])
-        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-        cam = self.camera.to_camera(pose, np.vstack([p.vertices for p in prisms]))
+        counts = tuple(len(p.vertices) for p in prisms)
+        starts, ends = self._layout(counts)
+        cam = self.camera.to_camera(pose, np.concatenate([p.vertices for p in prisms]))
         z = cam[:, 2]
-        f = self.camera.focal
         cx, cy = self.camera.centre
         zz = np.where(z != 0.0, z, np.nan)          # in the camera's plane: not in front
         w, h = self.canvas_size
-        scale = float(1 << _FILL_SHIFT)
         # canvas pixels, clipped far outside the canvas (the culling tests below only
-        # compare them with the canvas's sides), in fixed point
-        px = np.column_stack([f * cam[:, 0] / zz + (cx + MARGIN),
-                              f * cam[:, 1] / zz + (cy + MARGIN)])
+        # compare them with the canvas's sides)
+        px = cam[:, :2] * (self.camera.focal / zz)[:, None] + (cx + MARGIN, cy + MARGIN)
         np.clip(px, _CLIP_LO, _CLIP_HI, out=px)
         front = z > NEAR
-        n_front = np.add.reduceat(front.astype(np.int32), starts)
+        n_front = np.add.reduceat(front, starts, dtype=np.int32)
         # bounding boxes of the prisms wholly in front (the others' come with their cuts)
         safe = np.where(front[:, None], px, 0.0)
         lo = np.minimum.reduceat(safe, starts)
         hi = np.maximum.reduceat(safe, starts)
-        whole = n_front == counts
-        off = whole & ((hi[:, 0] < 0) | (lo[:, 0] > w) | (hi[:, 1] < 0) | (lo[:, 1] > h))
-        cuts, cut_at = self._near_cuts(cam, front, counts, starts,
-                                       (n_front > 0) & ~whole, w)
-        fixed = (px * scale).astype(np.float32)
+        whole = (n_front == np.asarray(counts)).tolist()
+        seen = ((n_front > 0) & ((hi[:, 0] >= 0) & (lo[:, 0] <= w) & (hi[:, 1] >= 0)
+                                 & (lo[:, 1] <= h) | ~np.asarray(whole))).tolist()
+        scale = float(1 << _FILL_SHIFT)
+        fixed = np.rint(px * scale).astype(np.int32)
         out: list[np.ndarray | None] = [None] * len(prisms)
-        for i in np.flatnonzero((n_front > 0) & ~off).tolist():
-            a, b = int(starts[i]), int(starts[i] + counts[i])
+        if not all(whole):
+            cuts, cut_at = self._near_cuts(cam, front, np.asarray(counts), starts,
+                                           (n_front > 0) & ~np.asarray(whole), w)
+            cuts = np.rint(cuts).astype(np.int32)
+        for i, (a, b) in enumerate(zip(starts.tolist(), ends, strict=True)):
+            if not seen[i]:
+                continue
             if whole[i]:
                 pts = fixed[a:b]
             else:
                 c0, c1 = cut_at[i], cut_at[i + 1]
-                pts = np.vstack([fixed[a:b][front[a:b]], cuts[c0:c1]])
+                pts = np.concatenate([fixed[a:b][front[a:b]], cuts[c0:c1]])
                 lo_i, hi_i = pts.min(axis=0), pts.max(axis=0)
                 if hi_i[0] < 0 or lo_i[0] > w * scale or hi_i[1] < 0 or lo_i[1] > h * scale:
                     continue
-            hull = cv2.convexHull(pts).reshape(-1, 2)
-            out[i] = np.rint(hull).astype(np.int32)
+            out[i] = cv2.convexHull(pts).reshape(-1, 2)
         return out
+
+    def _layout(self, counts: tuple[int, ...]) -> tuple[np.ndarray, list[int]]:
+        """Where each prism's vertices start in the stacked array, and end (a list),
+        for prisms with `counts` vertices (the same from frame to frame)."""
+        if self._layout_key != counts:
+            ends = np.cumsum(counts)
+            self._layout_key = counts
+            self._layout_cache = (ends - np.asarray(counts), ends.tolist())
+        return self._layout_cache
 
     def _near_cuts(self, cam: np.ndarray, front: np.ndarray, counts: np.ndarray,
                    starts: np.ndarray, cut: np.ndarray, w: int
