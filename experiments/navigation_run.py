@@ -12,6 +12,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import networkx as nx
 import numpy as np
@@ -39,7 +40,8 @@ class Trip:
     reached: bool
     time_s: float
     edges: list[str] = field(default_factory=list)
-    """The instances that finished successfully on the way, in order."""
+    """The instances activated on the way that finished successfully, in order (not one
+    still running from before the goal was set)."""
     failures: list[str] = field(default_factory=list)
     shortest_hops: int | None = None
     """Fewest instances from start to goal in the learnt graph when the goal was set."""
@@ -47,6 +49,25 @@ class Trip:
     """The shortest route by length (between location centres) in that graph."""
     route_m: float = 0.0
     """The length of the route taken: the successful instances, centre to centre."""
+
+
+def trip_instances(events: list[dict[str, Any]], source: str) -> tuple[list[str], list[str]]:
+    """The instances (`Type@A>B`) of robot `source` that were activated within `events`
+    and finished there: (succeeded, failed), in order. An instance still running when the
+    events begin (from the last trip) is not part of this one's route."""
+    activated: set[str] = set()
+    succeeded: list[str] = []
+    failed: list[str] = []
+    for event in events:
+        if event["source"] != source:
+            continue
+        cm = event.get("cm")
+        if event["kind"] == "cm_active" and cm is not None:
+            activated.add(cm)
+        elif event["kind"] == "cm_finished" and cm in activated and "@" in cm:
+            activated.discard(cm)
+            (succeeded if event["status"] == "success" else failed).append(cm)
+    return succeeded, failed
 
 
 class _SteppedRun:
@@ -131,9 +152,7 @@ class NavRun(_SteppedRun):
         self.flo.stop_navigating()
         trip = Trip(start, goal, reached, round(self.t - t0, 2), shortest_hops=hops,
                     shortest_m=metres)
-        for event in self.trace.events[mark:]:
-            if event["kind"] == "cm_finished" and "@" in event["cm"]:
-                (trip.edges if event["status"] == "success" else trip.failures).append(event["cm"])
+        trip.edges, trip.failures = trip_instances(self.trace.events[mark:], "flo")
         nodes = nav.graph().nodes
         for cm in trip.edges:
             a, b = (f"At:{n}" for n in cm.split("@", 1)[1].split(">"))
