@@ -127,22 +127,35 @@ class PlaneProjector:
         """Pixels (n, 2) of the model points (n, 2, in the pattern's frame) with the
         pattern at pose x on the plane, and (with `jacobian`) their Jacobians (n, 2, 3)
         with respect to the pose: `with_jacobian` of the posed points, with the heading
-        column, in plain floats (ten points: numpy's small-array calls cost more than
-        the arithmetic). NaN rows for points behind the camera."""
+        column (`posed`, as arrays). NaN rows for points behind the camera."""
+        pix, jac, _ = self.posed(model.tolist(), float(x[0]), float(x[1]), float(x[2]),
+                                 jacobian)
+        return np.array(pix), (np.array(jac).reshape(-1, 2, 3) if jacobian else None)
+
+    def posed(self, model: list[list[float]], px: float, py: float, th: float,
+              jacobian: bool = True) -> tuple[list[tuple[float, float]],
+                                              list[tuple[float, ...]], bool]:
+        """`at_pose` in plain floats (ten points: numpy's small-array calls cost more
+        than the arithmetic): the pixels [(u, v)], with `jacobian` the Jacobian rows
+        [(du/dx, du/dy, du/dth, dv/dx, dv/dy, dv/dth)] (else []), and whether a point
+        is behind the camera (its pixel and row are NaN)."""
         (h00, h01, h02), (h10, h11, h12), (h20, h21, h22) = self._hl
         f, cx, cy, k = self.f, self._cx, self._cy, self.k
         inv_f = 1.0 / f
-        px, py, th = float(x[0]), float(x[1]), float(x[2])
         c, s = math.cos(th), math.sin(th)
         nan = math.nan
-        pix, jac = [], []
-        for mx, my in model.tolist():
+        pix: list[tuple[float, float]] = []
+        jac: list[tuple[float, ...]] = []
+        behind = False
+        for mx, my in model:
             rx, ry = c * mx - s * my, s * mx + c * my
             wx, wy = px + rx, py + ry
             w = h20 * wx + h21 * wy + h22
             if w <= 1e-9:
+                behind = True
                 pix.append((nan, nan))
-                jac.append(((nan, nan, nan), (nan, nan, nan)))
+                if jacobian:
+                    jac.append((nan,) * 6)
                 continue
             iw = 1.0 / w
             ix, iy = (h00 * wx + h01 * wy + h02) * iw, (h10 * wx + h11 * wy + h12) * iw
@@ -166,16 +179,8 @@ class PlaneProjector:
             d11 = (1.0 - coef * dy * dy) / a
             j00, j01 = d00 * a00 + d01 * a10, d00 * a01 + d01 * a11
             j10, j11 = d01 * a00 + d11 * a10, d01 * a01 + d11 * a11
-            jac.append(((j00, j01, j01 * rx - j00 * ry), (j10, j11, j11 * rx - j10 * ry)))
-        return np.array(pix), (np.array(jac) if jacobian else None)
-
-
-def linearise(project: PlaneProjector, model: np.ndarray, x: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray]:
-    """Model pixels at pose x (n, 2) and their Jacobian (n, 2, 3) with respect to it."""
-    px, jac = project.at_pose(model, x)
-    assert jac is not None
-    return px, jac
+            jac.append((j00, j01, j01 * rx - j00 * ry, j10, j11, j11 * rx - j10 * ry))
+        return pix, jac, behind
 
 
 def fit_in_image(project: PlaneProjector, model: np.ndarray,
@@ -188,42 +193,86 @@ def fit_in_image(project: PlaneProjector, model: np.ndarray,
 
     With `jacobian` (n, 2, 3), taken at a pose near this one, every iteration uses it
     instead of linearising afresh (the chord method): within a frame the pose moves by
-    millimetres, and the Jacobian with it by a fraction of a percent."""
-    x = np.array(pose, dtype=float)
-    pixels = finite_or_zero(pixels)
-    jac = jacobian
-    normal = None
-    if jac is not None:
-        jw = jac.transpose(0, 2, 1) @ info                          # (n, 3, 2)
-        normal = (jw @ jac).sum(axis=0)
+    millimetres, and the Jacobian with it by a fraction of a percent.
+
+    The iterations run in plain floats over the points (`PlaneProjector.posed`, then
+    the normal matrix sum J' W J and the gradient sum J' W r point by point): for ten
+    points numpy's batched 2 x 3 products cost more than the arithmetic."""
+    x0, x1, x2 = (float(v) for v in pose)
+    pix = finite_or_zero(pixels).tolist()
+    weights = np.asarray(info, dtype=float).reshape(-1, 4).tolist()
+    points = model.tolist()
+    rows = None if jacobian is None else jacobian.reshape(-1, 6).tolist()
+    normal = None if rows is None else _normal(rows, weights)
+    pred: list[tuple[float, float]] = []
     for k in range(iterations + 1):
         if jacobian is None:
-            pred, jac = linearise(project, model, x)
-            jw = jac.transpose(0, 2, 1) @ info
-            normal = (jw @ jac).sum(axis=0)
+            pred, rows, behind = project.posed(points, x0, x1, x2)
+            if behind:
+                return None
+            normal = _normal(rows, weights)
         else:
-            pred = project.at_pose(model, x, jacobian=False)[0]
-        if not np.isfinite(pred).all():
-            return None
+            pred, _, behind = project.posed(points, x0, x1, x2, jacobian=False)
+            if behind:
+                return None
+        assert rows is not None and normal is not None
         if k == iterations:
             break
-        step = _solve3(normal, np.einsum("nij,nj->i", jw, pixels - pred))
+        step = _solve3(normal, _gradient(rows, weights, pix, pred))
         if step is None:
             return None
-        x += step
-        if abs(step[0]) + abs(step[1]) + abs(step[2]) < tol:
+        s0, s1, s2 = step
+        x0, x1, x2 = x0 + s0, x1 + s1, x2 + s2
+        if abs(s0) + abs(s1) + abs(s2) < tol:
             # the last linearisation serves: the step was tiny
-            pred = pred + np.einsum("nij,j->ni", jac, step)
+            pred = [(u + j0 * s0 + j1 * s1 + j2 * s2, v + j3 * s0 + j4 * s1 + j5 * s2)
+                    for (u, v), (j0, j1, j2, j3, j4, j5) in zip(pred, rows, strict=True)]
             break
-    assert jac is not None and normal is not None
-    return ImageFit((float(x[0]), float(x[1]), float(x[2])), pred, jac, info, normal)
+    assert rows is not None and normal is not None
+    return ImageFit((x0, x1, x2), np.array(pred), np.array(rows).reshape(-1, 2, 3), info,
+                    np.array(normal).reshape(3, 3))
 
 
-def _solve3(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-    """a x = b for a 3 x 3 normal matrix, None if it is (near) singular: Cramer's rule
-    in plain floats (a LAPACK call costs more than the arithmetic of a 3 x 3)."""
-    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a.tolist()
-    b0, b1, b2 = b.tolist()
+def _normal(rows: list[list[float]] | list[tuple[float, ...]], weights: list[list[float]]
+            ) -> list[float]:
+    """sum_i J_i' W_i J_i (3 x 3, row by row) of Jacobian rows (j0..j5: the u row, then
+    the v row) and information matrices (w00, w01, w10, w11)."""
+    n00 = n01 = n02 = n10 = n11 = n12 = n20 = n21 = n22 = 0.0
+    for (a0, a1, a2, b0, b1, b2), (w00, w01, w10, w11) in zip(rows, weights, strict=True):
+        # J' W: column u (p) and column v (q) of the 3 x 2 product
+        p0, p1, p2 = a0 * w00 + b0 * w10, a1 * w00 + b1 * w10, a2 * w00 + b2 * w10
+        q0, q1, q2 = a0 * w01 + b0 * w11, a1 * w01 + b1 * w11, a2 * w01 + b2 * w11
+        n00 += p0 * a0 + q0 * b0
+        n01 += p0 * a1 + q0 * b1
+        n02 += p0 * a2 + q0 * b2
+        n10 += p1 * a0 + q1 * b0
+        n11 += p1 * a1 + q1 * b1
+        n12 += p1 * a2 + q1 * b2
+        n20 += p2 * a0 + q2 * b0
+        n21 += p2 * a1 + q2 * b1
+        n22 += p2 * a2 + q2 * b2
+    return [n00, n01, n02, n10, n11, n12, n20, n21, n22]
+
+
+def _gradient(rows: list[list[float]] | list[tuple[float, ...]], weights: list[list[float]],
+              pixels: list[list[float]], pred: list[tuple[float, float]]) -> list[float]:
+    """sum_i J_i' W_i r_i, r_i = pixels_i - pred_i (3,)."""
+    g0 = g1 = g2 = 0.0
+    for (a0, a1, a2, b0, b1, b2), (w00, w01, w10, w11), (u, v), (pu, pv) in zip(
+            rows, weights, pixels, pred, strict=True):
+        ru, rv = u - pu, v - pv
+        wu, wv = w00 * ru + w01 * rv, w10 * ru + w11 * rv          # W r
+        g0 += a0 * wu + b0 * wv
+        g1 += a1 * wu + b1 * wv
+        g2 += a2 * wu + b2 * wv
+    return [g0, g1, g2]
+
+
+def _solve3(a: list[float], b: list[float]) -> tuple[float, float, float] | None:
+    """a x = b for a 3 x 3 normal matrix (row by row), None if it is (near) singular:
+    Cramer's rule in plain floats (a LAPACK call costs more than the arithmetic)."""
+    a00, a01, a02, a10, a11, a12, a20, a21, a22 = a
+    b0, b1, b2 = b
     c0 = a11 * a22 - a12 * a21
     c1 = a12 * a20 - a10 * a22
     c2 = a10 * a21 - a11 * a20
@@ -233,7 +282,7 @@ def _solve3(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     x0 = (b0 * c0 + a01 * (a12 * b2 - b1 * a22) + a02 * (b1 * a21 - a11 * b2)) / det
     x1 = (a00 * (b1 * a22 - a12 * b2) + b0 * c1 + a02 * (a10 * b2 - b1 * a20)) / det
     x2 = (a00 * (a11 * b2 - b1 * a21) + a01 * (b1 * a20 - a10 * b2) + b0 * c2) / det
-    return np.array([x0, x1, x2])
+    return x0, x1, x2
 
 
 def leave_one_out(fit: ImageFit, pixels: np.ndarray, floor_px2: float = 0.0
