@@ -121,6 +121,9 @@ class FloTracker:
         p = self.params
         dy, dx = np.mgrid[-p.half_h:p.half_h + 1, -p.half_w:p.half_w + 1]
         self._offsets = np.stack([dx.ravel(), dy.ravel()], axis=1).astype(float)
+        self._off_u, self._off_v = self._offsets[None, :, 0], self._offsets[None, :, 1]
+        """The template's pixel offsets (1, h w) in u and v: added to the centres' columns
+        (a trailing axis of 2 makes numpy's broadcast slow)."""
         mx, my = camera.distortion_maps(0)
         self._ideal_map = np.dstack([mx, my])
         self._floor = camera.plane_homography(ORIGIN, 0.0)
@@ -249,16 +252,17 @@ class FloTracker:
         its band is finer than a pixel."""
         p = self.params
         h, w = 2 * p.half_h + 1, 2 * p.half_w + 1
-        pix = (centres[:, None, :] + self._offsets[None, :, :]).astype(np.float32)
+        pu = (centres[:, 0:1] + self._off_u).astype(np.float32).reshape(-1, w)
+        pv = (centres[:, 1:2] + self._off_v).astype(np.float32).reshape(-1, w)
         # the lens model undone by interpolating it, worked out per pixel (smooth: the
         # interpolation is good to 1e-4 px)
-        ideal = cv2.remap(self._ideal_map, pix.reshape(-1, w, 2), None, cv2.INTER_LINEAR)
+        ideal = cv2.remap(self._ideal_map, pu, pv, cv2.INTER_LINEAR)
         corners = ideal.reshape(len(centres), h, w, 2)[:, ::h - 1, ::w - 1].reshape(-1, 2)
         lo = np.floor(corners.min(axis=0)).astype(int) - 2
         hi = np.ceil(corners.max(axis=0)).astype(int) + 3
-        patch = self._ideal_patch(pose, int(lo[0]), int(lo[1]), int(hi[0] - lo[0]),
-                                  int(hi[1] - lo[1]))
-        ideal -= lo.astype(np.float32)
+        x0, y0 = int(lo[0]), int(lo[1])
+        patch = self._ideal_patch(pose, x0, y0, int(hi[0]) - x0, int(hi[1]) - y0)
+        cv2.subtract(ideal, (float(x0), float(y0), 0.0, 0.0), dst=ideal)
         return cv2.remap(patch, ideal, None, cv2.INTER_LINEAR).reshape(len(centres), h, w)
 
     def _ideal_patch(self, pose: tuple[float, float, float], x0: int, y0: int, w: int,
