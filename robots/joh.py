@@ -470,15 +470,13 @@ class Joh:
         small = [d.local for d in percept.litter if d.size_m < self.config.litter_small_m]
         if small:
             pts = np.array(small)
-            cells = self._cell_floor
-            d2 = ((cells[:, None, :] - pts[None, :, :]) ** 2).sum(axis=2).min(axis=1)
+            d2 = self._cell_distance2(pts)
             free |= d2 <= self.config.litter_ignore_m ** 2
         if self.state.contacts:
             # what bumped Joh stays an obstacle, however litter-like it looks
             pose = self.state.frame_pose
             local = relative(pose, np.array(self.state.contacts))
-            cells = self._cell_floor
-            d2 = ((cells[:, None, :] - local[None, :, :]) ** 2).sum(axis=2).min(axis=1)
+            d2 = self._cell_distance2(local)
             free &= d2 > self.config.contact_block_m ** 2
         state = self.state
         if percept.flo is not None:
@@ -491,6 +489,14 @@ class Joh:
         shares = (self._strips @ free.astype(float)) / np.maximum(self._strip_cells, 1.0)
         state.free_ahead, state.free_left, state.free_right = \
             np.where(self._strip_cells > 0, shares, 1.0).tolist()
+
+    def _cell_distance2(self, pts: np.ndarray) -> np.ndarray:
+        """Squared distance (cells,) from each grid cell's floor point to the nearest of
+        `pts` (k, 2), x and y apart (a trailing axis of 2 makes numpy's broadcast slow)."""
+        cells = self._cell_floor
+        dx = cells[:, 0:1] - pts[None, :, 0]
+        dy = cells[:, 1:2] - pts[None, :, 1]
+        return (dx * dx + dy * dy).min(axis=1)
 
     def _litter(self, percept: Percept) -> None:
         """Keep the litter being servoed on up to date: the detection nearest to it (or,
