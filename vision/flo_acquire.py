@@ -39,7 +39,14 @@ from vision.camera import CameraModel, PlaneMap
 
 _TEXTURE = marker.texture()
 _ROWS, _COLS = _TEXTURE.shape
-_BLACK_FLAT = (_TEXTURE < 0.5).ravel()
+_PAD = 1
+"""The pattern's texels in a table one texel wider all round: its rim (and anything
+beyond, clipped onto it) is off the board, so a pixel's texel index is a truncation."""
+_TABLE_W, _TABLE_H = _COLS + 2 * _PAD, _ROWS + 2 * _PAD
+_CODES = np.zeros((_TABLE_H, _TABLE_W), np.uint8)
+_CODES[_PAD:-_PAD, _PAD:-_PAD] = np.where(_TEXTURE < 0.5, 2, 1)
+_CODES = _CODES.ravel()
+"""0 off the board, 1 white, 2 black."""
 _BOARD_AREA = marker.SIZE[0] * marker.SIZE[1]
 _CLOSE = np.ones((3, 3), np.uint8)
 
@@ -196,8 +203,9 @@ class PatternFinder:
 
     def _roi(self, image: np.ndarray, x0: int, y0: int, w: int, h: int
              ) -> tuple[np.ndarray, np.ndarray]:
-        """Plane points (m, 2) and grey levels (m,) of the region's box and a margin
-        (every other pixel of a large box)."""
+        """Plane points of the region's box and a margin (every other pixel of a large
+        box) as (x, y, 1) rows (m, 3), and their grey levels as (v, v^2, 1) rows (m, 3):
+        the forms `_scores` multiplies (float32)."""
         rows, cols = image.shape
         m = 8
         xa, ya = max(x0 - m, 0), max(y0 - m, 0)
@@ -206,40 +214,52 @@ class PatternFinder:
         vv, uu = np.mgrid[ya:yb:step, xa:xb:step]
         pts = self.plane(np.column_stack([uu.ravel(), vv.ravel()]).astype(float))
         ok = np.isfinite(pts).all(axis=1)
-        return (pts[ok].astype(np.float32),
-                image[vv.ravel()[ok], uu.ravel()[ok]].astype(np.float32))
+        m = int(np.count_nonzero(ok))
+        xy1 = np.ones((m, 3), np.float32)
+        xy1[:, :2] = pts[ok]
+        grey = np.ones((m, 3), np.float32)
+        grey[:, 0] = image[vv.ravel()[ok], uu.ravel()[ok]]
+        grey[:, 1] = grey[:, 0] * grey[:, 0]
+        return xy1, grey
 
     def _scores(self, roi: np.ndarray, values: np.ndarray, mids: np.ndarray,
                 heads: np.ndarray) -> np.ndarray:
         """Pearson correlation of the frame with the pattern model at each candidate pose
         (c,), over the pixels the model's board covers (at least 30 of them). The model
         is black or white, so the correlation needs only the sums of the frame's grey
-        levels (and squares) over the board and over its black part."""
-        c = np.cos(heads).astype(np.float32)[:, None]
-        s = np.sin(heads).astype(np.float32)[:, None]
-        x, y = roi[:, 0], roi[:, 1]
-        mx = mids[:, 0:1].astype(np.float32)
-        my = mids[:, 1:2].astype(np.float32)
-        inv = np.float32(1.0 / marker.RES)
-        # texel column and row of every pixel under every candidate
-        col = (c * x + s * y - (c * mx + s * my)) * inv + np.float32(_COLS / 2)
-        row = np.float32(_ROWS / 2) - (c * y - s * x - (c * my - s * mx)) * inv
-        inside = (col >= 0) & (col < _COLS) & (row >= 0) & (row < _ROWS)
-        idx = np.clip(row, 0, _ROWS - 1).astype(np.int32) * _COLS \
-            + np.clip(col, 0, _COLS - 1).astype(np.int32)
-        black = _BLACK_FLAT[idx] & inside
-        n = np.count_nonzero(inside, axis=1).astype(float)
-        nb = np.count_nonzero(black, axis=1).astype(float)
-        v, v2 = values, values * values
-        si, sii = inside @ v, inside @ v2
-        sb = black @ v
-        safe = np.maximum(n, 1.0)
+        levels (and squares) over the board and over its black part.
+
+        `roi` and `values` are `_roi`'s (x, y, 1) and (v, v^2, 1) rows: every pixel's
+        texel column and row under every candidate is one product with the candidates'
+        affine maps, a texel's code (off, white, black) one lookup, and the sums (with
+        the counts) two more products."""
+        c, s = np.cos(heads), np.sin(heads)
+        mx, my = mids[:, 0], mids[:, 1]
+        inv = 1.0 / marker.RES
+        n = len(heads)
+        maps = np.empty((3, 2 * n), np.float32)
+        # texel column: (c (x - mx) + s (y - my)) / RES + cols / 2; row: rows / 2 -
+        # (c (y - my) - s (x - mx)) / RES; both shifted by the table's rim
+        maps[0, :n], maps[1, :n] = c * inv, s * inv
+        maps[2, :n] = _COLS / 2 + _PAD - (c * mx + s * my) * inv
+        maps[0, n:], maps[1, n:] = s * inv, -c * inv
+        maps[2, n:] = _ROWS / 2 + _PAD + (c * my - s * mx) * inv
+        texel = roi @ maps                                     # (m, 2c)
+        np.clip(texel[:, :n], 0.0, _TABLE_W - 1, out=texel[:, :n])
+        np.clip(texel[:, n:], 0.0, _TABLE_H - 1, out=texel[:, n:])
+        ti = texel.astype(np.int32)                            # >= 0: truncation floors
+        code = np.take(_CODES, ti[:, n:] * _TABLE_W + ti[:, :n])
+        on = values.T @ (code > 0).astype(np.float32)           # (3, c): v, v^2, count
+        black = values.T @ (code == 2).astype(np.float32)
+        si, sii, cnt = on[0].astype(float), on[1].astype(float), on[2].astype(float)
+        sb, nb = black[0].astype(float), black[2].astype(float)
+        safe = np.maximum(cnt, 1.0)
         # model: 1 on black, 0 on white (the correlation is the same for any two levels)
         cov = sb - nb * si / safe
         vm = nb - nb * nb / safe
         vi = sii - si * si / safe
         r = -cov / np.sqrt(np.maximum(vm * vi, 1e-12))     # black is dark: sign flipped
-        return np.where(n >= 30, r, -1.0)
+        return np.where(cnt >= 30, r, -1.0)
 
 
 def _extent_middles(pts: np.ndarray, centre: np.ndarray, heads: np.ndarray) -> np.ndarray:
