@@ -227,6 +227,13 @@ class PlaneMap:
     def _few(self, pixels: np.ndarray, check: bool) -> np.ndarray:
         """`__call__` for a few pixels (the tracker's ten) in plain floats: numpy's
         small-array calls cost more than the arithmetic."""
+        return np.array(self.few(np.asarray(pixels, dtype=float).reshape(-1, 2).tolist(),
+                                 check)).reshape(-1, 2)
+
+    def few(self, pixels: list[list[float]], check: bool = True
+            ) -> list[tuple[float, float]]:
+        """`__call__` of pixels [(u, v)] as a list of plane points [(x, y)], in plain
+        floats (NaN where the ray misses the plane)."""
         cam = self.camera
         f = cam.focal
         cx, cy = cam.centre
@@ -235,7 +242,7 @@ class PlaneMap:
         dz0, dz1, dz2 = self._dz_f
         out = []
         nan = math.nan
-        for u, v in np.asarray(pixels, dtype=float).reshape(-1, 2).tolist():
+        for u, v in pixels:
             eu, ev = u - cx, v - cy
             g = 1.0 + kf * (eu * eu + ev * ev)
             iu, iv = eu * g, ev * g                       # ideal, from the centre
@@ -247,7 +254,7 @@ class PlaneMap:
                 out.append((nan, nan))
             else:
                 out.append((x / w, y / w))
-        return np.array(out).reshape(-1, 2)
+        return out
 
     def area(self, pixels: np.ndarray) -> np.ndarray:
         """Plane area (m^2) each distorted pixel covers: the Jacobian determinant of the

@@ -153,18 +153,21 @@ class FloTracker:
     def ego_motion(self, dx: float, dy: float, dtheta: float) -> None:
         """The camera moved by (dx, dy) (m, in its old frame) and turned by `dtheta` since
         the last frame (odometry): move every filter's position to where its point now
-        appears, so the template searches need not cover the robot's own turning."""
+        appears, so the template searches need not cover the robot's own turning. The
+        ten points go to the plane, through the motion and back in plain floats."""
         if self.bank is None:
             return
-        plane = self.plane(self.bank.positions)
-        if not np.isfinite(plane).all():
-            self.reset()
-            return
+        plane = self.plane.few(self.bank.x[:, :2].tolist())
         c, s = math.cos(dtheta), math.sin(dtheta)
-        d = plane - np.array([dx, dy])
-        moved = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
-        px = self._pixels(moved)
-        if not np.isfinite(px).all():
+        moved = []
+        for x, y in plane:
+            if x != x:                     # NaN: the ray missed the plane
+                self.reset()
+                return
+            ex, ey = x - dx, y - dy
+            moved.append((c * ex + s * ey, -s * ex + c * ey))
+        px, _, behind = self.projector.posed(moved, 0.0, 0.0, 0.0, jacobian=False)
+        if behind:
             self.reset()
             return
         self.bank.x[:, :2] = px
