@@ -16,7 +16,7 @@ from typing import NamedTuple
 import pymunk
 
 from robots.pose import Pose
-from robots.raycast import RayCaster
+from robots.raycast import RayCaster, fan_box
 from world.physics import obstacle_filter
 
 
@@ -25,6 +25,9 @@ class BumpReading(NamedTuple):
 
     pressed: bool
     bearing: float | None
+
+
+_RELEASED = BumpReading(False, None)
 
 
 class BumpSensor:
@@ -63,6 +66,8 @@ class BumpSensor:
             for i in order
         ]
         self._caster = RayCaster(obstacle_filter(group), fast=fast)
+        self._box = fan_box([r[1:] for r in self._rays])
+        """The robot-frame box round the rays: nothing in it, no ray can hit."""
         self.last = BumpReading(False, None)
 
     def read(self, space: pymunk.Space, pose: Pose | tuple[float, float, float]) -> BumpReading:
@@ -70,6 +75,10 @@ class BumpSensor:
         px, py, th = pose
         c = math.cos(th)
         s = math.sin(th)
+        # one bounding-box query first: in open floor (most ticks) it spares the rays
+        if not self._caster.any_in_box(space, (px, py, th), self._box, (c, s)):
+            self.last = _RELEASED
+            return self.last
         alpha = self._caster.alpha
         for bearing, ax, ay, bx, by in self._rays:
             a = alpha(
@@ -80,5 +89,5 @@ class BumpSensor:
             if a <= 1.0:
                 self.last = BumpReading(True, bearing)
                 return self.last
-        self.last = BumpReading(False, None)
+        self.last = _RELEASED
         return self.last

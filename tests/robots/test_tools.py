@@ -145,3 +145,25 @@ def test_bump_sensor_fires_at_a_wall_ahead_not_at_litter():
     joh.drive.command(-0.2, -0.2)
     run(joh, space, 2.0)
     assert joh.bump.last.pressed is False
+
+
+def test_bump_sensor_box_check_reads_as_every_ray_would():
+    """The bounding-box query that spares the rays in open floor never hides a hit: at
+    poses all round a wall corner the reading equals that of casting every ray."""
+    space = make_space()
+    add_box_wall(space, 1.0, -2.0, 1.3, 0.5)              # a wall ending at y = 0.5
+    joh = make_joh_body(space, (0.0, 0.0, 0.0), None, NO_NOISE)
+    bump = joh.bump
+    space.step(0.01)                                      # shapes' boxes up to date
+    rng = np.random.default_rng(3)
+    pressed = 0
+    for _ in range(400):
+        pose = (rng.uniform(0.5, 1.1), rng.uniform(0.0, 1.0), rng.uniform(-math.pi, math.pi))
+        reading = bump.read(space, pose)
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        every = next((b for b, ax, ay, bx, by in bump._rays if bump._caster.alpha(
+            space, (pose[0] + c * ax - s * ay, pose[1] + s * ax + c * ay),
+            (pose[0] + c * bx - s * by, pose[1] + s * bx + c * by)) <= 1.0), None)
+        assert reading == (every is not None, every)
+        pressed += reading.pressed
+    assert 20 < pressed < 380                             # both cases were met
