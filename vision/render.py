@@ -23,6 +23,7 @@ With `truth=True` the renderer also draws a label image (0 floor, 1 litter, 2 ob
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -111,8 +112,9 @@ class Renderer:
         self._pattern = marker.texture()
         self._texel_to_flo = np.linalg.inv(marker.flo_to_texel())
         sx, sy = marker.SIZE
-        self._board_corners = np.array([[sx / 2, sy / 2, 1.0], [-sx / 2, sy / 2, 1.0],
-                                        [-sx / 2, -sy / 2, 1.0], [sx / 2, -sy / 2, 1.0]])
+        self._corner_xy = ((sx / 2, sy / 2), (-sx / 2, sy / 2), (-sx / 2, -sy / 2),
+                           (sx / 2, -sy / 2))
+        """The board's corners in Flo's frame."""
         texel = np.array([[1.0 / TEXEL, 0.0, TEXTURE_PAD / TEXEL - 0.5],
                           [0.0, 1.0 / TEXEL, TEXTURE_PAD / TEXEL - 0.5], [0.0, 0.0, 1.0]])
         self._texel_to_world = np.linalg.inv(texel)
@@ -304,23 +306,26 @@ class Renderer:
 
     def _draw_pattern(self, canvas: np.ndarray, flo_pose: tuple[float, float, float],
                       pose: tuple[float, float, float]) -> None:
-        """Warp Flo's pattern onto its top, into the bounding box it covers only."""
+        """Warp Flo's pattern onto its top, into the bounding box it covers only (the box
+        from the board's corners in plain floats)."""
         to_canvas = _SHIFT @ self.camera.plane_homography(pose, FLO_HEIGHT) \
             @ marker.flo_to_world(flo_pose)
-        h_top = to_canvas @ self._texel_to_flo
-        # the board's corners: the third coordinate is their depth in the camera's frame
-        q = self._board_corners @ to_canvas.T
-        if (q[:, 2] <= NEAR).any():
-            return
-        px = q[:, :2] / q[:, 2:3]
+        (h00, h01, h02), (h10, h11, h12), (h20, h21, h22) = to_canvas.tolist()
+        us, vs = [], []
+        for x, y in self._corner_xy:
+            w = h20 * x + h21 * y + h22     # the corner's depth in the camera's frame
+            if w <= NEAR:
+                return
+            us.append((h00 * x + h01 * y + h02) / w)
+            vs.append((h10 * x + h11 * y + h12) / w)
         w, h = self.canvas_size
-        x0, y0 = np.floor(px.min(axis=0)).astype(int)
-        x1, y1 = np.ceil(px.max(axis=0)).astype(int) + 1
-        x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, w), min(y1, h)
+        x0, y0 = max(math.floor(min(us)), 0), max(math.floor(min(vs)), 0)
+        x1, y1 = min(math.ceil(max(us)) + 1, w), min(math.ceil(max(vs)) + 1, h)
         if x1 <= x0 or y1 <= y0:
             return
         roi = canvas[y0:y1, x0:x1].copy()
         move = np.array([[1.0, 0.0, -x0], [0.0, 1.0, -y0], [0.0, 0.0, 1.0]])
-        cv2.warpPerspective(self._pattern, move @ h_top, (x1 - x0, y1 - y0), dst=roi,
-                            flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_TRANSPARENT)
+        cv2.warpPerspective(self._pattern, move @ (to_canvas @ self._texel_to_flo),
+                            (x1 - x0, y1 - y0), dst=roi, flags=cv2.INTER_LINEAR,
+                            borderMode=cv2.BORDER_TRANSPARENT)
         canvas[y0:y1, x0:x1] = roi

@@ -118,9 +118,10 @@ class SceneBuilder:
             self._panels = [Prism(np.asarray(b, dtype=float), WALL_HEIGHT, WALL)
                             for b in world.door_panel_boxes()]
         solids = list(self.furniture)
-        for p, r in zip(world.people_positions().tolist(), world.people_radii().tolist(),
-                        strict=True):
-            solids.append(Prism(disc((p[0], p[1]), r), PERSON_HEIGHT, PERSON))
+        if world.people:
+            for p, r in zip(world.people_positions().tolist(), world.people_radii().tolist(),
+                            strict=True):
+                solids.append(Prism(disc((p[0], p[1]), r), PERSON_HEIGHT, PERSON))
         if flo_pose is not None:
             solids.append(flo_prism(flo_pose))
         return Scene(walls=self.walls + self._panels, solids=solids,
