@@ -52,6 +52,7 @@ ORIGIN = (0.0, 0.0, 0.0)
 _FILL_SHIFT = 4
 """Fixed-point bits of Flo's outline in the templates' patch (as the renderer's)."""
 _I2 = np.eye(2)
+_TANGENTS = marker.TEMPLATE_TANGENTS.tolist()
 
 
 def _inv2(m: np.ndarray) -> np.ndarray:
@@ -371,12 +372,17 @@ class FloTracker:
                         ) -> np.ndarray:
         """Unit image directions (10, 2) of the band through each template at `pose`
         (zero for the corners): the model's band directions, turned by the heading and
-        taken through each point's plane-to-pixel Jacobian (`jacobian[:, :, :2]`)."""
+        taken through each point's plane-to-pixel Jacobian (`jacobian[:, :, :2]`), in
+        plain floats (ten 2 x 2 products)."""
         c, s = math.cos(pose[2]), math.sin(pose[2])
-        tan = marker.TEMPLATE_TANGENTS @ np.array([[c, s], [-s, c]])
-        d = np.einsum("nij,nj->ni", jacobian[:, :, :2], tan)
-        norm = np.hypot(d[:, 0], d[:, 1])
-        return np.where((norm > 1e-9)[:, None], d / np.maximum(norm, 1e-9)[:, None], 0.0)
+        out = []
+        for (tx, ty), (j00, j01, _, j10, j11, _) in zip(
+                _TANGENTS, jacobian.reshape(-1, 6).tolist(), strict=True):
+            ax, ay = tx * c - ty * s, tx * s + ty * c
+            dx, dy = j00 * ax + j01 * ay, j10 * ax + j11 * ay
+            norm = math.sqrt(dx * dx + dy * dy)
+            out.append((dx / norm, dy / norm) if norm > 1e-9 else (0.0, 0.0))
+        return np.array(out)
 
     def _network_updates(self, pose: tuple[float, float, float]) -> ImageFit | None:
         """Each filter updated by where the other nine place its template: the pattern's
