@@ -164,42 +164,57 @@ class PatternFinder:
         heads = np.concatenate([heads, heads])
         scores = self._scores(roi, values, mids, heads)
         best: tuple[float, np.ndarray] | None = None
-        for j in np.argsort(-scores)[:p.refine_starts].tolist():
-            found = self._refine(roi, values, np.array([mids[j, 0], mids[j, 1], heads[j]]),
-                                 float(scores[j]))
+        starts = [(np.array([mids[j, 0], mids[j, 1], heads[j]]), float(scores[j]))
+                  for j in np.argsort(-scores)[:p.refine_starts].tolist()]
+        for found in self._refine(roi, values, starts):
             if best is None or found[0] > best[0]:
                 best = found
         assert best is not None
         x, y, a = best[1]
         return best[0], (float(x), float(y), math.remainder(float(a), 2 * math.pi))
 
-    def _refine(self, roi: np.ndarray, values: np.ndarray, pose: np.ndarray, score: float
-                ) -> tuple[float, np.ndarray]:
-        """Pattern search about a candidate: try a step either way in x, y and heading,
-        move to the best if it scores higher, else halve the steps."""
+    def _refine(self, roi: np.ndarray, values: np.ndarray,
+                starts: list[tuple[np.ndarray, float]]) -> list[tuple[float, np.ndarray]]:
+        """Pattern search about each candidate (pose, score): try a step either way in x,
+        y and heading, move to the best if it scores higher, else halve the steps. The
+        searches run side by side, one `_scores` call a round for all of them (a call
+        costs more than its few candidates)."""
         p = self.params
-        # first a grid of positions about it (the correlation has side peaks a band's
+        # first a grid of positions about each (the correlation has side peaks a band's
         # width apart, where the search alone would stop)
         g = np.arange(-p.grid_m, p.grid_m + 1e-9, p.grid_step_m)
         gx, gy = np.meshgrid(g, g)
-        grid = np.column_stack([pose[0] + gx.ravel(), pose[1] + gy.ravel(),
-                                np.full(gx.size, pose[2])])
+        k = gx.size
+        poses = [pose for pose, _ in starts]
+        scores = [score for _, score in starts]
+        grid = np.vstack([np.column_stack([pose[0] + gx.ravel(), pose[1] + gy.ravel(),
+                                           np.full(k, pose[2])]) for pose in poses])
         sc = self._scores(roi, values, grid[:, :2], grid[:, 2])
-        i = int(np.argmax(sc))
-        if sc[i] > score:
-            pose, score = grid[i], float(sc[i])
-        step = np.array([p.refine_m, p.refine_m, math.radians(p.refine_deg)])
+        for j in range(len(poses)):
+            i = int(np.argmax(sc[j * k:(j + 1) * k]))
+            if sc[j * k + i] > scores[j]:
+                poses[j], scores[j] = grid[j * k + i], float(sc[j * k + i])
+        steps = [np.array([p.refine_m, p.refine_m, math.radians(p.refine_deg)])
+                 for _ in poses]
+        active = list(range(len(poses)))
         for _ in range(p.refine_rounds):
-            trial = pose + np.vstack([np.diag(step), -np.diag(step)])
+            if not active:
+                break
+            trial = np.vstack([poses[j] + np.vstack([np.diag(steps[j]), -np.diag(steps[j])])
+                               for j in active])
             sc = self._scores(roi, values, trial[:, :2], trial[:, 2])
-            i = int(np.argmax(sc))
-            if sc[i] > score:
-                pose, score = trial[i], float(sc[i])
-            else:
-                step = step / 2
-                if step[0] < p.refine_min_m:
-                    break
-        return score, pose
+            still = []
+            for n, j in enumerate(active):
+                i = int(np.argmax(sc[6 * n:6 * n + 6]))
+                if sc[6 * n + i] > scores[j]:
+                    poses[j], scores[j] = trial[6 * n + i], float(sc[6 * n + i])
+                    still.append(j)
+                else:
+                    steps[j] = steps[j] / 2
+                    if steps[j][0] >= p.refine_min_m:
+                        still.append(j)
+            active = still
+        return list(zip(scores, poses, strict=True))
 
     def _roi(self, image: np.ndarray, x0: int, y0: int, w: int, h: int
              ) -> tuple[np.ndarray, np.ndarray]:
@@ -245,8 +260,10 @@ class PatternFinder:
         maps[0, n:], maps[1, n:] = s * inv, -c * inv
         maps[2, n:] = _ROWS / 2 + _PAD + (c * my - s * mx) * inv
         texel = roi @ maps                                     # (m, 2c)
-        np.clip(texel[:, :n], 0.0, _TABLE_W - 1, out=texel[:, :n])
-        np.clip(texel[:, n:], 0.0, _TABLE_H - 1, out=texel[:, n:])
+        # onto the table (np.minimum and np.maximum: np.clip's wrapper costs more)
+        top = np.empty(2 * n, np.float32)
+        top[:n], top[n:] = _TABLE_W - 1, _TABLE_H - 1
+        np.maximum(np.minimum(texel, top, out=texel), 0.0, out=texel)
         ti = texel.astype(np.int32)                            # >= 0: truncation floors
         code = np.take(_CODES, ti[:, n:] * _TABLE_W + ti[:, :n])
         on = values.T @ (code > 0).astype(np.float32)           # (3, c): v, v^2, count
