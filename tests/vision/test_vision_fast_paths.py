@@ -1,0 +1,100 @@
+"""The vision's plain-float and batched paths against straightforward numpy references:
+the pose fit, the acquisition's pattern scores and the tracker's ego motion."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vision import marker
+from vision.camera import CameraModel
+from vision.flo_acquire import _COLS, _ROWS, _TEXTURE, PatternFinder
+from vision.flo_tracker import FloTracker
+from vision.kalman_bank import KalmanBank
+from vision.pattern_fit import fit_in_image
+from vision.scene import FLO_HEIGHT
+
+CAM = CameraModel()
+
+
+def _reference_fit(tracker: FloTracker, pose, pixels, info, iterations):
+    """Gauss-Newton with numpy arrays: the pose Jacobian from the projector's point
+    Jacobian and d(R m)/d(heading); a fresh linearisation each iteration."""
+    x = np.array(pose, dtype=float)
+    model = tracker.model
+    for k in range(iterations + 1):
+        c, s = math.cos(x[2]), math.sin(x[2])
+        rot = model @ np.array([[c, s], [-s, c]])
+        pred, jp = tracker.projector.with_jacobian(rot + x[:2])
+        dth = np.column_stack([-rot[:, 1], rot[:, 0]])
+        jac = np.concatenate([jp, np.einsum("nij,nj->ni", jp, dth)[:, :, None]], axis=2)
+        jw = jac.transpose(0, 2, 1) @ info
+        normal = (jw @ jac).sum(axis=0)
+        if k == iterations:
+            return x, pred, jac, normal
+        step = np.linalg.solve(normal, np.einsum("nij,nj->i", jw, pixels - pred))
+        x = x + step
+        if np.abs(step).sum() < 1e-4:
+            return x, pred + np.einsum("nij,j->ni", jac, step), jac, normal
+    raise AssertionError("unreachable")
+
+
+def test_plain_float_fit_equals_a_numpy_gauss_newton():
+    tracker = FloTracker(CAM)
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        pose = (rng.uniform(1.0, 2.5), rng.uniform(-0.4, 0.4), rng.uniform(-math.pi, math.pi))
+        pixels = tracker._project(pose, tracker.model) + rng.normal(0.0, 0.4, (10, 2))
+        a = rng.normal(0.0, 0.3, (10, 2, 2))
+        info = a @ a.transpose(0, 2, 1) + np.eye(2)              # symmetric, positive
+        start = (pose[0] + 0.02, pose[1] - 0.01, pose[2] + 0.03)
+        fit = fit_in_image(tracker.projector, tracker.model, start, pixels, info, 2)
+        ref = _reference_fit(tracker, start, pixels, info, 2)
+        np.testing.assert_allclose(fit.pose, ref[0], atol=1e-10)
+        np.testing.assert_allclose(fit.pixels, ref[1], atol=1e-8)
+        np.testing.assert_allclose(fit.jacobian, ref[2], rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(fit.normal, ref[3], rtol=1e-9)
+        # the chord method with that Jacobian lands on the same pose
+        chord = fit_in_image(tracker.projector, tracker.model, start, pixels, info, 4,
+                             jacobian=fit.jacobian)
+        assert chord.pose == pytest.approx(fit.pose, abs=1e-4)
+
+
+def test_pattern_scores_equal_a_direct_correlation():
+    """The scores from one product with the candidates' texel maps and a code lookup
+    equal the Pearson correlation over the board computed pixel by pixel."""
+    finder = PatternFinder(CAM, FloTracker(CAM).plane)
+    rng = np.random.default_rng(12)
+    pts = rng.uniform(-0.25, 0.25, (1500, 2)) + (1.6, 0.1)
+    grey = rng.uniform(0.0, 1.0, 1500)
+    xy1 = np.column_stack([pts, np.ones(1500)]).astype(np.float32)
+    values = np.column_stack([grey, grey * grey, np.ones(1500)]).astype(np.float32)
+    mids = np.array([1.6, 0.1]) + rng.normal(0.0, 0.03, (20, 2))
+    heads = rng.uniform(-math.pi, math.pi, 20)
+    got = finder._scores(xy1, values, mids, heads)
+    g32 = values[:, 0].astype(float)
+    for j in range(20):
+        c, s = math.cos(heads[j]), math.sin(heads[j])
+        d = pts - mids[j]
+        col = (c * d[:, 0] + s * d[:, 1]) / marker.RES + _COLS / 2
+        row = _ROWS / 2 - (c * d[:, 1] - s * d[:, 0]) / marker.RES
+        on = (col >= 0) & (col < _COLS) & (row >= 0) & (row < _ROWS)
+        black = np.zeros(len(pts), bool)
+        black[on] = _TEXTURE[row[on].astype(int), col[on].astype(int)] < 0.5
+        model = black[on].astype(float)
+        want = -np.corrcoef(model, g32[on])[0, 1] if on.sum() >= 30 else -1.0
+        assert got[j] == pytest.approx(want, abs=2e-3)
+
+
+def test_ego_motion_moves_the_filters_where_the_camera_model_puts_the_points():
+    tracker = FloTracker(CAM)
+    pose = (1.6, 0.15, 0.7)
+    flat = marker.to_world(pose, tracker.model)                 # the old camera's frame
+    tracker.bank = KalmanBank(tracker._project(pose, tracker.model), 0.1, 150.0)
+    motion = (0.04, -0.01, 0.08)
+    tracker.ego_motion(*motion)
+    want, inside = CAM.world_to_pixels(motion, np.column_stack([flat, np.full(10, FLO_HEIGHT)]))
+    assert inside.all()
+    np.testing.assert_allclose(tracker.points(), want, atol=1e-6)
