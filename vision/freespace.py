@@ -156,6 +156,8 @@ class FreeSpace:
         h, w = mask.shape
         self.half_mask = cv2.resize(mask.astype(np.uint8), (w // 2, h // 2),
                                     interpolation=cv2.INTER_NEAREST) > 0
+        self._half_masked = np.flatnonzero(self.half_mask)
+        """`half_mask` as flat indices (setting them costs less than a boolean index)."""
         self.contrast = None if contrast is None else contrast.ravel().astype(np.float32)
         self.reference = float(reference)
         """Carpet brightness at lighting 1 (fallback when no window looks like carpet)."""
@@ -235,7 +237,7 @@ class FreeSpace:
         win = self.windows(image)
         brightness = self.brightness(win)
         half = win.half * (1.0 / brightness)
-        half[self.half_mask] = 1.0      # masked pixels read as plain carpet downstream
+        half.reshape(-1)[self._half_masked] = 1.0   # masked pixels: plain carpet downstream
         raw = self.raw_values(win, brightness).reshape(self.grid.rows, self.grid.cols)
         value = raw * self.weights
         free = (value < self.threshold) & ~self.masked

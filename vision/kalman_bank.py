@@ -65,30 +65,34 @@ class KalmanBank:
         covariance (n, 2, 2) per filter."""
         n = len(self.x)
         every = use is None or bool(np.all(use))
-        idx = slice(None) if every else np.flatnonzero(use)
-        m = n if every else len(idx)
-        if not m:
+        if not every and not np.any(use):
             return
         r = np.asarray(R, dtype=float)
         if r.ndim == 0:
-            r = np.broadcast_to(r * np.eye(2), (m, 2, 2))
+            r = np.broadcast_to(r * np.eye(2), (n, 2, 2))
         elif r.ndim == 2:
-            r = np.broadcast_to(r, (m, 2, 2))
-        elif not every:
-            r = r[idx]
-        x, p = self.x[idx], self.P[idx]
+            r = np.broadcast_to(r, (n, 2, 2))
+        # every filter is worked out and those not in `use` keep their state (copying
+        # where they are costs less than gathering and scattering the others)
+        x, p = self.x, self.P
         s00, s01 = p[:, 0, 0] + r[:, 0, 0], p[:, 0, 1] + r[:, 0, 1]
         s10, s11 = p[:, 1, 0] + r[:, 1, 0], p[:, 1, 1] + r[:, 1, 1]
         inv_det = 1.0 / (s00 * s11 - s01 * s10)
-        s_inv = np.empty((m, 2, 2))
+        s_inv = np.empty((n, 2, 2))
         s_inv[:, 0, 0], s_inv[:, 0, 1] = s11 * inv_det, -s01 * inv_det
         s_inv[:, 1, 0], s_inv[:, 1, 1] = -s10 * inv_det, s00 * inv_det
-        k = p[:, :, :2] @ s_inv                                   # (m, 4, 2)
-        y = np.asarray(z, dtype=float)[idx] - x[:, :2]
-        self.x[idx] = x + (k @ y[:, :, None])[:, :, 0]
+        k = p[:, :, :2] @ s_inv                                   # (n, 4, 2)
+        y = np.asarray(z, dtype=float) - x[:, :2]
+        x_new = x + (k @ y[:, :, None])[:, :, 0]
         # Joseph form: (I - K H) P (I - K H)' + K R K'
-        ikh = np.empty((m, 4, 4))
+        ikh = np.empty((n, 4, 4))
         ikh[:] = _I4
         ikh[:, :, :2] -= k
         kt = k.transpose(0, 2, 1)
-        self.P[idx] = ikh @ p @ ikh.transpose(0, 2, 1) + k @ r @ kt
+        p_new = ikh @ p @ ikh.transpose(0, 2, 1) + k @ r @ kt
+        if every:
+            self.x[:], self.P[:] = x_new, p_new
+        else:
+            use = np.asarray(use, dtype=bool)
+            np.copyto(self.x, x_new, where=use[:, None])
+            np.copyto(self.P, p_new, where=use[:, None, None])
