@@ -329,6 +329,11 @@ class Network:
         return {mod.name: {rule: float(self._explained[r, i]) for r, rule in enumerate(RULE_NAMES)}
                 for i, mod in enumerate(self._modules)}
 
+    def rule_input(self, rule: str, module: str) -> float:
+        """One CM's input from one rule (RULE_NAMES) in the last step: `explain` for one
+        entry, cheap enough to ask every tick."""
+        return float(self._explained[RULE_NAMES.index(rule), self._module(module)])
+
     def _literal_text(self, code: int) -> str:
         return str(Literal(self._conditions[code // 2], bool(code % 2)))
 

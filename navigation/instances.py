@@ -79,7 +79,7 @@ class InstanceRegistry:
         self.instances: dict[str, Instance] = {}
         self.created = 0
         self.removed = 0
-        self._leaving: dict[str, int] = {}
+        self._leaving: dict[str, set[str]] = {}
 
     def __contains__(self, name: str) -> bool:
         return name in self.instances
@@ -108,13 +108,17 @@ class InstanceRegistry:
         self.network.add_module(instance_spec(instance, extra, self.landmarks, prior,
                                               landmarks_seen))
         self.instances[name] = instance
-        self._leaving[start] = self._leaving.get(start, 0) + 1
+        self._leaving.setdefault(start, set()).add(name)
         self.created += 1
         return instance
 
     def leaving(self, location: str | None) -> int:
         """How many instances start at `location`."""
-        return self._leaving.get(location, 0) if location is not None else 0
+        return len(self.leaving_names(location))
+
+    def leaving_names(self, location: str | None) -> set[str]:
+        """The instances that start at `location`."""
+        return self._leaving.get(location, set()) if location is not None else set()
 
     def target(self, cm: str, locations: set[str] | None = None) -> tuple[str, float]:
         """The location an instance is most correlated with (and the correlation)."""
@@ -140,7 +144,7 @@ class InstanceRegistry:
         if self.network.active == cm:
             return False
         self.network.remove_module(cm)
-        self._leaving[self.instances.pop(cm).start] -= 1
+        self._leaving[self.instances.pop(cm).start].discard(cm)
         self.removed += 1
         return True
 

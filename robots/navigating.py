@@ -32,9 +32,24 @@ class NavConfig:
     """Timer: seconds of open-floor exploring before a spell of wall following."""
     follow_s: float = 25.0
     plan_settle_s: float = 2.0
-    """Navigating turns true this long after a goal is set (Planning is true at once, and
-    the robot waits): the goal's activation has spread through the map before the robot
-    commits to a first move."""
+    """Navigating turns true at the latest this long after a goal is set (Planning is
+    true at once, and the robot waits)."""
+    settle_on_pull: bool = False
+    """Navigating turns true as soon as the goal's pull arrives: the first step in which
+    an instance leaving the current location gets rule 5 (predecessor) input. Backward
+    spreading moves one instance a step, so the first instances it reaches are on the
+    chains with the fewest links; waiting longer lets it mix (rule 5 passes activation on
+    without decay, divided among the achievers, and activation persists between steps,
+    so after t steps a chain of d links has gathered about C(t, d) walks: longer chains
+    gain on shorter ones as t grows). Off by default: `lab` planning seeds 1-5 with it
+    and Flo's theta at 15 gave 77 of 100 trips near-shortest by links (19, 16, 16, 10,
+    16) against 71 of 95 with the fixed settle and theta 45; seed 4 fell from 13 to 10
+    and the other navigation claims were not re-measured with it. With theta 45 and
+    the pull, the first selection waits for the threshold to decay, which mixes again
+    (69 of 100)."""
+    settle_min_s: float = 0.15
+    """Navigating stays false at least this long (three network steps at 20 Hz), so the
+    step that shows the pull has begun from zero activations."""
     replan_on_arrival: bool = True
     """Each arrival on the way plans afresh, as a new goal does: activations back to zero
     (Network.reset_activations) and Navigating false for `plan_settle_s` while the robot
@@ -67,9 +82,11 @@ class NavConfig:
     free_ahead_min: float = 0.6
     """Joh: the way ahead counts as blocked when less of the camera's strip is free."""
     landmark_correction: bool = False
-    """Off by default: it does not beat plain odometry (`abba experiment odometry`, lab
-    seeds 1-5, 30 minutes at 2 % encoder noise: largest error 0.56-0.77 m with it,
-    0.26-0.70 m without), so it is not yet fit to run under planning."""
+    """Landmark, straight-wall heading and wall-line corrections of odometry
+    (navigation.landmarks). `abba experiment odometry`, lab seeds 1-5, 30 minutes at
+    2 % encoder noise: largest error 0.16-0.26 m with them, 0.26-0.70 m without. Off by
+    default because the planning, contingency, shortcut and rendezvous figures were
+    measured without it (at 1 % encoder noise odometry alone stays within their needs)."""
     arrive_margin: float = 0.08
     """A Forward has arrived when its location's confidence exceeds T by this much."""
 
@@ -79,6 +96,8 @@ class NavState:
     explore_s: float = 0.0
     follow_s: float = 0.0
     goal_set_t: float = math.inf
+    settled: bool = False
+    """The current plan's Navigating has turned true (it stays so until the next plan)."""
     explore_until_t: float = -math.inf
     """While a trip is stuck: explore until then (see NavConfig.max_visits)."""
     visits: dict[str, int] = field(default_factory=dict)
@@ -109,9 +128,23 @@ class NavigationMixin:
         self.trace.record(self.t, self.name, "instance_removed", cm=name)
 
     def navigating(self) -> float:
-        """The Navigating FD: a goal set at least `plan_settle_s` ago."""
-        settled = self.t - self.nav_state.goal_set_t >= self.nav_config.plan_settle_s
-        return 1.0 if self.navigator.goal is not None and settled and not self.stuck() else 0.0
+        """The Navigating FD: a goal whose pull has reached the current location, or that
+        was set at least `plan_settle_s` ago (NavConfig.settle_on_pull)."""
+        if self.navigator.goal is None or self.stuck():
+            return 0.0
+        state, c = self.nav_state, self.nav_config
+        if not state.settled:
+            waited = self.t - state.goal_set_t
+            state.settled = waited >= c.plan_settle_s or (
+                c.settle_on_pull and waited >= c.settle_min_s and self.goal_pull_arrived())
+        return 1.0 if state.settled else 0.0
+
+    def goal_pull_arrived(self) -> bool:
+        """Did an instance leaving the current location get predecessor input (spreading
+        back from the goal) in the network's last step?"""
+        net, nav = self.navigator.network, self.navigator
+        return any(net.rule_input("predecessors", cm) > 0.0
+                   for cm in nav.registry.leaving_names(nav.current))
 
     def stuck(self) -> bool:
         """Exploring out of a place the map offers no way on from (NavConfig.max_visits)."""
@@ -134,22 +167,25 @@ class NavigationMixin:
             state.visits.clear()
             state.explore_until_t = self.t + c.explore_when_stuck_s
             state.goal_set_t = state.explore_until_t     # then settle and plan afresh
+            state.settled = False
             nav.network.reset_activations()
             self.trace.record(self.t, self.name, "stuck", location=nav.current)
         elif c.replan_on_arrival:
             nav.network.reset_activations()
-            state.goal_set_t = self.t
+            state.goal_set_t, state.settled = self.t, False
 
     # ---- goals
     def go_to(self, location: str) -> None:
         self.navigator.set_goal(location)
         self.nav_state.goal_set_t = self.t
+        self.nav_state.settled = False
         self.nav_state.visits.clear()
         self.nav_state.explore_until_t = -math.inf
 
     def stop_navigating(self) -> None:
         self.navigator.clear_goal()
         self.nav_state.goal_set_t = math.inf
+        self.nav_state.settled = False
 
     def arrived(self, location: str) -> bool:
         """The location FD is clearly the winner (not just across the border)."""

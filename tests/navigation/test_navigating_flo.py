@@ -4,6 +4,7 @@ spreading activation alone."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import networkx as nx
@@ -85,6 +86,36 @@ def test_a_new_goal_holds_flo_still_while_it_spreads(explored):
     finally:
         flo.stop_navigating()
     assert flo.planning() == 0.0
+
+
+def test_with_settle_on_pull_navigating_waits_for_the_goals_pull(explored):
+    """NavConfig.settle_on_pull: Navigating turns true when the goal's pull reaches an
+    instance leaving here. Backward spreading moves one instance a step, so that is the
+    step numbered by the fewest links from here to the goal."""
+    run = explored
+    flo, nav, net = run.flo, run.flo.navigator, run.flo.network
+    hops = nx.single_source_shortest_path_length(run.learnt_graph(), nav.current)
+    goal, links = max(hops.items(), key=lambda item: (item[1], item[0]))
+    assert links >= 4                              # beyond settle_min_s (3 steps)
+    saved, flo.nav_config = flo.nav_config, dataclasses.replace(flo.nav_config,
+                                                                settle_on_pull=True)
+    first, before = net.steps, flo.controller.active
+    flo.go_to(goal)
+    try:
+        run.step()                                 # the FDs' first reading with the goal
+        while flo.controller.confidences["Navigating"] == 0.0:
+            assert flo.controller.confidences["Planning"] == 1.0
+            # what ran before stops at the first network step (Navigating is false)
+            assert flo.controller.active is None or \
+                (flo.controller.active == before and net.steps == first)
+            assert net.steps - first <= links
+            run.step()
+        # step 1: the goal into the instances ending at it; step k: into the instances
+        # k links from it
+        assert net.steps - first == links
+    finally:
+        flo.stop_navigating()
+        flo.nav_config = saved
 
 
 def test_shuttling_through_one_location_turns_to_exploring_then_plans_afresh(explored):
