@@ -42,11 +42,10 @@ class NavConfig:
     without decay, divided among the achievers, and activation persists between steps,
     so after t steps a chain of d links has gathered about C(t, d) walks: longer chains
     gain on shorter ones as t grows). Off by default: `lab` planning seeds 1-5 with it
-    and Flo's theta at 15 gave 77 of 100 trips near-shortest by links (19, 16, 16, 10,
-    16) against 71 of 95 with the fixed settle and theta 45; seed 4 fell from 13 to 10
-    and the other navigation claims were not re-measured with it. With theta 45 and
-    the pull, the first selection waits for the threshold to decay, which mixes again
-    (69 of 100)."""
+    and Flo's theta at 15 reached 96 goals of 100, 77 of them by a route near-shortest
+    by links (19, 16, 16, 10, 16), against 71 of 95 with the fixed settle and theta 45;
+    seed 4 fell from 13 to 10. With theta 45 and the pull, the first selection waits
+    for the threshold to decay, which mixes again (69 of 89)."""
     settle_min_s: float = 0.15
     """Navigating stays false at least this long (three network steps at 20 Hz), so the
     step that shows the pull has begun from zero activations."""
