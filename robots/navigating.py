@@ -38,14 +38,13 @@ class NavConfig:
     """Navigating turns true as soon as the goal's pull arrives: the first step in which
     an instance leaving the current location gets rule 5 (predecessor) input. Backward
     spreading moves one instance a step, so the first instances it reaches are on the
-    chains with the fewest links; waiting longer lets it mix (rule 5 passes activation on
-    without decay, divided among the achievers, and activation persists between steps,
-    so after t steps a chain of d links has gathered about C(t, d) walks: longer chains
-    gain on shorter ones as t grows). Off by default: `lab` planning seeds 1-5 with it
-    and Flo's theta at 15 reached 96 goals of 100, 77 of them by a route near-shortest
-    by links (19, 16, 16, 10, 16), against 71 of 95 with the fixed settle and theta 45;
-    seed 4 fell from 13 to 10. With theta 45 and the pull, the first selection waits
-    for the threshold to decay, which mixes again (69 of 89)."""
+    chains with the fewest links. Off by default. `lab` seeds 1-5 with it and Flo's
+    theta at 15: planning reached 96 goals of 100, 77 by a route near-shortest by links
+    (19, 16, 16, 10, 16), against 71 of 95 with the fixed settle and theta 45; shortcut
+    23 of 23 (20 of 23); rendezvous 4 of 5 seeds (seed 4 now within 0.12 m, seed 5 Flo
+    0.70 m off); contingency worse: a detour after failures in 1 of 4 seeds with a
+    candidate (3 of 4), and seed 5 did not reach D in 400 s. With theta 45 and the pull,
+    the first selection waits for the threshold to decay (69 of 89 near-shortest)."""
     settle_min_s: float = 0.15
     """Navigating stays false at least this long (three network steps at 20 Hz), so the
     step that shows the pull has begun from zero activations."""
