@@ -126,14 +126,18 @@ def start_sweep(out: Path, *extra: str) -> subprocess.Popen:
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
 
 
-def wait_for_some_rows(proc: subprocess.Popen, out: Path, total: int) -> int:
-    """Poll results.parquet until some but not all rows are there; their number."""
+def wait_for_some_rows(proc: subprocess.Popen, out: Path, total: int,
+                       at_most: int | None = None) -> int:
+    """Poll results.parquet until some but not all rows (at most `at_most`) are there;
+    their number. A bound well below `total` leaves the sweep time to be interrupted
+    before it ends on its own."""
     path, deadline = out / "results.parquet", time.monotonic() + 60
+    limit = total - 1 if at_most is None else at_most
     while time.monotonic() < deadline:
         assert proc.poll() is None, proc.communicate()
         if path.exists():
             n = pq.read_table(path).num_rows
-            if 0 < n < total:
+            if 0 < n <= limit:
                 return n
         time.sleep(0.02)
     raise AssertionError("no rows appeared")
@@ -175,7 +179,7 @@ def test_a_sweep_killed_part_way_resumes_with_no_row_lost_or_duplicated(tmp_path
 def test_a_sweep_interrupted_by_ctrl_c_says_how_to_resume(tmp_path, reference):
     out = tmp_path / "sweep"
     proc = start_sweep(out, "--workers", "1")    # serially this time
-    wait_for_some_rows(proc, out, 12)
+    wait_for_some_rows(proc, out, 12, at_most=6)  # at 11 rows the 12th could beat SIGINT
     os.kill(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130
