@@ -120,10 +120,17 @@ def test_serial_local_cluster_and_scheduler_backends_give_identical_tables(tmp_p
 
 # ---- resume after SIGKILL and SIGINT
 
+def _default_sigint() -> None:
+    """In the child: Ctrl-C as at a terminal. A test run started in the background
+    (`nohup`, `&`) ignores SIGINT, and a Python started so never raises KeyboardInterrupt."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start_sweep(out: Path, *extra: str) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "experiments.cli", "sweep", *KILL_ARGS,
                              "--out", str(out), *extra], cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=_default_sigint)
 
 
 def wait_for_some_rows(proc: subprocess.Popen, out: Path, total: int,
