@@ -98,6 +98,8 @@ class NavState:
     """The current plan's Navigating has turned true (it stays so until the next plan)."""
     explore_until_t: float = -math.inf
     """While a trip is stuck: explore until then (see NavConfig.max_visits)."""
+    replan_at: float = math.inf
+    """When the stuck exploring ends: activations back to zero then, for a fresh plan."""
     visits: dict[str, int] = field(default_factory=dict)
     """Arrivals per location on the current trip."""
 
@@ -128,9 +130,13 @@ class NavigationMixin:
     def navigating(self) -> float:
         """The Navigating FD: a goal whose pull has reached the current location, or that
         was set at least `plan_settle_s` ago (NavConfig.settle_on_pull)."""
+        state, c = self.nav_state, self.nav_config
+        if self.t >= state.replan_at:
+            # the exploring's activations would otherwise choose the first instance
+            self.navigator.network.reset_activations()
+            state.replan_at = math.inf
         if self.navigator.goal is None or self.stuck():
             return 0.0
-        state, c = self.nav_state, self.nav_config
         if not state.settled:
             waited = self.t - state.goal_set_t
             state.settled = waited >= c.plan_settle_s or (
@@ -165,6 +171,7 @@ class NavigationMixin:
             state.visits.clear()
             state.explore_until_t = self.t + c.explore_when_stuck_s
             state.goal_set_t = state.explore_until_t     # then settle and plan afresh
+            state.replan_at = state.explore_until_t
             state.settled = False
             nav.network.reset_activations()
             self.trace.record(self.t, self.name, "stuck", location=nav.current)
@@ -177,6 +184,7 @@ class NavigationMixin:
         self.navigator.set_goal(location)
         self.nav_state.goal_set_t = self.t
         self.nav_state.settled = False
+        self.nav_state.replan_at = math.inf
         self.nav_state.visits.clear()
         self.nav_state.explore_until_t = -math.inf
 
@@ -184,6 +192,7 @@ class NavigationMixin:
         self.navigator.clear_goal()
         self.nav_state.goal_set_t = math.inf
         self.nav_state.settled = False
+        self.nav_state.replan_at = math.inf
 
     def arrived(self, location: str) -> bool:
         """The location FD is clearly the winner (not just across the border)."""

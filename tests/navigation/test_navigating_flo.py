@@ -120,10 +120,14 @@ def test_with_settle_on_pull_navigating_waits_for_the_goals_pull(explored):
 
 def test_shuttling_through_one_location_turns_to_exploring_then_plans_afresh(explored):
     """The fourth arrival at one location on a trip (max_visits 3): Planning and
-    Navigating false for explore_when_stuck_s (the exploring CMs run), then a settle."""
+    Navigating false for explore_when_stuck_s (the exploring CMs run), then activations
+    back to zero once, and a settle."""
     run = explored
     flo, nav, c = run.flo, run.flo.navigator, run.flo.nav_config
     goal = next(n for n in nav.locations.names if n != nav.current)
+    resets: list[float] = []
+    reset = nav.network.reset_activations
+    nav.network.reset_activations = lambda: (resets.append(flo.t), reset())[1]
     flo.go_to(goal)
     try:
         for _ in range(c.max_visits):
@@ -131,10 +135,14 @@ def test_shuttling_through_one_location_turns_to_exploring_then_plans_afresh(exp
             assert not flo.stuck() and flo.nav_state.goal_set_t == flo.t    # replanned
         flo.arrived_on_the_way()
         assert flo.stuck() and flo.planning() == 0.0 and flo.navigating() == 0.0
-        assert flo.nav_state.explore_until_t == pytest.approx(flo.t + c.explore_when_stuck_s)
+        until = flo.nav_state.explore_until_t
+        assert until == pytest.approx(flo.t + c.explore_when_stuck_s)
+        before = len(resets)
         run.run(c.explore_when_stuck_s + 0.5)
         assert not flo.stuck() and flo.navigating() == 0.0     # settling again
+        assert len(resets) == before + 1 and until <= resets[-1] < until + 0.02
         run.run(c.plan_settle_s)
         assert flo.navigating() == 1.0 or nav.at_goal()
     finally:
         flo.stop_navigating()
+        del nav.network.reset_activations
