@@ -42,8 +42,8 @@ agree modulo 90 degrees. Once `frame_votes` straight runs agree within 3 degrees
 room's walls, not a table turned askew), the frame is the mean direction of the earliest
 `frame_from` of them: odometry's heading drifts as a random walk, so the earliest runs
 are the least drifted (lab seeds 1-5, 2 % encoder noise: frame errors 1.5, 0.6, 0.7, 0.6
-and 0.5 degrees). Every later straight run within `manhattan_gate_rad` of a multiple of 90 degrees from it
-says what the heading error is (walls at other angles are left alone). It is fused as
+and 0.5 degrees). Every later straight run within `manhattan_gate_rad` of a multiple of
+90 degrees from it says what the heading error is (walls at other angles are left alone). It is fused as
 above, with the wall estimate's own error `wall_sd_rad`. This is also ours: an
 assumption about rooms, not the paper's.
 
@@ -313,7 +313,7 @@ class LandmarkCorrector:
             # gaps[best, j] = votes[best] - votes[j], wrapped: the earliest agreeing votes' mean
             earliest = np.flatnonzero(agree[best])[:self.frame_from]
             self.frame = float((votes[best] - gaps[best, earliest].mean()) % quarter)
-            self.sd_xy = self.sd_xy             # the axes turn to the frame's: both the larger
+            self.sd_axes = [self.sd_xy] * 2     # the axes turn to the frame's: both the larger
 
     def _fuse_heading(self, theta: float, alpha: float) -> float | None:
         nav = self.navigator
