@@ -103,27 +103,33 @@ def _segment_clearance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     return float(np.hypot(*(a + u * ab - p)))
 
 
-def _block_length(a: np.ndarray, d: np.ndarray, detour: list[np.ndarray],
-                  clearance: float = 0.3, longest: float = 2.4) -> float:
-    """The longest box across the middle of A-D (up to `longest`) whose ends stay
-    `clearance` away from every segment of the detour (which must stay open)."""
+def _block_span(a: np.ndarray, d: np.ndarray, detour: list[np.ndarray],
+                clearance: float = 0.3, reach: float = 2.4) -> tuple[float, float]:
+    """How far a box across the middle of A-D may reach on each side (up to `reach`):
+    (to the left of A->D, to the right), each end staying `clearance` away from every
+    segment of the detour, which must stay open. The sides are independent, so the box
+    closes the side away from the detour as far as `reach` (into a wall, often) and the
+    direct Forward cannot drive round that end."""
     mid, along = 0.5 * (a + d), (d - a) / max(np.hypot(*(d - a)), 1e-9)
     across = np.array([-along[1], along[0]])
     segments = list(zip(detour[:-1], detour[1:], strict=True))
-    best = 0.0
-    for length in np.arange(0.6, longest + 1e-9, 0.1):
-        ends = [mid + 0.5 * length * across, mid - 0.5 * length * across]
-        probes = [mid + f * (e - mid) for e in ends for f in np.linspace(0.0, 1.0, 6)]
-        if min(_segment_clearance(q, p0, p1) for q in probes for p0, p1 in segments) < clearance:
-            break
-        best = float(length)
-    return best
+    span = []
+    for side in (across, -across):
+        best = 0.0
+        for extent in np.arange(0.1, reach + 1e-9, 0.1):
+            probes = [mid + f * extent * side for f in np.linspace(0.0, 1.0, 4)]
+            if min(_segment_clearance(q, p0, p1) for q in probes for p0, p1 in segments) < clearance:
+                break
+            best = float(extent)
+        span.append(round(best, 2))
+    return span[0], span[1]
 
 
-def _detour_triples(run: NavRun) -> list[tuple[str, list[str], str, float]]:
-    """(A, detour, D, block length): a learnt Forward A->D and the shortest other route
-    A -> ... -> D (at most 6 links), with room for a box of at least 0.8 m across the
-    middle of A-D that leaves the detour open."""
+def _detour_triples(run: NavRun) -> list[tuple[str, list[str], str, tuple[float, float]]]:
+    """(A, detour, D, block span): a learnt Forward A->D and the shortest other route
+    A -> ... -> D (at most 6 links), with room for a box across the middle of A-D that
+    leaves the detour open and reaches at least 0.4 m to each side of A-D (0.8 m in all,
+    as before the sides were independent)."""
     g = run.learnt_graph()
     xy = {n: np.array([d["x"], d["y"]]) for n, d in g.nodes(data=True)}
     out = []
@@ -138,9 +144,9 @@ def _detour_triples(run: NavRun) -> list[tuple[str, list[str], str, float]]:
             continue
         if len(detour) > 7:
             continue
-        length = _block_length(xy[a], xy[d], [xy[n] for n in detour])
-        if length >= 0.8:
-            out.append((a, detour, d, length))
+        span = _block_span(xy[a], xy[d], [xy[n] for n in detour])
+        if min(span) >= 0.4:
+            out.append((a, detour, d, span))
     return out
 
 
@@ -151,19 +157,27 @@ def contingency(seed: int, scenario: str | None) -> dict[str, Any]:
     if not triples:
         return {"reached": False, "failures_before_detour": None, "time_to_goal_s": None,
                 "note": "no learnt Forward A->D with a detour a box can leave open"}
-    a, detour, d, length = triples[int(run.rng.integers(len(triples)))]
+    a, detour, d, span = triples[int(run.rng.integers(len(triples)))]
     to_a = run.navigate(a, 300.0)
     nav = run.flo.navigator
-    centres = {n: nav.locations.centre(nav.locations.index(n)) for n in (a, d)}
-    run.add_block(centres[a], centres[d], length=length)
+    centres = {n: np.asarray(nav.locations.centre(nav.locations.index(n))) for n in (a, d)}
+    run.add_block(tuple(centres[a]), tuple(centres[d]), span=span)
     trip = run.navigate(d, 400.0)
+    # where Flo truly is against the box's line: odometry can slide through a box Flo
+    # only scrapes along (wheel travel along the heading while the body slides sideways)
+    here = np.asarray(run.true_xy())
+    along = (centres[d] - centres[a]) / max(float(np.hypot(*(centres[d] - centres[a]))), 1e-9)
+    past_block = float(np.dot(here - 0.5 * (centres[a] + centres[d]), along))
     direct = f"Forward@{a.split(':')[1]}>{d.split(':')[1]}"
     failures = trip.failures.count(direct)
     detoured = trip.reached and direct not in trip.edges
     return {"reached": trip.reached, "failures_before_detour": failures,
             "took_detour": detoured, "time_to_goal_s": trip.time_s if trip.reached else None,
-            "detour": detour, "block_length_m": round(length, 2),
+            "detour": detour, "block_length_m": round(sum(span), 2),
+            "block_span_m": list(span),
             "start_reached": to_a.reached, "edges": trip.edges,
+            "true_past_block_m": round(past_block, 3),
+            "true_distance_to_goal_m": round(float(np.hypot(*(here - centres[d]))), 3),
             "direct_removed": direct not in nav.registry}
 
 

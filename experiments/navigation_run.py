@@ -159,12 +159,15 @@ class NavRun(_SteppedRun):
             trip.route_m += math.hypot(nodes[b]["x"] - nodes[a]["x"], nodes[b]["y"] - nodes[a]["y"])
         return trip
 
-    def add_block(self, a: tuple[float, float], b: tuple[float, float], length: float = 1.2,
-                  thickness: float = 0.12) -> pymunk.Shape:
-        """A static box across the middle of segment a-b (an obstacle put in the way)."""
-        mid = (0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]))
+    def add_block(self, a: tuple[float, float], b: tuple[float, float],
+                  span: tuple[float, float] = (0.6, 0.6), thickness: float = 0.12) -> pymunk.Shape:
+        """A static box across the middle of segment a-b (an obstacle put in the way),
+        reaching span[0] to the left of a->b and span[1] to the right."""
         angle = math.atan2(b[1] - a[1], b[0] - a[0])
-        corners = box_corners(mid, (thickness, length), angle)
+        shift = 0.5 * (span[0] - span[1])           # the box's centre, left of a-b's middle
+        mid = (0.5 * (a[0] + b[0]) - shift * math.sin(angle),
+               0.5 * (a[1] + b[1]) + shift * math.cos(angle))
+        corners = box_corners(mid, (thickness, span[0] + span[1]), angle)
         shape = pymunk.Poly(self.world.space.static_body, corners.tolist())
         shape.collision_type = CT_FURNITURE
         shape.filter = shape_filter(CAT_FURNITURE)

@@ -56,6 +56,17 @@ class NavConfig:
     far from the goal, where its pull is weak, the robot shuttles between two locations.
     `lab` planning, seeds 3 and 4, 150 s trips: 18 and 16 of 20 goals with it, 10 and 9
     without."""
+    threshold_on_settle: bool = False
+    """When Navigating turns true the selection threshold goes back to theta: the first
+    instance is chosen once the threshold has decayed to the strongest one, after some
+    steps of spreading with the instances executable, not at once by the threshold that
+    decayed while they were not."""
+    replan_on_passing: bool = False
+    """A location entered on the way that is neither the running instance's start nor its
+    target plans afresh without stopping: activations back to zero, Navigating stays
+    true, so the running instance keeps driving until a plan from here reaches the
+    threshold. Otherwise the activations built up before decide whether an instance of
+    the location passed takes over."""
     max_visits: int = 3
     """On one trip, arriving at the same location more often than this means the map
     offers no way on from where the robot shuttles (the links out were removed after
@@ -102,6 +113,8 @@ class NavState:
     """When the stuck exploring ends: activations back to zero then, for a fresh plan."""
     visits: dict[str, int] = field(default_factory=dict)
     """Arrivals per location on the current trip."""
+    passed: str | None = None
+    """The location the last check for passing saw (NavConfig.replan_on_passing)."""
 
 
 class NavigationMixin:
@@ -137,11 +150,29 @@ class NavigationMixin:
             state.replan_at = math.inf
         if self.navigator.goal is None or self.stuck():
             return 0.0
+        if c.replan_on_passing and state.settled:
+            self._replan_if_passing()
         if not state.settled:
             waited = self.t - state.goal_set_t
             state.settled = waited >= c.plan_settle_s or (
                 c.settle_on_pull and waited >= c.settle_min_s and self.goal_pull_arrived())
+            if state.settled and c.threshold_on_settle:
+                net = self.navigator.network
+                net.threshold = float(net.params.theta)
         return 1.0 if state.settled else 0.0
+
+    def _replan_if_passing(self) -> None:
+        nav, state = self.navigator, self.nav_state
+        here = nav.current if nav.current_confidence > self.truth else None
+        if here is None or here == state.passed:
+            return
+        state.passed = here
+        instance = nav.registry.instances.get(self.controller.active or "")
+        if instance is None or here in (instance.start, nav.registry.target(instance.name)[0]):
+            return
+        nav.network.reset_activations()
+        self.trace.record(self.t, self.name, "replan_passing", location=here,
+                          cm=instance.name)
 
     def goal_pull_arrived(self) -> bool:
         """Did an instance leaving the current location get predecessor input (spreading
@@ -186,6 +217,7 @@ class NavigationMixin:
         self.nav_state.settled = False
         self.nav_state.replan_at = math.inf
         self.nav_state.visits.clear()
+        self.nav_state.passed = None
         self.nav_state.explore_until_t = -math.inf
 
     def stop_navigating(self) -> None:

@@ -146,3 +146,45 @@ def test_shuttling_through_one_location_turns_to_exploring_then_plans_afresh(exp
     finally:
         flo.stop_navigating()
         del nav.network.reset_activations
+
+
+def test_with_replan_on_passing_a_location_passed_on_the_way_plans_afresh(explored):
+    """NavConfig.replan_on_passing: entering a location that is neither the running
+    instance's start nor its target zeroes the activations once, Navigating stays true;
+    the instance's own start or target, or the same location again, do not."""
+    run = explored
+    flo, nav, net = run.flo, run.flo.navigator, run.flo.network
+    inst = next(iter(nav.registry.instances.values()))
+    target = nav.registry.target(inst.name)[0]
+    passed = next(n for n in nav.locations.names if n not in (inst.start, target))
+    saved_config, saved_active = flo.nav_config, flo.controller.active
+    flo.nav_config = dataclasses.replace(saved_config, replan_on_passing=True)
+    resets: list[float] = []
+    reset = net.reset_activations
+    net.reset_activations = lambda: (resets.append(flo.t), reset())[1]
+    flo.go_to(target)
+    resets.clear()                                 # the new goal's own fresh plan
+    try:
+        flo.nav_state.settled = True
+        flo.controller.active = inst.name
+        for here, confidence, expected in ((inst.start, 0.9, 0), (passed, 0.9, 1),
+                                           (passed, 0.9, 1), (target, 0.9, 1),
+                                           (passed, 0.2, 1), (inst.start, 0.9, 1),
+                                           (passed, 0.9, 2)):
+            nav.current, nav.current_confidence = here, confidence
+            assert flo.navigating() == 1.0
+            assert len(resets) == expected, (here, confidence)
+        assert flo.trace.events[-1]["kind"] == "replan_passing"
+        assert flo.trace.events[-1]["location"] == passed
+        # without the option nothing is reset
+        flo.nav_config = saved_config
+        nav.current = inst.start
+        flo.navigating()
+        nav.current = passed
+        flo.navigating()
+        assert len(resets) == 2
+    finally:
+        del net.reset_activations
+        flo.controller.active = saved_active
+        flo.nav_config = saved_config
+        flo.stop_navigating()
