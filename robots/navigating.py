@@ -56,11 +56,6 @@ class NavConfig:
     far from the goal, where its pull is weak, the robot shuttles between two locations.
     `lab` planning, seeds 3 and 4, 150 s trips: 18 and 16 of 20 goals with it, 10 and 9
     without."""
-    threshold_on_settle: bool = False
-    """When Navigating turns true the selection threshold goes back to theta: the first
-    instance is chosen once the threshold has decayed to the strongest one, after some
-    steps of spreading with the instances executable, not at once by the threshold that
-    decayed while they were not."""
     replan_on_passing: bool = False
     """A location entered on the way that is neither the running instance's start nor its
     target plans afresh without stopping: activations back to zero, Navigating stays
@@ -156,9 +151,6 @@ class NavigationMixin:
             waited = self.t - state.goal_set_t
             state.settled = waited >= c.plan_settle_s or (
                 c.settle_on_pull and waited >= c.settle_min_s and self.goal_pull_arrived())
-            if state.settled and c.threshold_on_settle:
-                net = self.navigator.network
-                net.threshold = float(net.params.theta)
         return 1.0 if state.settled else 0.0
 
     def _replan_if_passing(self) -> None:
