@@ -12,13 +12,15 @@ The tracker (`vision.flo_tracker`) follows ten templates from frame to frame; to
    weighted by the plane area it covers (a near pixel covers less floor than a far one:
    unweighted, the near side would pull the axis round);
 3. the axis leaves four headings (the rectangle and the square near its front decide
-   which): each, centred on the region's centroid or on the middle of its extent (the
-   two differ when part of the board is hidden), is a candidate pose;
+   which): each, centred on the region's centroid, on the middle of its extent, or
+   where the board, of its known size, would reach from either end of the extent
+   along and across the heading (`_board_centres`: a board partly hidden shows one of
+   its ends, and its middle is not the board's), is a candidate pose;
 4. more candidates all round (every 15 degrees) cover a board so hidden that its axis
    misleads; every candidate is scored by how well the pattern model, put at that pose,
-   matches the frame (Pearson correlation over the pixels the board covers), and the
-   best two are refined by a pattern search in position and heading; the best is Flo's
-   pose if its score is a clear match.
+   matches the frame (Pearson correlation over the pixels the board covers, every
+   second pixel for this ranking), and the best two are refined by a pattern search in
+   position and heading; the best is Flo's pose if its score is a clear match.
 
 Only the box around the very dark pixels is searched, and a frame without enough of
 them is passed over at once (most frames, when Flo is not in view).
@@ -156,15 +158,18 @@ class PatternFinder:
         cxy = weight @ (d[:, 0] * d[:, 1]) / total
         axis = 0.5 * math.atan2(2.0 * cxy, cxx - cyy)
         roi, values = self._roi(image, rx + x0, ry + y0, w, h)
-        # about the axis (when the board is whole), and all round (when part is hidden)
+        # about the axis (when the board is whole), and all round (when part is hidden),
+        # each centred on the centroid or wherever the board can lie over the region
         heads = np.concatenate([axis + np.arange(4) * (math.pi / 2),
                                 np.radians(np.arange(0.0, 360.0, p.all_round_deg))])
-        mids = np.vstack([np.tile(centre, (len(heads), 1)),
-                          _extent_middles(pts, centre, heads)])
-        heads = np.concatenate([heads, heads])
-        scores = self._scores(roi, values, mids, heads)
+        board = _board_centres(pts, centre, heads)
+        mids = np.vstack([np.tile(centre, (len(heads), 1)), board.reshape(-1, 2)])
+        heads = np.concatenate([heads, np.repeat(heads, board.shape[1])])
+        # the many candidates are ranked on every second pixel (the refinement scores
+        # on all of them)
+        scores = self._scores(roi[::2], values[::2], mids, heads)
         best: tuple[float, np.ndarray] | None = None
-        starts = [(np.array([mids[j, 0], mids[j, 1], heads[j]]), float(scores[j]))
+        starts = [np.array([mids[j, 0], mids[j, 1], heads[j]])
                   for j in np.argsort(-scores)[:p.refine_starts].tolist()]
         for found in self._refine(roi, values, starts):
             if best is None or found[0] > best[0]:
@@ -174,8 +179,8 @@ class PatternFinder:
         return best[0], (float(x), float(y), math.remainder(float(a), 2 * math.pi))
 
     def _refine(self, roi: np.ndarray, values: np.ndarray,
-                starts: list[tuple[np.ndarray, float]]) -> list[tuple[float, np.ndarray]]:
-        """Pattern search about each candidate (pose, score): try a step either way in x,
+                starts: list[np.ndarray]) -> list[tuple[float, np.ndarray]]:
+        """Pattern search about each candidate pose: try a step either way in x,
         y and heading, move to the best if it scores higher, else halve the steps. The
         searches run side by side, one `_scores` call a round for all of them (a call
         costs more than its few candidates)."""
@@ -185,8 +190,8 @@ class PatternFinder:
         g = np.arange(-p.grid_m, p.grid_m + 1e-9, p.grid_step_m)
         gx, gy = np.meshgrid(g, g)
         k = gx.size
-        poses = [pose for pose, _ in starts]
-        scores = [score for _, score in starts]
+        poses = list(starts)
+        scores = [-math.inf for _ in starts]          # the grid holds each start itself
         grid = np.vstack([np.column_stack([pose[0] + gx.ravel(), pose[1] + gy.ravel(),
                                            np.full(k, pose[2])]) for pose in poses])
         sc = self._scores(roi, values, grid[:, :2], grid[:, 2])
@@ -279,13 +284,25 @@ class PatternFinder:
         return np.where(cnt >= 30, r, -1.0)
 
 
-def _extent_middles(pts: np.ndarray, centre: np.ndarray, heads: np.ndarray) -> np.ndarray:
-    """For each heading, the middle of the points' extent along it and across it (c, 2):
-    the pattern's centre, whatever the black square near its front does to the mean."""
+def _board_centres(pts: np.ndarray, centre: np.ndarray, heads: np.ndarray) -> np.ndarray:
+    """For each heading, where the board's centre can lie with the region's points on
+    the board (c, 9, 2): along the heading and across it, the middle of the points'
+    extent (the pattern's centre, whatever the black square near its front does to the
+    mean), or the board's edge on either end of the extent (a board partly hidden
+    shows one of its ends; its known size places the rest). An extent wider than the
+    board leaves the middle only."""
     e1 = np.stack([np.cos(heads), np.sin(heads)])          # (2, c)
     e2 = np.stack([-np.sin(heads), np.cos(heads)])
     d = pts - centre
-    a, b = d @ e1, d @ e2
-    ma = 0.5 * (a.max(axis=0) + a.min(axis=0))
-    mb = 0.5 * (b.max(axis=0) + b.min(axis=0))
-    return centre + ma[:, None] * e1.T + mb[:, None] * e2.T
+    offsets = []
+    for e, half in ((e1, marker.SIZE[0] / 2), (e2, marker.SIZE[1] / 2)):
+        a = d @ e
+        lo, hi = a.min(axis=0), a.max(axis=0)
+        mid = 0.5 * (lo + hi)
+        fits = hi - lo < 2 * half
+        offsets.append(np.stack([mid, np.where(fits, lo + half, mid),
+                                 np.where(fits, hi - half, mid)], axis=1))   # (c, 3)
+    along, across = offsets
+    out = (centre + along[:, :, None, None] * e1.T[:, None, None, :]
+           + across[:, None, :, None] * e2.T[:, None, None, :])
+    return out.reshape(len(heads), 9, 2)

@@ -83,6 +83,9 @@ class TrackerParams:
     consistent_px: float = 2.5
     """A match this far (px, across the band for sides) from the pose the other matches
     fit is a mismatch."""
+    weak_score: float = 0.5
+    """In the fit that judges the matches' agreement, a match of this score would weigh
+    nothing, a perfect one fully (`_score_weights`)."""
     outlier_m: float = 0.08
 
 
@@ -335,24 +338,27 @@ class FloTracker:
         across = innov - along[:, None] * t
         candidate = (scores >= p.min_score) & np.isfinite(meas).all(axis=1) \
             & (np.hypot(across[:, 0], across[:, 1]) <= p.gate_px)
-        self.matched, pose = self._consistent(finite_or_zero(meas), candidate, t, pose)
+        self.matched, pose = self._consistent(finite_or_zero(meas), candidate, scores, t, pose)
         tt = t[:, :, None] * t[:, None, :]
         r = p.own_std_px ** 2 * _I2 + (p.along_std_px ** 2 - p.own_std_px ** 2) * tt
         bank.update(pred + across, r, self.matched)
         return pose
 
-    def _consistent(self, meas: np.ndarray, candidate: np.ndarray, t: np.ndarray,
+    def _consistent(self, meas: np.ndarray, candidate: np.ndarray, scores: np.ndarray,
+                    t: np.ndarray,
                     pose: tuple[float, float, float]
                     ) -> tuple[np.ndarray, tuple[float, float, float]]:
         """The candidate matches that agree with one pose of the rigid pattern, and that
-        pose: fit the pose to them in the image (sides across the band only), drop those
-        more than `consistent_px` off it, and fit again if any were dropped. A mismatch
-        (a template caught on an occluder's edge) is caught by the others."""
+        pose: fit the pose to them in the image (sides across the band only, each
+        weighted by its score, `_score_weights`), drop those more than `consistent_px`
+        off it, and fit again if any were dropped. A mismatch (a template caught on an
+        occluder's edge) is caught by the others: it is a weak peak, so weighted it
+        cannot pull the fit its way, even with a few others caught on the same edge."""
         p = self.params
         if candidate.sum() <= p.min_points:
             return candidate, pose
         nn = _I2[None] - t[:, :, None] * t[:, None, :]   # across-band projector
-        info = nn + 1e-3 * _I2[None]
+        info = (nn + 1e-3 * _I2[None]) * _score_weights(scores, p.weak_score)[:, None, None]
         keep = candidate.copy()
         for _ in range(2):
             fit = fit_in_image(self.projector, self.model, pose, meas,
@@ -403,6 +409,16 @@ class FloTracker:
                 ) -> tuple[float, float, float] | None:
         """Flo's pose from one frame alone (`PatternFinder.find`), or None."""
         return self.finder.find(image, brightness)
+
+
+def _score_weights(scores: np.ndarray, weak: float) -> np.ndarray:
+    """Weights (n,) of matches by their correlation scores: ((score - weak) / (1 -
+    weak))^2, clipped to [0, 1]. Over seeds 1-60 of the vision experiment's tracking
+    part, the matches more than 3 px off the truth (across the band) scored 0.66 in the
+    median, the true ones 0.89; weighted so, 37 such mismatches were used, against 379
+    with equal weights (and 9 with the fourth power, which lost Flo on other seeds)."""
+    w = np.clip((scores - weak) / (1.0 - weak), 0.0, 1.0)
+    return w * w
 
 
 def _peak(res: np.ndarray, bx: int, by: int, axis: int) -> float:
