@@ -56,12 +56,13 @@ class NavConfig:
     far from the goal, where its pull is weak, the robot shuttles between two locations.
     `lab` planning, seeds 3 and 4, 150 s trips: 18 and 16 of 20 goals with it, 10 and 9
     without."""
-    replan_on_passing: bool = False
+    replan_on_passing: bool = True
     """A location entered on the way that is neither the running instance's start nor its
     target plans afresh without stopping: activations back to zero, Navigating stays
     true, so the running instance keeps driving until a plan from here reaches the
     threshold. Otherwise the activations built up before decide whether an instance of
-    the location passed takes over."""
+    the location passed takes over. `lab` planning, seeds 1-10: 156 of 188 routes
+    near-shortest by links with it, 149 of 191 without (seeds 1-5: 78/94 and 71/95)."""
     max_visits: int = 3
     """On one trip, arriving at the same location more often than this means the map
     offers no way on from where the robot shuttles (the links out were removed after

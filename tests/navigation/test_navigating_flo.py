@@ -158,7 +158,7 @@ def test_with_replan_on_passing_a_location_passed_on_the_way_plans_afresh(explor
     target = nav.registry.target(inst.name)[0]
     passed = next(n for n in nav.locations.names if n not in (inst.start, target))
     saved_config, saved_active = flo.nav_config, flo.controller.active
-    flo.nav_config = dataclasses.replace(saved_config, replan_on_passing=True)
+    assert saved_config.replan_on_passing                 # the default
     resets: list[float] = []
     reset = net.reset_activations
     net.reset_activations = lambda: (resets.append(flo.t), reset())[1]
@@ -177,7 +177,7 @@ def test_with_replan_on_passing_a_location_passed_on_the_way_plans_afresh(explor
         assert flo.trace.events[-1]["kind"] == "replan_passing"
         assert flo.trace.events[-1]["location"] == passed
         # without the option nothing is reset
-        flo.nav_config = saved_config
+        flo.nav_config = dataclasses.replace(saved_config, replan_on_passing=False)
         nav.current = inst.start
         flo.navigating()
         nav.current = passed
