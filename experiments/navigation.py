@@ -10,8 +10,11 @@ figures; none reads ground truth to decide anything, only to measure.
   a Follow along two walls counts as one) and by length, centre to centre of the
   locations passed (`near_shortest_by_length`).
 - `contingency`: a learnt Forward A->D with another route A->B->...->D; Flo goes to A, a
-  box is put across the middle of A-D (as long as leaves the other route open), and Flo
-  is sent to D: the failures of A->D before it detours, and whether and when it reaches D.
+  box is put across the middle of A-D (each side as far as leaves the other route open),
+  and Flo is sent to D: the failures of A->D before it detours, and whether and when it
+  reaches D. `reached` needs D's location FD and Flo truly past the box's line
+  (`believed_reached`: the location FD alone; odometry can slide through a box Flo only
+  scrapes along).
 - `shortcut`: for learnt Follow A->C links that also have a route of two or more
   Forward instances, Flo is put back where the Follow run started and sent to C: does it
   take the Follow (one link) rather than the Forward chain?
@@ -170,9 +173,11 @@ def contingency(seed: int, scenario: str | None) -> dict[str, Any]:
     past_block = float(np.dot(here - 0.5 * (centres[a] + centres[d]), along))
     direct = f"Forward@{a.split(':')[1]}>{d.split(':')[1]}"
     failures = trip.failures.count(direct)
-    detoured = trip.reached and direct not in trip.edges
-    return {"reached": trip.reached, "failures_before_detour": failures,
-            "took_detour": detoured, "time_to_goal_s": trip.time_s if trip.reached else None,
+    reached = trip.reached and past_block > 0.0
+    detoured = reached and direct not in trip.edges
+    return {"reached": reached, "believed_reached": trip.reached,
+            "failures_before_detour": failures,
+            "took_detour": detoured, "time_to_goal_s": trip.time_s if reached else None,
             "detour": detour, "block_length_m": round(sum(span), 2),
             "block_span_m": list(span),
             "start_reached": to_a.reached, "edges": trip.edges,
