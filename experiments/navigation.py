@@ -128,9 +128,14 @@ def _block_span(a: np.ndarray, d: np.ndarray, detour: list[np.ndarray],
     return span[0], span[1]
 
 
-def _detour_triples(run: NavRun) -> list[tuple[str, list[str], str, tuple[float, float]]]:
+LONG_DETOUR_LINKS = 24
+"""contingency: the longest detour tried when no A->D has one of at most 6 links."""
+
+
+def _detour_triples(run: NavRun, max_links: int = 6
+                    ) -> list[tuple[str, list[str], str, tuple[float, float]]]:
     """(A, detour, D, block span): a learnt Forward A->D and the shortest other route
-    A -> ... -> D (at most 6 links), with room for a box across the middle of A-D that
+    A -> ... -> D (at most `max_links` links), with room for a box across the middle of A-D that
     leaves the detour open and reaches at least 0.4 m to each side of A-D (0.8 m in all,
     as before the sides were independent)."""
     g = run.learnt_graph()
@@ -145,7 +150,7 @@ def _detour_triples(run: NavRun) -> list[tuple[str, list[str], str, tuple[float,
             detour = nx.shortest_path(h, a, d)
         except nx.NetworkXNoPath:
             continue
-        if len(detour) > 7:
+        if len(detour) > max_links + 1:
             continue
         span = _block_span(xy[a], xy[d], [xy[n] for n in detour])
         if min(span) >= 0.4:
@@ -157,6 +162,11 @@ def contingency(seed: int, scenario: str | None) -> dict[str, Any]:
     run = NavRun(_scenario(scenario), seed, people=False)
     run.explore(EXPLORE_S)
     triples = _detour_triples(run)
+    if not triples:
+        # a map that is mostly one ring round the room: the detour is the other way
+        # round; the shortest such (the fewest links) is the test
+        ring = sorted(_detour_triples(run, LONG_DETOUR_LINKS), key=lambda t: (len(t[1]), t[0], t[2]))
+        triples = ring[:1]
     if not triples:
         return {"reached": False, "failures_before_detour": None, "time_to_goal_s": None,
                 "note": "no learnt Forward A->D with a detour a box can leave open"}
