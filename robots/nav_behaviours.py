@@ -29,7 +29,11 @@ class Avoider:
     camera): on a front hit, back off, turn right until clear and drive a little before
     resuming (a new hit on the way starts over); a close left contact steers right."""
 
-    def __init__(self) -> None:
+    def __init__(self, turn_while_pressed: bool = False) -> None:
+        self.turn_while_pressed = turn_while_pressed
+        """While clearing, a front still pressed turns on instead of driving into the
+        obstacle (odometry would count the slide along it as travel, and a Forward
+        instance could "arrive" behind a box it only scraped along)."""
         self.phase = "go"
         self.mark = 0.0
         self.heading = 0.0
@@ -56,6 +60,9 @@ class Avoider:
             drive.command_unicycle(0.0, -1.2)
             return
         if self.phase == "clear":
+            if hit and self.turn_while_pressed:
+                drive.command_unicycle(0.0, -1.2)
+                return
             if robot.odometry_distance - self.mark >= c.avoid_clear_m:
                 self.phase = "go"
             drive.command_unicycle(speed, 0.6 if robot.left_contact() < 0.1 else 0.0)
@@ -134,7 +141,7 @@ class ForwardTo(_Instance):
 
     def initialise(self, robot: NavigatingFlo) -> None:
         self.start_clock(robot, self.aim(robot) / robot.nav_config.speed * 2.5 + 6.0)
-        self.avoider = Avoider()
+        self.avoider = Avoider(robot.nav_config.turn_while_pressed)
 
     def update(self, robot: NavigatingFlo, dt: float) -> Status:
         if self.tick_clock(robot, dt) or self.avoider.hits > robot.nav_config.max_hits:
