@@ -1,5 +1,5 @@
 """The navigation claims that hold, as slow tests (`pytest -m slow tests/navigation`):
-one seed each of `abba experiment shortcut` and `abba experiment rendezvous`."""
+one seed each of `abba experiment shortcut`, `rendezvous` and `contingency`."""
 
 from __future__ import annotations
 
@@ -22,3 +22,12 @@ def test_rendezvous_both_robots_end_within_half_a_metre_of_the_label():
     assert figures["reached"] == {"flo": True, "joh": True}
     assert max(figures["final_distance_m"].values()) <= 0.5
     assert figures["apart_before_m"] > 2.0          # they had drifted apart first
+
+
+def test_contingency_detours_after_failures_and_truly_passes_the_box():
+    figures = navigation.contingency(1, None)
+    assert figures["reached"] and figures["took_detour"]
+    assert figures["failures_before_detour"] == 2     # measured (seed 1)
+    assert figures["direct_removed"]                  # two failures took its correlation
+    assert figures["true_past_block_m"] > 0.2         # on D's side of the box
+    assert len(figures["detour"]) >= 3
