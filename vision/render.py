@@ -106,6 +106,7 @@ class Renderer:
         cx, cy = camera.centre
         r2 = ((u - cx) ** 2 + (v - cy) ** 2) / (cx * cx + cy * cy)
         self._keep = (~self.mask).astype(np.float32)
+        self._keep_u8 = (~self.mask).astype(np.uint8)
         self.vignette = ((1.0 - vignetting * r2) * self._keep).astype(np.float32)
         h, w = camera.height_px, camera.width
         self._noise = (noise_std * rng.standard_normal((2 * h, 2 * w))).astype(np.float32)
@@ -142,13 +143,13 @@ class Renderer:
         image = cv2.remap(canvas_h, self.map_x, self.map_y, cv2.INTER_LINEAR)
         h, w = image.shape
         oy, ox = self.rng.integers(0, h), self.rng.integers(0, w)
-        # light * vignetting + noise, clipped to [0, 1], masked (the keep mask is in the
-        # vignette and the noise is masked after): cv2 calls, each one pass
+        # light * vignetting + noise, clipped to [0, 1], masked: cv2 calls, each one
+        # pass. The keep mask is in the vignette, so masked pixels are 0 after the first
+        # and the noise is added where the mask keeps only (clipping leaves 0 alone)
         cv2.multiply(image, self.vignette, dst=image, scale=float(light))
-        cv2.add(image, self._noise[oy:oy + h, ox:ox + w], dst=image)
+        cv2.add(image, self._noise[oy:oy + h, ox:ox + w], dst=image, mask=self._keep_u8)
         cv2.threshold(image, 1.0, 1.0, cv2.THRESH_TRUNC, dst=image)
         cv2.max(image, 0.0, dst=image)
-        cv2.multiply(image, self._keep, dst=image)
         if labels is not None:
             labels = cv2.remap(labels, self.map_x, self.map_y, cv2.INTER_NEAREST)
             labels[self.mask] = 255
@@ -202,12 +203,12 @@ class Renderer:
 
     def _draw_order(self, scene: Scene, pose: tuple[float, float, float]) -> list[Prism]:
         """Walls first (nothing in the room is behind them), then far to near."""
-        solids = scene.solids
-        if solids:
-            d = np.array([s.centre for s in solids]) - np.array(pose[:2])
-            order = np.argsort(-(d[:, 0] ** 2 + d[:, 1] ** 2), kind="stable")
-            solids = [solids[i] for i in order.tolist()]
-        return list(scene.walls) + solids
+        px, py = pose[0], pose[1]
+        far = [-((x - px) * (x - px) + (y - py) * (y - py))
+               for x, y in (s.centre.tolist() for s in scene.solids)]
+        # a stable sort, as numpy's argsort(kind="stable") of the same float64 values
+        order = sorted(range(len(far)), key=far.__getitem__)
+        return list(scene.walls) + [scene.solids[i] for i in order]
 
     def _outlines(self, prisms: list[Prism], pose: tuple[float, float, float]
                   ) -> list[np.ndarray | None]:
