@@ -20,7 +20,10 @@ The tracker (`vision.flo_tracker`) follows ten templates from frame to frame; to
    misleads; every candidate is scored by how well the pattern model, put at that pose,
    matches the frame (Pearson correlation over the pixels the board covers, every
    second pixel for this ranking), and the best two are refined by a pattern search in
-   position and heading; the best is Flo's pose if its score is a clear match.
+   position and heading; the best is Flo's pose if its score is a clear match, turned
+   half round if the frame is dark where it puts the board's white back and light
+   where it puts the black square (`_square_behind`: the whole board's correlation
+   hardly tells the pattern from its half-turn).
 
 Only the box around the very dark pixels is searched, and a frame without enough of
 them is passed over at once (most frames, when Flo is not in view).
@@ -81,6 +84,9 @@ class AcquireParams:
     lab is very dark, so a low bar; a hidden part of the board lowers the score)."""
     max_roi_pixels: int = 2500
     """Larger boxes are scored on every second (third, ...) pixel."""
+    square_check: bool = True
+    """Turn the best pose half round when the front square is where it puts the back
+    (`_square_behind`)."""
 
 
 class PatternFinder:
@@ -176,6 +182,8 @@ class PatternFinder:
                 best = found
         assert best is not None
         x, y, a = best[1]
+        if self.params.square_check and _square_behind(roi, values, best[1]):
+            a = a + math.pi
         return best[0], (float(x), float(y), math.remainder(float(a), 2 * math.pi))
 
     def _refine(self, roi: np.ndarray, values: np.ndarray,
@@ -306,3 +314,23 @@ def _board_centres(pts: np.ndarray, centre: np.ndarray, heads: np.ndarray) -> np
     out = (centre + along[:, :, None, None] * e1.T[:, None, None, :]
            + across[:, None, :, None] * e2.T[:, None, None, :])
     return out.reshape(len(heads), 9, 2)
+
+
+def _square_behind(roi: np.ndarray, values: np.ndarray, pose: np.ndarray) -> bool:
+    """Whether the frame shows the pattern at `pose` turned half round: the black square
+    near the front is where the pose puts the board's white back, and the front is
+    white. The pattern and its half-turn differ there only, so the grey levels of the
+    two places decide, where the whole board's correlation hardly tells them apart
+    (a far-off board shows the square in a few pixels). Places holding fewer than two
+    pixels of the frame leave the pose as it is."""
+    c, s = math.cos(float(pose[2])), math.sin(float(pose[2]))
+    dx, dy = roi[:, 0] - float(pose[0]), roi[:, 1] - float(pose[1])
+    fx, fy = c * dx + s * dy, -s * dx + c * dy              # Flo's frame (m)
+    x0, x1, y0, y1 = marker.FRONT_SQUARE
+    front = (fx >= x0) & (fx <= x1) & (fy >= y0) & (fy <= y1)
+    back = (fx >= -x1) & (fx <= -x0) & (fy >= -y1) & (fy <= -y0)
+    nf, nb = int(np.count_nonzero(front)), int(np.count_nonzero(back))
+    if nf < 2 or nb < 2:
+        return False
+    grey = values[:, 0]
+    return float(grey[back].mean()) < float(grey[front].mean())

@@ -11,7 +11,7 @@ import numpy as np
 from experiments.vision_experiment import flo_tracking
 from vision import marker
 from vision.camera import CameraModel
-from vision.flo_acquire import PatternFinder
+from vision.flo_acquire import PatternFinder, _square_behind
 from vision.flo_tracker import FloTracker
 from vision.render import Renderer
 from vision.scene import CARPET, FLO_HEIGHT, Scene, flo_prism
@@ -83,3 +83,24 @@ def test_vision_experiment_tracking_holds_flo_on_the_seeds_it_lost():
         assert lost == 0, seed
         assert pos < 0.005, (seed, pos)
         assert head < 2.0, (seed, head)
+
+
+def test_the_front_square_tells_the_pattern_from_its_half_turn():
+    """The pattern and its half-turn differ by the black square near the front only:
+    the acquisition's pose is turned half round when the frame is dark where that
+    pose puts the board's white back and light at its front."""
+    renderer = Renderer(CAM, (12.0, 12.0), np.random.default_rng(9))
+    finder = PatternFinder(CAM, FloTracker(CAM).plane)
+    cam = (6.0, 6.0, 0.0)
+    for deg in (20, 110, 250):
+        flo = (8.0, 6.1, math.radians(deg))
+        image = renderer.render(Scene(solids=[flo_prism(flo)], flo_pose=flo,
+                                      size=(12.0, 12.0)), cam, light=0.7).image
+        board = marker.to_world(flo, np.array([[0.16, 0.12], [-0.16, 0.12], [-0.16, -0.12],
+                                               [0.16, -0.12]]))
+        px, _ = CAM.world_to_pixels(cam, np.column_stack([board, np.full(4, FLO_HEIGHT)]))
+        (u0, v0), (u1, v1) = px.min(axis=0).astype(int), px.max(axis=0).astype(int)
+        roi, values = finder._roi(image, u0, v0, u1 - u0 + 1, v1 - v0 + 1)
+        pose = np.array([2.0, 0.1, flo[2]])
+        assert not _square_behind(roi, values, pose), deg
+        assert _square_behind(roi, values, pose + (0.0, 0.0, math.pi)), deg
