@@ -29,11 +29,12 @@ class Avoider:
     camera): on a front hit, back off, turn right until clear and drive a little before
     resuming (a new hit on the way starts over); a close left contact steers right."""
 
-    def __init__(self, turn_while_pressed: bool = False) -> None:
-        self.turn_while_pressed = turn_while_pressed
-        """While clearing, a front still pressed turns on instead of driving into the
-        obstacle (odometry would count the slide along it as travel, and a Forward
-        instance could "arrive" behind a box it only scraped along)."""
+    def __init__(self, when_pressed: str = "drive") -> None:
+        self.when_pressed = when_pressed
+        """While clearing with the front still pressed: "drive" on (as when clear),
+        "turn" on the spot, or "restart" the avoidance (another hit). Driving into the
+        obstacle slides along it, and odometry counts the slide as travel: a Forward
+        instance may "arrive" behind a box it only scraped along."""
         self.phase = "go"
         self.mark = 0.0
         self.heading = 0.0
@@ -45,7 +46,8 @@ class Avoider:
         x, y, theta = drive.odometry_pose
         c = robot.nav_config
         hit = robot.front_deflection() > robot.nav_config.front_hit_on
-        restart = ("go", "clear") if c.turn_until_clear else ("go",)
+        restart = ("go", "clear") if c.turn_until_clear or self.when_pressed == "restart" \
+            else ("go",)
         if hit and self.phase in restart:
             self.phase, self.mark = "back", robot.odometry_distance
             self.hits += 1
@@ -60,7 +62,7 @@ class Avoider:
             drive.command_unicycle(0.0, -1.2)
             return
         if self.phase == "clear":
-            if hit and self.turn_while_pressed:
+            if hit and self.when_pressed == "turn":
                 drive.command_unicycle(0.0, -1.2)
                 return
             if robot.odometry_distance - self.mark >= c.avoid_clear_m:
@@ -141,7 +143,7 @@ class ForwardTo(_Instance):
 
     def initialise(self, robot: NavigatingFlo) -> None:
         self.start_clock(robot, self.aim(robot) / robot.nav_config.speed * 2.5 + 6.0)
-        self.avoider = Avoider(robot.nav_config.turn_while_pressed)
+        self.avoider = Avoider(robot.nav_config.forward_when_pressed)
 
     def update(self, robot: NavigatingFlo, dt: float) -> Status:
         if self.tick_clock(robot, dt) or self.avoider.hits > robot.nav_config.max_hits:

@@ -72,13 +72,14 @@ class NavConfig:
     avoid_back_m: float = 0.12
     avoid_turn_rad: float = math.radians(60.0)
     avoid_clear_m: float = 0.35
-    turn_while_pressed: bool = False
-    """A Forward instance's avoidance turns on while its front is still pressed after the
-    turn, instead of driving on into the obstacle (Avoider). Off by default. `lab`
-    seeds 1-5 with it: contingency detours and truly reaches D in 4 seeds (1-4; seed 4
-    had scraped along the box until its odometry read D), but planning reaches only 87
-    goals of 100 (94 without), 64 of 85 routes near-shortest by links: Flo slides along
-    walls and furniture to the next location more often than it is truly stuck."""
+    forward_when_pressed: str = "drive"
+    """A Forward instance's avoidance, clearing after a hit with its front still pressed:
+    "drive" on, "turn" on the spot, or "restart" (another hit; Avoider). `lab` seeds 1-5
+    with "turn": contingency detours and truly reaches D in 4 seeds (1-4; with "drive"
+    seed 4 scraped along the box until its odometry read D), but planning reaches only
+    87 goals of 100 (94 with "drive"), 64 of 85 routes near-shortest by links; with
+    "restart" contingency is the same and planning reaches 81 goals of 100. Flo slides
+    along walls and furniture to the next location more often than it is truly stuck."""
     front_hit_on: float = 0.2
     """A front contact (whisker deflection, or 1 for a pressed bump) above this is a hit."""
     stall_s: float = 3.0

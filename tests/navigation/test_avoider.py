@@ -56,7 +56,7 @@ def into_clearing(avoider: Avoider, robot: StandIn) -> None:
 
 
 def test_an_instance_forward_turns_on_while_its_front_is_still_pressed():
-    robot, avoider = StandIn(), Avoider(turn_while_pressed=True)
+    robot, avoider = StandIn(), Avoider("turn")
     into_clearing(avoider, robot)
     assert robot.command == (0.0, -1.2)           # front still pressed: turn, no travel
     robot.front = 0.0
@@ -76,3 +76,11 @@ def test_exploring_forward_drives_on_while_clearing():
     avoider.steer(robot, (2.0, 0.0), robot.nav_config.speed)
     assert avoider.phase == "go"
     assert robot.command[0] == robot.nav_config.speed and math.isclose(robot.command[1], 0.0)
+
+
+def test_with_restart_a_press_while_clearing_is_another_hit():
+    robot, avoider = StandIn(), Avoider("restart")
+    into_clearing(avoider, robot)
+    # the first tick of clearing saw the front still pressed: back off again
+    assert avoider.phase == "back" and avoider.hits == 2
+    assert robot.command == (-0.12, 0.0)
