@@ -104,6 +104,12 @@ class NavConfig:
     """A Forward has arrived when its location's confidence exceeds T by this much."""
 
 
+    def __post_init__(self) -> None:
+        if self.forward_when_pressed not in ("drive", "turn", "restart"):
+            raise ValueError("NavConfig.forward_when_pressed must be drive, turn or restart, "
+                             f"not {self.forward_when_pressed!r}")
+
+
 @dataclass
 class NavState:
     explore_s: float = 0.0

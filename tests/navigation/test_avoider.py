@@ -7,6 +7,8 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
+import pytest
+
 from robots.nav_behaviours import Avoider
 from robots.navigating import NavConfig
 
@@ -84,3 +86,8 @@ def test_with_restart_a_press_while_clearing_is_another_hit():
     # the first tick of clearing saw the front still pressed: back off again
     assert avoider.phase == "back" and avoider.hits == 2
     assert robot.command == (-0.12, 0.0)
+
+
+def test_an_unknown_press_policy_is_refused():
+    with pytest.raises(ValueError, match="forward_when_pressed"):
+        NavConfig(forward_when_pressed="push")
