@@ -63,6 +63,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from navigation.navigator import Navigator
+from navigation.seen_points import SeenPointMap
 from navigation.state import SENSING, X, Y, heading_of
 from navigation.wall_lines import WallLine, WallLineMap
 
@@ -94,7 +95,8 @@ class LandmarkCorrector:
                  wall_sd_rad: float = math.radians(1.5), frame_votes: int = 3,
                  frame_from: int = 2,
                  wall_lines: bool = True, line_gate_m: float = 0.4, run_min_m: float = 0.4,
-                 run_steady_rad: float = math.radians(1.5)) -> None:
+                 run_steady_rad: float = math.radians(1.5), point_gate_m: float = 0.6,
+                 sighting_every_s: float = 1.0) -> None:
         self.navigator = navigator
         self.landmarks = landmarks
         self.encoder_std = max(encoder_std, 1e-4)
@@ -117,6 +119,9 @@ class LandmarkCorrector:
         self.sd_axes = [0.01, 0.01]
         """Position bounds (m) along and across the frame's direction (x, y before it)."""
         self.lines = WallLineMap(gate_m=line_gate_m) if wall_lines else None
+        self.points = SeenPointMap(gate_m=point_gate_m)
+        self.sighting_every_s = sighting_every_s
+        self._last_sighting_t = -math.inf
         self._line_run: WallLine | None = None
         self.run_min_m, self.run_steady = run_min_m, run_steady_rad
         self._odometer_m = 0.0
@@ -194,6 +199,36 @@ class LandmarkCorrector:
                 if moved is not None:
                     x, y = moved
         return (x, y, theta) if changed else None
+
+    def sighting(self, landmark: str, t: float, viewpoint: tuple[float, float, float],
+                 local: tuple[float, float], sd_m: float) -> tuple[float, float] | None:
+        """A landmark seen at `local` (m, x forward, y left) from `viewpoint` (the
+        camera's odometry pose) at time `t` (s): the shift of odometry's position it
+        calls for, if any (navigation.seen_points). At most one fusion per
+        `sighting_every_s`: successive frames of one sighting are not independent."""
+        x, y, th = viewpoint
+        c, s = math.cos(th), math.sin(th)
+        wx, wy = x + c * local[0] - s * local[1], y + s * local[0] + c * local[1]
+        # the seen point's variance: odometry's position, its heading turning the offset
+        # (range times the heading bound), and the sighting's own
+        v_seen = self.var_xy + (math.hypot(*local) * self.sd_theta) ** 2 + sd_m ** 2
+        point = self.points.match(landmark, wx, wy)
+        if t - self._last_sighting_t < self.sighting_every_s:
+            return None
+        self._last_sighting_t = t
+        if point is None:
+            self.points.add(landmark, wx, wy, v_seen)
+            return None
+        # the robot from the point: point - offset, whose variance is the point's, the
+        # heading's turn and the sighting's; fused with odometry's position
+        v_from_point = point.var + v_seen - self.var_xy
+        w = self.var_xy / (self.var_xy + v_from_point)
+        gx, gy = point.x - wx, point.y - wy
+        self.sd_axes = [sd * math.sqrt(1.0 - w) for sd in self.sd_axes]
+        point.fusions += 1
+        self.corrections.append(Correction("position", landmark, self.navigator.current or "",
+                                           w * math.hypot(gx, gy)))
+        return w * gx, w * gy
 
     # ------------------------------------------------------------------ internals
     def _straight_run(self, wall_seen: bool, direction: float, alpha: float) -> bool:

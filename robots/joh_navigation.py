@@ -5,8 +5,13 @@ Flo tracker tells it when it sees Flo) run by `robots/joh_nav.yaml` with its own
 `navigation.Navigator`. Joh has no whiskers: its SOM state holds odometry, heading, the
 bump sensor and the active CM type, and its Forward behaviours avoid obstacles on the
 bump (back off, turn, go on). Joh has no Follow (it cannot follow walls), so its map is
-Forward instances between neighbouring locations. FD = feature detector, CM = competence
-module, SOM = self-organising map.
+Forward instances between neighbouring locations. With `NavConfig.landmark_correction`
+Joh has a visual landmark FD, `PoleSeen` (vision.landmarks: a thin pole on open floor,
+within 2.5 m), which its instances track and `navigation.landmarks.LandmarkCorrector`
+corrects odometry at by the paper's rule; and a pole seen within `POLE_FUSE_WITHIN_M`
+corrects odometry's position against where it was first seen
+(`LandmarkCorrector.sighting`, navigation.seen_points). FD = feature detector, CM = competence module,
+SOM = self-organising map.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import numpy as np
 
 from abba.trace import EventTrace
 from navigation.instances import NAVIGATING, PLANNING
+from navigation.landmarks import LandmarkCorrector
 from navigation.navigator import Navigator, NavigatorConfig
 from navigation.state import StateLayout
 from robots.controller import NetworkController
@@ -28,6 +34,21 @@ from robots.joh import Joh
 from robots.nav_behaviours import ExploreForward
 from robots.navigating import NavConfig, NavigationMixin, NavState
 from robots.networks import load_network
+from vision.landmarks import PoleDetector
+
+POLE = "PoleSeen"
+"""Joh's visual landmark FD: confidence 1 in a frame that shows a pole, fading to 0 over
+`POLE_HOLD_S` (as Flo's whisker landmarks do), so the network sees it long enough to
+learn correlations."""
+POLE_HOLD_S = 1.0
+POLE_FUSE_WITHIN_M = 0.7
+"""Only a pole this close corrects odometry: Joh has no heading correction, and its
+heading error turns a sighting's offset by range x error (at 2 % encoder noise,
+`lab` seeds 1-3, sightings within 1.0 m made the largest error worse in two of three,
+within 0.7 m better in all three)."""
+POLE_SD_M = 0.04
+"""A pole sighting's position error per metre of range (tests/vision/test_pole_landmark:
+within 0.08 m at 1.2-2.2 m)."""
 
 NAV_NETWORK = Path(__file__).parent / "joh_nav.yaml"
 
@@ -60,8 +81,21 @@ class NavigatingJoh(NavigationMixin):
         self.network = load_network(NAV_NETWORK, {"dt": dt * spread_every,
                                                   **(network_params or {})})
         self.truth = self.network.params.confidence_threshold
+        landmarks: tuple[str, ...] = ()
+        self.poles: PoleDetector | None = None
+        self.corrector: LandmarkCorrector | None = None
+        self.pole_seen_t = -math.inf
+        if self.nav_config.landmark_correction:
+            landmarks = (POLE,)
+            self.network.add_condition(POLE)
+            self.poles = PoleDetector(self.joh.camera, self.joh.vision.freespace.grid)
         self.navigator = Navigator(self.network, joh_layout(), nav_rng, NavigatorConfig(
-            contact_elements=(0,), instance_types=("Forward",)))
+            contact_elements=(0,), instance_types=("Forward",), landmarks=landmarks))
+        if landmarks:
+            self.corrector = LandmarkCorrector(self.navigator, landmarks,
+                                               encoder_std=noise.encoder_std,
+                                               wheel_base=self.body.drive.wheel_base,
+                                               wall_lines=False)
         self.navigator.on_instance.append(self._add_instance)
         self.navigator.on_removed.append(self._remove_instance)
         self.controller = NetworkController("joh", self.network, NavigatingJoh.detect,
@@ -80,8 +114,11 @@ class NavigatingJoh(NavigationMixin):
         ds, _ = self.body.drive.odometry_increment
         self.odometry_distance += abs(ds)
         self.joh.odometry_distance = self.odometry_distance
+        if self.corrector is not None:
+            self.corrector.advance(*self.body.drive.odometry_increment)
         if self._ticks % self.joh.frame_every == 0:
             self.joh.look()
+            self._look_for_poles()
         self._ticks += 1
         self.controller.tick(self, t)
 
@@ -103,10 +140,39 @@ class NavigatingJoh(NavigationMixin):
         state = self.joh.state
         return self.t - state.flo_seen_t <= self.joh.config.seen_hold_s
 
+    def _look_for_poles(self) -> None:
+        """The PoleSeen FD from this frame; the nearest pole seen corrects odometry's
+        position (LandmarkCorrector.sighting)."""
+        percept = self.joh.state.percept
+        if self.poles is None or self.corrector is None or percept is None:
+            return
+        viewpoint = self.joh.state.frame_pose
+        seen = self.poles.detect(percept.segmentation, viewpoint)
+        if not seen:
+            return
+        self.pole_seen_t = self.t
+        nearest = min(seen, key=lambda s: math.hypot(*s.local))
+        if math.hypot(*nearest.local) > POLE_FUSE_WITHIN_M:
+            return
+        shift = self.corrector.sighting(POLE, self.t, viewpoint, nearest.local,
+                                        POLE_SD_M * math.hypot(*nearest.local))
+        if shift is not None:
+            x, y, theta = self.body.drive.odometry_pose
+            self.body.drive.reset_odometry((x + shift[0], y + shift[1], theta))
+
+    def pole_seen(self) -> float:
+        """The PoleSeen FD's confidence (see POLE)."""
+        return max(0.0, 1.0 - (self.t - self.pole_seen_t) / POLE_HOLD_S)
+
     def detect(self) -> dict[str, float]:
         x, y, theta = self.body.drive.odometry_pose
         out = self.navigator.observe(x, y, theta, (1.0 if self.bumped() else 0.0,),
                                      self.controller.active)
+        if self.corrector is not None:
+            out[POLE] = self.pole_seen()
+            corrected = self.corrector.update((x, y, theta), out, False, 0.0)
+            if corrected is not None:
+                self.body.drive.reset_odometry(corrected)
         out[NAVIGATING] = self.navigating()
         out[PLANNING] = self.planning()
         out["FloSeen"] = 1.0 if self.sees_flo() else 0.0

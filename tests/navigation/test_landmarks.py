@@ -111,3 +111,31 @@ def test_only_a_long_enough_steady_straight_run_is_read():
     assert not any(reads[50:91]) and all(reads[91:])
     assert not c._straight_run(True, deg(10.0), deg(7.0))      # not parallel: run over
     assert c._run is None
+
+
+def test_a_pole_seen_again_pulls_odometry_toward_where_it_was_first_seen():
+    """LandmarkCorrector.sighting, by hand: the first sighting stores the point, a later
+    one (at least sighting_every_s on) moves odometry by var_odo / (var_odo +
+    var_from_point) of the gap, var_from_point = the point's variance + (range *
+    heading bound)^2 + the sighting's own."""
+    c = _corrector(sighting_every_s=1.0)
+    c.sd_axes, c.sd_theta = [0.1, 0.1], 0.0
+    # seen 1 m ahead from (1, 2) heading +y: the point is (1, 3); stored with 0.01 + 0.0025
+    assert c.sighting("PoleSeen", 0.0, (1.0, 2.0, 0.5 * math.pi), (1.0, 0.0), 0.05) is None
+    (point,) = c.points.points
+    assert (point.x, point.y, point.var) == (pytest.approx(1.0), pytest.approx(3.0),
+                                             pytest.approx(0.0125))
+    # odometry has drifted: it now says (0.9, 2.2) heading 0 and sees the pole 0.5 m
+    # ahead and 0.7 m left, at (1.4, 2.9): 0.4 m off the stored point in x, 0.1 in y
+    c.sd_axes, c.sd_theta = [0.3, 0.3], 0.02
+    assert c.sighting("PoleSeen", 0.5, (0.9, 2.2, 0.0), (0.5, 0.7), 0.05) is None   # too soon
+    shift = c.sighting("PoleSeen", 1.5, (0.9, 2.2, 0.0), (0.5, 0.7), 0.05)
+    r2 = 0.5 ** 2 + 0.7 ** 2
+    w = 0.09 / (0.09 + 0.0125 + r2 * 0.02 ** 2 + 0.05 ** 2)
+    assert shift == (pytest.approx(w * -0.4), pytest.approx(w * 0.1))
+    assert c.sd_axes == [pytest.approx(0.3 * math.sqrt(1 - w))] * 2
+    assert point.fusions == 1 and len(c.corrections) == 1
+    # another landmark kind, or a point beyond the gate, is a new point
+    assert c.sighting("Other", 3.0, (0.9, 2.2, 0.0), (0.5, 0.7), 0.05) is None
+    assert c.sighting("PoleSeen", 4.0, (5.0, 5.0, 0.0), (1.0, 0.0), 0.05) is None
+    assert [p.name for p in c.points.points] == ["PoleSeen", "Other", "PoleSeen"]
