@@ -23,6 +23,7 @@ from experiments.scenarios import resolve_scenario
 from robots.drive import DriveNoise
 from robots.flo_navigation import NavFloConfig, NavigatingFlo
 from robots.joh_navigation import NavigatingJoh
+from robots.navigating import NavConfig
 from robots.radio import Radio, RadioParams
 from world import World
 from world.geometry import box_corners
@@ -184,7 +185,8 @@ class PairRun(_SteppedRun):
     """The same lab with a navigating Flo and a navigating Joh (rendezvous)."""
 
     def __init__(self, scenario: str = "lab", seed: int = 1, noise: DriveNoise = NAV_NOISE,
-                 people: bool = False, radio: RadioParams | None = None) -> None:
+                 people: bool = False, radio: RadioParams | None = None,
+                 joh_config: NavConfig | None = None) -> None:
         sc = resolve_scenario(scenario)
         sc = dataclasses.replace(sc, litter=dataclasses.replace(sc.litter, count=0))
         if not people:
@@ -199,7 +201,8 @@ class PairRun(_SteppedRun):
                                  self.trace, noise)
         self.joh = NavigatingJoh(self.world, sc.robots.joh.pose, np.random.default_rng(seeds[3]),
                                  np.random.default_rng(seeds[4]), np.random.default_rng(seeds[5]),
-                                 self.trace, noise, lambda: tuple(self.flo.body.drive.true_pose))
+                                 self.trace, noise, lambda: tuple(self.flo.body.drive.true_pose),
+                                 nav_config=joh_config)
         self.radio = Radio(radio or RadioParams(0.1, 0.0), np.random.default_rng(seeds[6]))
         self.observers: list[Callable[[PairRun], None]] = []
 
