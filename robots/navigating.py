@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -72,7 +72,7 @@ class NavConfig:
     avoid_back_m: float = 0.12
     avoid_turn_rad: float = math.radians(60.0)
     avoid_clear_m: float = 0.35
-    forward_when_pressed: str = "drive"
+    forward_when_pressed: Literal["drive", "turn", "restart"] = "drive"
     """A Forward instance's avoidance, clearing after a hit with its front still pressed:
     "drive" on, "turn" on the spot, or "restart" (another hit; Avoider). `lab` seeds 1-5
     with "turn": contingency detours and truly reaches D in 4 seeds (1-4; with "drive"
@@ -102,7 +102,6 @@ class NavConfig:
     measured without it (at 1 % encoder noise odometry alone stays within their needs)."""
     arrive_margin: float = 0.08
     """A Forward has arrived when its location's confidence exceeds T by this much."""
-
 
     def __post_init__(self) -> None:
         if self.forward_when_pressed not in ("drive", "turn", "restart"):
