@@ -2,8 +2,9 @@
 
 One `tick()` is steps 2-4 of DESIGN.md's tick: the feature detectors (FDs) turn sensor
 readings into confidences, the network takes a spreading-and-selection step (every
-`spread_every` ticks: spec section 6 lets spreading run slower than the 100 Hz tick), and
-the active competence module's (CM's) behaviour runs for one tick. A behaviour that
+`spread_every` ticks: spec section 6 lets spreading run slower than the 100 Hz tick, and
+`hold_spreading` can pause it), and the active competence module's (CM's) behaviour runs
+for one tick. A behaviour that
 finishes is reported to the network with `finish()`; every change of the active CM and
 every finish goes to the event trace.
 """
@@ -13,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from typing import Any, Generic, Protocol, TypeVar
 
-from abba import Network
+from abba import Network, StepResult
 from abba.trace import EventTrace
 from robots.behaviour import Behaviour, Status
 
@@ -61,6 +62,11 @@ class NetworkController(Generic[Robot]):
         self.listener = listener
         self.paused = False
         """While True, `tick()` does nothing: something outside the network drives."""
+        self.hold_spreading: Callable[[], bool] | None = None
+        """Asked before each due network step; True skips it (no spreading, no selection:
+        the active CM's behaviour runs on). A navigating robot holds while it drives an
+        instance its plan committed to (robots.navigating)."""
+        self.last_step: StepResult | None = None
 
     def tick(self, robot: Robot, t: float) -> None:
         """Sense (FDs), select (network step), act (the active behaviour) for one tick."""
@@ -71,8 +77,10 @@ class NetworkController(Generic[Robot]):
             finished = self.behaviours[self.active].done(robot)
             if finished is not None:
                 self._finish(robot, finished, t)
-        if self.ticks % self.spread_every == 0:   # the FDs' latest values are what it sees
-            result = self.network.step(self.confidences)
+        if self.ticks % self.spread_every == 0 and not (
+                self.hold_spreading is not None and self.hold_spreading()):
+            result = self.network.step(self.confidences)   # the FDs' latest values
+            self.last_step = result
             if self.listener is not None:
                 self.listener.after_step()
             self._switch(robot, result.active, t)

@@ -81,8 +81,10 @@ class NavigatingFlo(NavigationMixin, Flo):
         self.navigator.on_removed.append(self._remove_instance)
         behaviours = {"Forward": ExploreForward(), "Follow": TimedFollow(),
                       "FindWall": FindWall(), "ReverseTurn": ReverseTurn(), "Stop": Stop()}
-        return NetworkController("flo", self.network, NavigatingFlo.detect, behaviours,
-                                 self.trace, self.dt, spread_every, listener=self.navigator)
+        controller = NetworkController("flo", self.network, NavigatingFlo.detect, behaviours,
+                                       self.trace, self.dt, spread_every, listener=self.navigator)
+        controller.hold_spreading = self.hold_spreading
+        return controller
 
     # ---- sensing
     def left_contact(self) -> float:

@@ -101,6 +101,7 @@ class NavigatingJoh(NavigationMixin):
         self.controller = NetworkController("joh", self.network, NavigatingJoh.detect,
                                             {"Forward": ExploreForward()}, trace, dt,
                                             spread_every, listener=self.navigator)
+        self.controller.hold_spreading = self.hold_spreading
         self._ticks = 0
 
     # ---- the tick (Joh's own, without its hand-off network)

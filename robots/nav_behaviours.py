@@ -154,9 +154,11 @@ class ForwardTo(_Instance):
 
 class FollowTo(_Instance):
     """Follow the wall on the left to the location this instance is correlated with.
-    An instance's only preconditions are its location and Navigating, so with no wall on
-    the left at the start it first turns to the heading the learnt Follow run started
-    with (the wall was on the left then) and bears left until the whiskers feel it."""
+    An instance's only preconditions are its location and Navigating, so the robot may be
+    anywhere in its start location: with `NavConfig.follow_from_start` it first drives to
+    where the learnt Follow run began (the same wall, not whichever is nearest). Then,
+    with no wall on the left, it turns to the heading that run started with (the wall
+    was on the left then) and bears left until the whiskers feel it."""
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
@@ -165,18 +167,44 @@ class FollowTo(_Instance):
     def initialise(self, robot: NavigatingFlo) -> None:
         # along the walls up to twice the straight distance, at the wall-following speed
         # (0.2 m/s) with half as long again in hand, plus the time to find the wall
-        self.start_clock(robot, self.aim(robot) * 2.0 / 0.2 * 1.5 + 20.0)
+        timeout = self.aim(robot) * 2.0 / 0.2 * 1.5 + 20.0
+        pose = robot.navigator.start_poses.get(self.name)
+        x, y, theta = robot.body.drive.odometry_pose
+        self.heading = pose[2] if pose is not None else theta
+        self.approach: tuple[float, float] | None = None
+        c = robot.nav_config
+        if c.follow_from_start and pose is not None and \
+                math.hypot(pose[0] - x, pose[1] - y) > c.follow_start_within_m:
+            self.approach = (pose[0], pose[1])
+            self.approach_s = math.hypot(pose[0] - x, pose[1] - y) / c.speed * 2.5 + 4.0
+            self.avoider = Avoider(c.forward_when_pressed)
+            timeout += self.approach_s
+        self.start_clock(robot, timeout)
         self.follow.initialise(robot)
         self.turning: float | None = None
-        self.found = robot.body.wall.estimate.seen
-        pose = robot.navigator.start_poses.get(self.name)
-        self.heading = pose[2] if pose is not None else robot.body.drive.odometry_pose.theta
+        self.found = robot.body.wall.estimate.seen and self.approach is None
         self.aligned = self.found
+
+    def _approaching(self, robot: NavigatingFlo, dt: float) -> bool:
+        """Drive to the learnt run's start point; False once there (or given up on)."""
+        if self.approach is None:
+            return False
+        x, y, _ = robot.body.drive.odometry_pose
+        self.approach_s -= dt
+        if math.hypot(self.approach[0] - x, self.approach[1] - y) <= \
+                robot.nav_config.follow_start_within_m or self.approach_s <= 0.0:
+            self.approach = None
+            robot.body.wall.reset()
+            return False
+        self.avoider.steer(robot, self.approach, robot.nav_config.speed)
+        return True
 
     def update(self, robot: NavigatingFlo, dt: float) -> Status:
         drive = robot.body.drive
         if self.tick_clock(robot, dt):
             return Status.FAILURE
+        if self._approaching(robot, dt):
+            return Status.RUNNING
         theta = drive.odometry_pose.theta
         if self.turning is None and robot.front_deflection() > robot.nav_config.front_hit_on:
             self.turning = theta                # inner corner or obstacle: turn right

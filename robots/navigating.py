@@ -34,20 +34,26 @@ class NavConfig:
     plan_settle_s: float = 2.0
     """Navigating turns true at the latest this long after a goal is set (Planning is
     true at once, and the robot waits)."""
-    settle_on_pull: bool = False
+    settle_on_pull: bool = True
     """Navigating turns true as soon as the goal's pull arrives: the first step in which
     an instance leaving the current location gets rule 5 (predecessor) input. Backward
     spreading moves one instance a step, so the first instances it reaches are on the
-    chains with the fewest links. Off by default. `lab` seeds 1-5 with it and Flo's
-    theta at 15: planning reached 96 goals of 100, 77 by a route near-shortest by links
-    (19, 16, 16, 10, 16), against 71 of 95 with the fixed settle and theta 45; shortcut
-    23 of 23 (20 of 23); rendezvous 4 of 5 seeds (seed 4 now within 0.12 m, seed 5 Flo
-    0.70 m off); contingency worse: a detour after failures in 1 of 4 seeds with a
-    candidate (3 of 4), and seed 5 did not reach D in 400 s. With theta 45 and the pull,
-    the first selection waits for the threshold to decay (69 of 89 near-shortest)."""
+    chains with the fewest links; the longer spreading runs on, the more the sums over
+    the map's cycles decide instead (see `commit_to_instance`)."""
     settle_min_s: float = 0.15
     """Navigating stays false at least this long (three network steps at 20 Hz), so the
     step that shows the pull has begun from zero activations."""
+    commit_to_instance: bool = True
+    """Once a plan has selected an instance, spreading holds until that instance stops
+    running (it arrives, fails, or a location passed on the way plans afresh): the
+    choice made when the goal's pull first arrived is kept, not overturned a few steps
+    later by what the map's cycles reinforce (spec section 6 lets spreading run at a
+    rate of its own). With `settle_on_pull`, `lab` seeds 1-5 (10 for planning):
+    instance choices off every shortest route fell from 74 to 14 of about 600 (seeds
+    1-4, choices at the goal itself left out); planning 157 of 183 routes near-shortest
+    by links, against 155 of 186 with neither; contingency truly past the box in 5 of 5
+    seeds, against 3; shortcut 21 of 23, against 19. While it holds, the network's step
+    count stands still, and refractory periods, counted in steps, with it."""
     replan_on_arrival: bool = True
     """Each arrival on the way plans afresh, as a new goal does: activations back to zero
     (Network.reset_activations) and Navigating false for `plan_settle_s` while the robot
@@ -80,6 +86,15 @@ class NavConfig:
     87 goals of 100 (94 with "drive"), 64 of 85 routes near-shortest by links; with
     "restart" contingency is the same and planning reaches 81 goals of 100. Flo slides
     along walls and furniture to the next location more often than it is truly stuck."""
+    follow_from_start: bool = True
+    """A Follow instance first drives to where its learnt run began (FollowTo), so that
+    it follows the same wall. Turning to the run's heading wherever the robot stands in
+    the start location often finds another wall: on 100 `lab` planning trips (seeds
+    1-5), Follow instances succeeded 13 times and failed 2 with it, 8 and 13 without.
+    Routes near-shortest by links, seeds 1-10: 155 of 186 with it, 156 of 188 without;
+    contingency, shortcut and rendezvous unchanged."""
+    follow_start_within_m: float = 0.15
+    """Close enough to that start point to turn to its heading and find the wall."""
     front_hit_on: float = 0.2
     """A front contact (whisker deflection, or 1 for a pressed bump) above this is a hit."""
     stall_s: float = 3.0
@@ -124,6 +139,11 @@ class NavState:
     """Arrivals per location on the current trip."""
     passed: str | None = None
     """The location the last check for passing saw (NavConfig.replan_on_passing)."""
+    committed: str | None = None
+    """The instance the current plan selected, driven with spreading held
+    (NavConfig.commit_to_instance)."""
+    plan_step: int = -1
+    """The network step count when the current plan began (activations back to zero)."""
 
 
 class NavigationMixin:
@@ -155,7 +175,7 @@ class NavigationMixin:
         state, c = self.nav_state, self.nav_config
         if self.t >= state.replan_at:
             # the exploring's activations would otherwise choose the first instance
-            self.navigator.network.reset_activations()
+            self._replan()
             state.replan_at = math.inf
         if self.navigator.goal is None or self.stuck():
             return 0.0
@@ -176,9 +196,33 @@ class NavigationMixin:
         instance = nav.registry.instances.get(self.controller.active or "")
         if instance is None or here in (instance.start, nav.registry.target(instance.name)[0]):
             return
-        nav.network.reset_activations()
+        self._replan()
         self.trace.record(self.t, self.name, "replan_passing", location=here,
                           cm=instance.name)
+
+    def _replan(self) -> None:
+        """A fresh plan from here: activations back to zero, no instance committed to."""
+        net = self.navigator.network
+        net.reset_activations()
+        self.nav_state.committed = None
+        self.nav_state.plan_step = net.steps
+
+    def hold_spreading(self) -> bool:
+        """The controller's question before a network step (NavConfig.commit_to_instance):
+        hold while the instance the current plan selected is running."""
+        nav, state, active = self.navigator, self.nav_state, self.controller.active
+        if not self.nav_config.commit_to_instance or nav.goal is None or not state.settled \
+                or active is None or active not in nav.registry.instances:
+            state.committed = None
+            return False
+        if state.committed is None:
+            last = self.controller.last_step
+            if last is not None and last.selected and last.active == active \
+                    and last.step > state.plan_step:
+                state.committed = active         # this plan's own choice, not a leftover
+        elif state.committed != active:
+            state.committed = None
+        return state.committed is not None
 
     def goal_pull_arrived(self) -> bool:
         """Did an instance leaving the current location get predecessor input (spreading
@@ -210,15 +254,17 @@ class NavigationMixin:
             state.goal_set_t = state.explore_until_t     # then settle and plan afresh
             state.replan_at = state.explore_until_t
             state.settled = False
-            nav.network.reset_activations()
+            self._replan()
             self.trace.record(self.t, self.name, "stuck", location=nav.current)
         elif c.replan_on_arrival:
-            nav.network.reset_activations()
+            self._replan()
             state.goal_set_t, state.settled = self.t, False
 
     # ---- goals
     def go_to(self, location: str) -> None:
         self.navigator.set_goal(location)
+        self.nav_state.committed = None
+        self.nav_state.plan_step = self.navigator.network.steps
         self.nav_state.goal_set_t = self.t
         self.nav_state.settled = False
         self.nav_state.replan_at = math.inf
@@ -228,6 +274,7 @@ class NavigationMixin:
 
     def stop_navigating(self) -> None:
         self.navigator.clear_goal()
+        self.nav_state.committed = None
         self.nav_state.goal_set_t = math.inf
         self.nav_state.settled = False
         self.nav_state.replan_at = math.inf

@@ -68,12 +68,15 @@ def test_a_neighbouring_goal_is_reached(explored):
 
 
 def test_a_new_goal_holds_flo_still_while_it_spreads(explored):
-    """Planning is true at once, Navigating only after `plan_settle_s`: in between, no
-    CM runs (the exploring CMs need `not Planning`, the instances need Navigating)."""
+    """Without settle_on_pull: Planning is true at once, Navigating only after
+    `plan_settle_s`: in between, no CM runs (the exploring CMs need `not Planning`, the
+    instances need Navigating)."""
     run = explored
     flo, nav = run.flo, run.flo.navigator
     here = nav.current
     goal = next(n for n in nav.locations.names if n != here)
+    saved, flo.nav_config = flo.nav_config, dataclasses.replace(flo.nav_config,
+                                                                settle_on_pull=False)
     flo.go_to(goal)
     try:
         run.run(0.5 * flo.nav_config.plan_settle_s)
@@ -85,7 +88,49 @@ def test_a_new_goal_holds_flo_still_while_it_spreads(explored):
         assert flo.controller.active is not None and "@" in flo.controller.active
     finally:
         flo.stop_navigating()
+        flo.nav_config = saved
     assert flo.planning() == 0.0
+
+
+def _far_goal(run: NavRun) -> str:
+    hops = nx.single_source_shortest_path_length(run.learnt_graph(), run.flo.navigator.current)
+    return max(hops.items(), key=lambda item: (item[1], item[0]))[0]
+
+
+@pytest.mark.parametrize("commit", [True, False])
+def test_with_commit_spreading_holds_while_the_chosen_instance_runs(commit):
+    """NavConfig.commit_to_instance: from the step that selects an instance for the
+    current plan, no network step runs while that instance does; a fresh plan (here an
+    arrival on the way) releases the hold. Without it, spreading runs at 20 Hz. A run of
+    its own: this test drives Flo about."""
+    run = NavRun("small", 2, people=False)
+    run.explore(120.0)
+    flo, net = run.flo, run.flo.network
+    saved, flo.nav_config = flo.nav_config, dataclasses.replace(
+        flo.nav_config, commit_to_instance=commit)
+    first = net.steps
+    flo.go_to(_far_goal(run))
+    try:
+        for _ in range(500):                       # at most 5 s to this plan's choice
+            run.step()
+            last = flo.controller.last_step
+            if last.step > first and last.selected and "@" in (last.active or ""):
+                break
+        chosen, steps = flo.controller.active, net.steps
+        assert chosen is not None and "@" in chosen and chosen == last.active
+        for _ in range(50):                        # 0.5 s: 10 network steps are due
+            run.step()
+        assert flo.controller.active == chosen     # too soon to arrive one link on
+        assert net.steps == (steps if commit else steps + 10)
+        assert flo.nav_state.committed == (chosen if commit else None)
+        flo.arrived_on_the_way()                   # plans afresh: the hold is released
+        assert flo.nav_state.committed is None
+        for _ in range(10):
+            run.step()
+        assert net.steps == (steps + 2 if commit else steps + 12)
+    finally:
+        flo.stop_navigating()
+        flo.nav_config = saved
 
 
 def test_with_settle_on_pull_navigating_waits_for_the_goals_pull(explored):
@@ -97,8 +142,8 @@ def test_with_settle_on_pull_navigating_waits_for_the_goals_pull(explored):
     hops = nx.single_source_shortest_path_length(run.learnt_graph(), nav.current)
     goal, links = max(hops.items(), key=lambda item: (item[1], item[0]))
     assert links >= 4                              # beyond settle_min_s (3 steps)
-    saved, flo.nav_config = flo.nav_config, dataclasses.replace(flo.nav_config,
-                                                                settle_on_pull=True)
+    assert flo.nav_config.settle_on_pull           # the default
+    saved = flo.nav_config
     first, before = net.steps, flo.controller.active
     flo.go_to(goal)
     try:
