@@ -85,6 +85,8 @@ class Navigator:
         self.current_confidence = 0.0
         self.current_node = -1
         self.confidences: dict[str, float] = {}
+        self._network_nonzero: set[str] = set()
+        """Locations given a non-zero confidence since the network's last step (or in it)."""
         self.goal: str | None = None
         self.learning = True
         self._starts: dict[str, tuple[str | None, tuple[float, float, float] | None]] = {}
@@ -123,13 +125,15 @@ class Navigator:
             self.current_node = node
             loc = int(np.argmax(conf))
             self.current, self.current_confidence = self.locations.name(loc), float(conf[loc])
-            # only the two non-zero entries change from tick to tick
-            for name, c in self.confidences.items():
-                if c:
-                    out[name] = 0.0
+            # only a few entries are non-zero: send those, and a zero for every location
+            # the network may still hold as non-zero (the network does not step every
+            # tick, and a step only sets what it is given)
             nonzero = np.nonzero(conf)[0]
             self.confidences = {self.locations.name(i): float(conf[i]) for i in nonzero}
+            for name in self._network_nonzero:
+                out[name] = 0.0
             out.update(self.confidences)
+            self._network_nonzero.update(self.confidences)
         return out
 
     def replay(self) -> None:
@@ -229,6 +233,7 @@ class Navigator:
 
     def after_step(self) -> None:
         """After a network step (which took the deactivation samples): prune instances."""
+        self._network_nonzero = set(self.confidences)   # what that step was given
         if not self._to_prune:
             return
         pending, self._to_prune = self._to_prune, []

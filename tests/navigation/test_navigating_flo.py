@@ -233,3 +233,24 @@ def test_with_replan_on_passing_a_location_passed_on_the_way_plans_afresh(explor
         flo.controller.active = saved_active
         flo.nav_config = saved_config
         flo.stop_navigating()
+
+
+def test_the_network_holds_no_stale_location_confidence():
+    """The network steps every fifth tick and sets only the confidences it is given, so
+    the navigator sends a zero for every location the network may still hold as non-zero:
+    after each step its location confidences are exactly the navigator's."""
+    run = NavRun("small", 3, people=False)
+    run.explore(60.0)
+    nav, net = run.flo.navigator, run.flo.network
+    checked = changes = 0
+    last_step, last_current = net.steps, nav.current
+    for _ in range(6000):                          # 60 s more of exploring
+        run.step()
+        changes += nav.current != last_current
+        last_current = nav.current
+        if net.steps != last_step:
+            last_step = net.steps
+            held = {name: net.confidence(name) for name in nav.locations.names}
+            assert {n: c for n, c in held.items() if c} == pytest.approx(nav.confidences)
+            checked += 1
+    assert checked == 1200 and changes >= 3
