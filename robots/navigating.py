@@ -69,6 +69,11 @@ class NavConfig:
     threshold. Otherwise the activations built up before decide whether an instance of
     the location passed takes over. `lab` planning, seeds 1-10: 156 of 188 routes
     near-shortest by links with it, 149 of 191 without (seeds 1-5: 78/94 and 71/95)."""
+    replan_passing_follow: bool = False
+    """Whether `replan_on_passing` applies to a running Follow instance too. A Follow
+    passes locations by nature, and with `follow_from_start` its drive to the learnt
+    start point may cross into a neighbouring location, where a plan afresh turns it
+    back (`lab` planning seed 5: L14 -> L34 -> L14 twice over)."""
     max_visits: int = 3
     """On one trip, arriving at the same location more often than this means the map
     offers no way on from where the robot shuttles (the links out were removed after
@@ -196,6 +201,8 @@ class NavigationMixin:
         instance = nav.registry.instances.get(self.controller.active or "")
         if instance is None or here in (instance.start, nav.registry.target(instance.name)[0]):
             return
+        if instance.cm_type == "Follow" and not self.nav_config.replan_passing_follow:
+            return      # a topological link: the locations it passes are part of it
         self._replan()
         self.trace.record(self.t, self.name, "replan_passing", location=here,
                           cm=instance.name)
