@@ -9,8 +9,10 @@
 # (`Forward@A>B`, `Follow@A>C`, added at run time by navigation.Navigator) whose
 # preconditions are its start location and `Navigating`. With a goal on a location FD,
 # Planning turns true at once (while some instance leads on from where Flo is) and the
-# exploring CMs and reflexes stand down; Navigating turns true once the goal has had
-# `plan_settle_s` to spread, and spreading activation over the instances is the plan.
+# exploring CMs and reflexes stand down; Navigating turns true once the goal's pull has
+# spread back to an instance leaving here (NavConfig.settle_on_pull; at the latest after
+# `plan_settle_s`), and spreading activation over the instances is the plan. The
+# instance it selects runs with spreading held until it stops (commit_to_instance).
 # In a place no instance leaves, Planning is false and Flo explores its way out.
 #
 # gamma/phi = 14 (flo.yaml: 3.5): goal-oriented. With phi = 20, gamma = 70 the

@@ -120,8 +120,15 @@ class NavConfig:
     2 % encoder noise: largest error 0.16-0.26 m with them, 0.26-0.70 m without. Off by
     default because the planning, contingency, shortcut and rendezvous figures were
     measured without it (at 1 % encoder noise odometry alone stays within their needs)."""
-    arrive_margin: float = 0.08
-    """A Forward has arrived when its location's confidence exceeds T by this much."""
+    arrive_margin: float = 0.2
+    """An instance has arrived when its location's confidence exceeds T by this much:
+    well inside the location, so that the plan made there starts from it. Just across the
+    border, the winner often changed back while the robot stood to plan (the active CM
+    is part of the SOM state), and the plan from the neighbour led back. `lab` planning,
+    seeds 1-10: routes near-shortest by links 167 of 200 with 0.08, 172 of 194 with
+    0.12, 181 of 198 with 0.15, 184 of 195 with 0.2, 176 of 189 with 0.25 (reached 200,
+    194, 198, 195, 189); contingency truly past the box, seeds 1-5: 5, 4, 4, 5 (0.08,
+    0.12, 0.15, 0.2)."""
 
     def __post_init__(self) -> None:
         if self.forward_when_pressed not in ("drive", "turn", "restart"):
