@@ -45,15 +45,13 @@ class NavConfig:
     step that shows the pull has begun from zero activations."""
     commit_to_instance: bool = True
     """Once a plan has selected an instance, spreading holds until that instance stops
-    running (it arrives, fails, or a location passed on the way plans afresh): the
+    running (it arrives or fails, or a location passed on the way plans afresh): the
     choice made when the goal's pull first arrived is kept, not overturned a few steps
     later by what the map's cycles reinforce (spec section 6 lets spreading run at a
-    rate of its own). With `settle_on_pull`, `lab` seeds 1-5 (10 for planning):
-    instance choices off every shortest route fell from 74 to 14 of about 600 (seeds
-    1-4, choices at the goal itself left out); planning 157 of 183 routes near-shortest
-    by links, against 155 of 186 with neither; contingency truly past the box in 5 of 5
-    seeds, against 3; shortcut 21 of 23, against 19. While it holds, the network's step
-    count stands still, and refractory periods, counted in steps, with it."""
+    rate of its own). `lab` seeds 1-5, with / without this and `settle_on_pull`: 75 of 95
+    / 73 of 98 planning routes near-shortest by links, contingency truly past the box in
+    5 / 3 seeds (README, Navigation). While it holds, the network's step count stands
+    still, and refractory periods, counted in steps, with it."""
     replan_on_arrival: bool = True
     """Each arrival on the way plans afresh, as a new goal does: activations back to zero
     (Network.reset_activations) and Navigating false for `plan_settle_s` while the robot

@@ -1,5 +1,5 @@
 """The navigation claims that hold, as slow tests (`pytest -m slow tests/navigation`):
-one seed each of `abba experiment shortcut`, `rendezvous` and `contingency`."""
+one seed each of `abba experiment planning`, `shortcut`, `rendezvous` and `contingency`."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ pytestmark = pytest.mark.slow
 def test_shortcut_follow_link_is_preferred_to_the_forward_chain():
     figures = navigation.shortcut(1, None)
     assert figures["trials"] == 5
-    assert figures["took_shortcut"] >= 4          # measured: 4 of 5 (seed 1)
+    assert figures["took_shortcut"] >= 4          # measured: 5 of 5 (seed 1)
     assert all(t["forward_hops"] >= 2 for t in figures["detail"])
 
 
@@ -25,9 +25,16 @@ def test_rendezvous_both_robots_end_within_half_a_metre_of_the_label():
 
 
 def test_contingency_detours_after_failures_and_truly_passes_the_box():
-    figures = navigation.contingency(1, None)
+    figures = navigation.contingency(3, None)
     assert figures["reached"] and figures["took_detour"]
-    assert figures["failures_before_detour"] == 2     # measured (seed 1)
+    assert figures["failures_before_detour"] == 2     # measured (seed 3)
     assert figures["direct_removed"]                  # two failures took its correlation
-    assert figures["true_past_block_m"] > 0.2         # on D's side of the box
+    assert figures["true_past_block_m"] > 0.2         # on D's side of the box (1.4 m)
     assert len(figures["detour"]) >= 3
+
+
+def test_planning_reaches_its_goals_by_routes_near_the_shortest():
+    figures = navigation.planning(1, None)
+    assert figures["goals"] == 20
+    assert figures["reached"] >= 19                   # measured: 20 (seed 1)
+    assert figures["near_shortest"] >= 0.9 * figures["routes_compared"]   # measured: 19 of 20
