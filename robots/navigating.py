@@ -81,23 +81,15 @@ class NavConfig:
     avoid_back_m: float = 0.12
     avoid_turn_rad: float = math.radians(60.0)
     avoid_clear_m: float = 0.35
-    forward_when_pressed: Literal["drive", "turn", "restart"] = "drive"
+    forward_when_pressed: Literal["drive", "turn", "restart"] = "turn"
     """A Forward instance's avoidance, clearing after a hit with its front still pressed:
-    "drive" on, "turn" on the spot, or "restart" (another hit; Avoider). `lab` seeds 1-5
-    with "turn": contingency detours and truly reaches D in 4 seeds (1-4; with "drive"
-    seed 4 scraped along the box until its odometry read D), but planning reaches only
-    87 goals of 100 (94 with "drive"), 64 of 85 routes near-shortest by links; with
-    "restart" contingency is the same and planning reaches 81 goals of 100. Flo slides
-    along walls and furniture to the next location more often than it is truly stuck."""
-    follow_from_start: bool = True
-    """A Follow instance first drives to where its learnt run began (FollowTo), so that
-    it follows the same wall. Turning to the run's heading wherever the robot stands in
-    the start location often finds another wall: on 100 `lab` planning trips (seeds
-    1-5), Follow instances succeeded 13 times and failed 2 with it, 8 and 13 without.
-    Routes near-shortest by links, seeds 1-10: 155 of 186 with it, 156 of 188 without;
-    contingency, shortcut and rendezvous unchanged."""
-    follow_start_within_m: float = 0.15
-    """Close enough to that start point to turn to its heading and find the wall."""
+    "drive" on, "turn" on the spot, or "restart" (another hit; Avoider). Driving on into
+    the obstacle slides along it, and odometry counts the slide as travel: Flo "arrived"
+    behind a box it only scraped along. `lab` seeds 1-10 with "turn" / "drive" /
+    "restart": contingency truly past the box in 9 / 7 / 9 seeds; planning reached 198 /
+    195 / 184 goals of 200, with 185 / 184 / 167 routes near-shortest by links; shortcut
+    and rendezvous (seeds 1-5) the same with "turn" as with "drive". (Measured before
+    commit_to_instance and the stale-FD fix, "turn" cost planning 7 goals of 100.)"""
     front_hit_on: float = 0.2
     """A front contact (whisker deflection, or 1 for a pressed bump) above this is a hit."""
     stall_s: float = 3.0
