@@ -90,6 +90,15 @@ class NavConfig:
     195 / 184 goals of 200, with 185 / 184 / 167 routes near-shortest by links; shortcut
     and rendezvous (seeds 1-5) the same with "turn" as with "drive". (Measured before
     commit_to_instance and the stale-FD fix, "turn" cost planning 7 goals of 100.)"""
+    follow_from_start: bool = True
+    """A Follow instance first drives to where its learnt run began (FollowTo), so that
+    it follows the same wall. Turning to the run's heading wherever the robot stands in
+    the start location often finds another wall: on 100 `lab` planning trips (seeds
+    1-5), Follow instances succeeded 13 times and failed 2 with it, 8 and 13 without.
+    Routes near-shortest by links, seeds 1-10: 155 of 186 with it, 156 of 188 without;
+    contingency, shortcut and rendezvous unchanged."""
+    follow_start_within_m: float = 0.15
+    """Close enough to that start point to turn to its heading and find the wall."""
     front_hit_on: float = 0.2
     """A front contact (whisker deflection, or 1 for a pressed bump) above this is a hit."""
     stall_s: float = 3.0
