@@ -95,8 +95,9 @@ class NavConfig:
     it follows the same wall. Turning to the run's heading wherever the robot stands in
     the start location often finds another wall: on 100 `lab` planning trips (seeds
     1-5), Follow instances succeeded 13 times and failed 2 with it, 8 and 13 without.
-    Routes near-shortest by links, seeds 1-10: 155 of 186 with it, 156 of 188 without;
-    contingency, shortcut and rendezvous unchanged."""
+    Before the stale-FD fix and commit_to_instance, routes near-shortest by links, seeds
+    1-10: 155 of 186 with it, 156 of 188 without; contingency, shortcut and rendezvous
+    unchanged."""
     follow_start_within_m: float = 0.15
     """Close enough to that start point to turn to its heading and find the wall."""
     front_hit_on: float = 0.2
