@@ -37,4 +37,4 @@ def test_planning_reaches_its_goals_by_routes_near_the_shortest():
     figures = navigation.planning(1, None)
     assert figures["goals"] == 20
     assert figures["reached"] >= 19                   # measured: 20 (seed 1)
-    assert figures["near_shortest"] >= 0.9 * figures["routes_compared"]   # measured: 19 of 20
+    assert figures["near_shortest"] >= 0.9 * figures["routes_compared"]   # measured: 20 of 20
