@@ -4,9 +4,8 @@ One `tick()` is steps 2-4 of DESIGN.md's tick: the feature detectors (FDs) turn 
 readings into confidences, the network takes a spreading-and-selection step (every
 `spread_every` ticks: spec section 6 lets spreading run slower than the 100 Hz tick, and
 `hold_spreading` can pause it), and the active competence module's (CM's) behaviour runs
-for one tick. A behaviour that
-finishes is reported to the network with `finish()`; every change of the active CM and
-every finish goes to the event trace.
+for one tick. A behaviour that finishes is reported to the network with `finish()`;
+every change of the active CM and every finish goes to the event trace.
 """
 
 from __future__ import annotations

@@ -173,10 +173,10 @@ class FollowTo(_Instance):
         self.heading = pose[2] if pose is not None else theta
         self.approach: tuple[float, float] | None = None
         c = robot.nav_config
-        if c.follow_from_start and pose is not None and \
-                math.hypot(pose[0] - x, pose[1] - y) > c.follow_start_within_m:
+        away = math.hypot(pose[0] - x, pose[1] - y) if pose is not None else 0.0
+        if c.follow_from_start and pose is not None and away > c.follow_start_within_m:
             self.approach = (pose[0], pose[1])
-            self.approach_s = math.hypot(pose[0] - x, pose[1] - y) / c.speed * 2.5 + 4.0
+            self.approach_s = away / c.speed * 2.5 + 4.0
             self.avoider = Avoider(c.forward_when_pressed)
             timeout += self.approach_s
         self.start_clock(robot, timeout)
