@@ -7,22 +7,30 @@ coordinates of the location FD's associated SOM node to a position between the c
 odometry reading and the SOM coordinates. The actual position depends on the confidence
 of the location FD's condition and the current error bounds on the odometry readings."
 
-Here the error bounds are standard deviations, fused as variances. Odometry's grow with
-each encoder increment as the drive's noise model says: each wheel's travel is off by
-`encoder_std` of itself, independently per tick, so the heading's variance grows by
-`encoder_std^2 (left^2 + right^2) / wheel_base^2` (a random walk), plus
-`heading_var_per_m` per metre for what the encoders cannot see (a bump that turns the
-robot). A heading error turns every later metre, so the position bound grows by the
-heading bound times the distance (errors that add up, not a random walk). A node
-inherits the bounds odometry had when it was created. A correction is made only against
-a node learnt with a clearly tighter bound than odometry has now (`min_ratio`): a node
-just made from the current drift would only confirm it.
+Here the error bounds are odometry's covariance (x, y, heading), propagated with each
+encoder increment by the linearised motion model (an EKF's prediction, as in Thrun,
+Burgard and Fox, *Probabilistic Robotics*, section 5.4): each wheel's travel is off by
+`encoder_std` of itself, independently per tick, so one increment adds the noise of its
+travel and turn, `encoder_std^2 (left^2 + right^2) / 4` and
+`encoder_std^2 (left^2 + right^2) / wheel_base^2`, plus `heading_var_per_m` per metre to
+the heading for what the encoders cannot see (a bump that turns the robot); and the
+heading's uncertainty turns every later metre, which the cross-covariance of heading and
+position carries. (Until session 7 the position bound added the heading bound times the
+distance and each tick's wheel noise as standard deviations, not variances: over a
+30-minute run it stood at 1-3 m while odometry was 0.05-0.3 m off, so every correction
+took the landmark's position whole.) A node inherits the position variance odometry had
+when it was created. A correction is made only against a node learnt with a clearly
+tighter bound than odometry has now (`min_ratio`): a node just made from the current
+drift would only confirm it.
 
 At a landmark (the rising edge of a landmark FD) the two positions are fused as two
-estimates of one point: odometry moves by
-`w = C * var_odo / (var_odo + var_node)` of the gap, the node by
-`C * var_node / (var_odo + var_node)` of it (C: the location FD's confidence), and both
-variances shrink accordingly.
+estimates of one point, a Kalman update with the node's position as the measurement:
+odometry moves by `C K` of the gap, `K = P (P + var_node I)^-1` (P: odometry's position
+covariance, C: the location FD's confidence), the node by `C var_node (P + var_node
+I)^-1` of it, and both variances shrink accordingly (odometry's in Joseph form, which
+stays right for the gain scaled by C). Every correction (heading, wall line, seen point)
+is such an update of the whole pose: a heading fix also moves the position, as far as
+the cross-covariance says the heading error has carried it.
 
 Position-only correction lets heading error grow, and heading error is what makes
 position error grow, so heading is corrected too, along straight walls: a node learnt
@@ -66,6 +74,12 @@ from navigation.navigator import Navigator
 from navigation.seen_points import SeenPointMap
 from navigation.state import SENSING, X, Y, heading_of
 from navigation.wall_lines import WallLine, WallLineMap
+
+_I2 = np.eye(2)
+_H_XY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+"""A measurement of odometry's position."""
+_H_THETA = np.array([[0.0, 0.0, 1.0]])
+"""A measurement of odometry's heading."""
 
 
 def _wrap(a: float) -> float:
@@ -116,8 +130,9 @@ class LandmarkCorrector:
         self._alpha = SENSING + sensing.index(wall_alpha) if wall_alpha in sensing else None
         self.heading_every_m = heading_every_m
         self.max_heading_error = max_heading_error_rad
-        self.sd_axes = [0.01, 0.01]
-        """Position bounds (m) along and across the frame's direction (x, y before it)."""
+        self._cov = [1e-4, 0.0, 0.0, 1e-4, 0.0, math.radians(0.5) ** 2]
+        """Odometry's covariance, its upper triangle row by row: xx, xy, x-heading, yy,
+        y-heading, heading-heading (m, rad), in plain floats (it grows every tick)."""
         self.lines = WallLineMap(gate_m=line_gate_m) if wall_lines else None
         self.points = SeenPointMap(gate_m=point_gate_m)
         self.sighting_every_s = sighting_every_s
@@ -127,24 +142,64 @@ class LandmarkCorrector:
         self._odometer_m = 0.0
         self._run: tuple[float, float] | None = None
         """The straight run under way: its start (odometer, m) and direction (rad)."""
-        self.sd_theta = math.radians(0.5)
         self.node_var_xy = np.zeros(0)
         self.node_var_theta = np.zeros(0)
         self._was_true = dict.fromkeys(landmarks, False)
         self._since_heading_m = 0.0
         self.corrections: list[Correction] = []
 
-    def advance(self, ds: float, dtheta: float) -> None:
-        """Grow the error bounds by one odometry increment (ds m, dtheta rad)."""
+    def advance(self, ds: float, dtheta: float, heading: float = 0.0) -> None:
+        """Propagate the covariance through one odometry increment (ds m, dtheta rad),
+        `heading` being odometry's heading after it: P = F P F' + G Q G' with
+        F = d(pose')/d(pose) and G = d(pose')/d(ds, dtheta), the travel along the heading
+        the increment started from (as the drive integrates it)."""
         half = 0.5 * self.wheel_base * dtheta
-        wheels = (ds - half) ** 2 + (ds + half) ** 2
-        var_theta = self.sd_theta ** 2 + self.encoder_std ** 2 * wheels / self.wheel_base ** 2 \
+        left, right = ds - half, ds + half
+        e2 = self.encoder_std ** 2
+        q_ss = 0.25 * e2 * (left * left + right * right)
+        q_st = 0.5 * e2 * (right * right - left * left) / self.wheel_base
+        q_tt = e2 * (left * left + right * right) / self.wheel_base ** 2 \
             + self.heading_var_per_m * abs(ds)
-        self.sd_theta = math.sqrt(var_theta)
-        grow = self.sd_theta * abs(ds) + self.encoder_std * math.sqrt(0.5 * wheels)
-        self.sd_axes = [self.sd_axes[0] + grow, self.sd_axes[1] + grow]
+        start = heading - dtheta
+        c, s = math.cos(start), math.sin(start)
+        a, b = -ds * s, ds * c                      # d(x', y') / d(heading)
+        xx, xy, xt, yy, yt, tt = self._cov
+        self._cov = [xx + 2.0 * a * xt + a * a * tt + c * c * q_ss,
+                     xy + a * yt + b * xt + a * b * tt + c * s * q_ss,
+                     xt + a * tt + c * q_st,
+                     yy + 2.0 * b * yt + b * b * tt + s * s * q_ss,
+                     yt + b * tt + s * q_st,
+                     tt + q_tt]
         self._since_heading_m += abs(ds)
         self._odometer_m += abs(ds)
+
+    @property
+    def cov(self) -> np.ndarray:
+        """Odometry's covariance (3, 3) over x, y and heading."""
+        xx, xy, xt, yy, yt, tt = self._cov
+        return np.array([[xx, xy, xt], [xy, yy, yt], [xt, yt, tt]])
+
+    @cov.setter
+    def cov(self, value: np.ndarray) -> None:
+        m = np.asarray(value, dtype=float)
+        self._cov = [float(v) for v in (m[0, 0], m[0, 1], m[0, 2], m[1, 1], m[1, 2], m[2, 2])]
+
+    @property
+    def sd_axes(self) -> list[float]:
+        """Position bounds (m) along and across the frame's direction (x, y before it)."""
+        (ux, uy), (vx, vy) = self._axes()
+        xx, xy, _, yy, _, _ = self._cov
+        return [math.sqrt(max(ux * ux * xx + 2 * ux * uy * xy + uy * uy * yy, 0.0)),
+                math.sqrt(max(vx * vx * xx + 2 * vx * vy * xy + vy * vy * yy, 0.0))]
+
+    @sd_axes.setter
+    def sd_axes(self, value: list[float]) -> None:
+        """Set the position bounds along and across the frame, uncorrelated with each
+        other and with the heading."""
+        (ux, uy), (vx, vy) = self._axes()
+        a, b = value[0] ** 2, value[1] ** 2
+        self._cov[:5] = [a * ux * ux + b * vx * vx, a * ux * uy + b * vx * vy, 0.0,
+                         a * uy * uy + b * vy * vy, 0.0]
 
     @property
     def sd_xy(self) -> float:
@@ -160,8 +215,31 @@ class LandmarkCorrector:
         return self.sd_xy ** 2
 
     @property
+    def sd_theta(self) -> float:
+        """The heading's bound (rad)."""
+        return math.sqrt(self._cov[5])
+
+    @sd_theta.setter
+    def sd_theta(self, value: float) -> None:
+        """Set the heading's bound, uncorrelated with the position."""
+        self._cov[2], self._cov[4], self._cov[5] = 0.0, 0.0, value * value
+
+    @property
     def var_theta(self) -> float:
-        return self.sd_theta ** 2
+        return self._cov[5]
+
+    def _correct(self, h: np.ndarray, residual: np.ndarray, r: np.ndarray,
+                 scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+        """A Kalman update of the pose by measurements `h` (m, 3) pose = z with
+        `residual` z - h pose (m,) of noise covariance `r` (m, m), the gain scaled by
+        `scale` (a location FD's confidence): the pose's change (3,), and the innovation
+        covariance S = h P h' + r (m, m). The covariance is updated in Joseph form."""
+        p = self.cov
+        s = h @ p @ h.T + r
+        gain = scale * (p @ h.T @ np.linalg.inv(s))
+        i_kh = np.eye(3) - gain @ h
+        self.cov = i_kh @ p @ i_kh.T + gain @ r @ gain.T
+        return gain @ residual, s
 
     def update(self, pose: tuple[float, float, float], confidences: dict[str, float],
                wall_seen: bool, wall_alpha: float, wall_d: float | None = None,
@@ -178,34 +256,44 @@ class LandmarkCorrector:
             self._was_true[m] = confidences.get(m, 0.0) > truth
         if nav.current is None or nav.current_confidence <= truth or nav.current_node < 0:
             return None
-        x, y, theta = pose
+        corrected = [*pose]
         changed = False
+
+        def apply(step: np.ndarray | None) -> None:
+            nonlocal changed
+            if step is None:
+                return
+            for i in range(3):
+                corrected[i] += float(step[i])
+            if self._run is not None:             # the run's direction turns with it
+                self._run = (self._run[0], self._run[1] + float(step[2]))
+            changed = True
+
         for landmark in risen:
             if self._shares_cm(landmark, nav.current):
-                x, y = self._fuse_position(landmark, x, y)
-                changed = True
+                apply(self._fuse_position(landmark, corrected[0], corrected[1]))
+        x, y, theta = corrected
         straight = self._straight_run(wall_seen, theta + wall_alpha, wall_alpha)
         if straight and self._since_heading_m >= self.heading_every_m:
-            new_theta = self._fuse_manhattan(theta, wall_alpha) if self.manhattan else None
-            along_frame = new_theta is not None
-            if new_theta is None:
-                new_theta = self._fuse_heading(theta, wall_alpha)
-            if new_theta is not None:
-                if self._run is not None:
-                    self._run = (self._run[0], self._run[1] + new_theta - theta)
-                theta, changed = new_theta, True
+            step = self._fuse_manhattan(theta, wall_alpha) if self.manhattan else None
+            along_frame = step is not None
+            apply(step if along_frame else self._fuse_heading(theta, wall_alpha))
             if along_frame and wall_d is not None and self.lines is not None:
-                moved = self._fuse_wall_line(x, y, theta + wall_alpha, wall_d, wall_d_std)
-                if moved is not None:
-                    x, y = moved
-        return (x, y, theta) if changed else None
+                x, y, theta = corrected
+                apply(self._fuse_wall_line(x, y, theta + wall_alpha, wall_d, wall_d_std))
+        return (corrected[0], corrected[1], corrected[2]) if changed else None
 
     def sighting(self, landmark: str, t: float, viewpoint: tuple[float, float, float],
-                 local: tuple[float, float], sd_m: float) -> tuple[float, float] | None:
+                 local: tuple[float, float], sd_m: float
+                 ) -> tuple[float, float, float] | None:
         """A landmark seen at `local` (m, x forward, y left) from `viewpoint` (the
-        camera's odometry pose) at time `t` (s): the shift of odometry's position it
-        calls for, if any (navigation.seen_points). At most one fusion per
-        `sighting_every_s`: successive frames of one sighting are not independent."""
+        camera's odometry pose) at time `t` (s): the change of odometry's pose (dx, dy,
+        dheading) it calls for, if any (navigation.seen_points). At most one fusion per
+        `sighting_every_s`: successive frames of one sighting are not independent.
+
+        The point seen is `position + R(heading) local`, so a sighting measures the
+        heading too, through the Jacobian `d(R local)/d(heading)`; the noise is the stored
+        point's variance and the sighting's own."""
         x, y, th = viewpoint
         c, s = math.cos(th), math.sin(th)
         wx, wy = x + c * local[0] - s * local[1], y + s * local[0] + c * local[1]
@@ -219,16 +307,14 @@ class LandmarkCorrector:
         if point is None:
             self.points.add(landmark, wx, wy, v_seen)
             return None
-        # the robot from the point: point - offset, whose variance is the point's, the
-        # heading's turn and the sighting's; fused with odometry's position
-        v_from_point = point.var + v_seen - self.var_xy
-        w = self.var_xy / (self.var_xy + v_from_point)
-        gx, gy = point.x - wx, point.y - wy
-        self.sd_axes = [sd * math.sqrt(1.0 - w) for sd in self.sd_axes]
+        turn = (-(s * local[0] + c * local[1]), c * local[0] - s * local[1])
+        h = np.array([[1.0, 0.0, turn[0]], [0.0, 1.0, turn[1]]])
+        r = (point.var + sd_m ** 2) * _I2
+        step, _ = self._correct(h, np.array([point.x - wx, point.y - wy]), r)
         point.fusions += 1
         self.corrections.append(Correction("position", landmark, self.navigator.current or "",
-                                           w * math.hypot(gx, gy)))
-        return w * gx, w * gy
+                                           math.hypot(step[0], step[1])))
+        return float(step[0]), float(step[1]), float(step[2])
 
     # ------------------------------------------------------------------ internals
     def _straight_run(self, wall_seen: bool, direction: float, alpha: float) -> bool:
@@ -261,37 +347,34 @@ class LandmarkCorrector:
         phi = self.frame or 0.0
         return (math.cos(phi), math.sin(phi)), (-math.sin(phi), math.cos(phi))
 
-    def _fuse_position(self, landmark: str, x: float, y: float) -> tuple[float, float]:
+    def _fuse_position(self, landmark: str, x: float, y: float) -> np.ndarray | None:
+        """Odometry and the current location's node fused at a landmark: the pose's
+        change, or None if the node is not clearly better known than odometry."""
         nav = self.navigator
         k = nav.current_node
         node = nav.som.nodes[k].copy()
         c = nav.current_confidence
         v_n = self.node_var_xy[k]
         if self.var_xy < self.min_ratio ** 2 * v_n:
-            return x, y
-        gx, gy = node[X] - x, node[Y] - y
-        odo_shift, node_shift, node_weight = [0.0, 0.0], [0.0, 0.0], 0.0
-        for i, (ux, uy) in enumerate(self._axes()):
-            v_o = self.sd_axes[i] ** 2
-            w_o, w_n = c * v_o / (v_o + v_n), c * v_n / (v_o + v_n)
-            gap = gx * ux + gy * uy
-            odo_shift = [odo_shift[0] + w_o * gap * ux, odo_shift[1] + w_o * gap * uy]
-            node_shift = [node_shift[0] + w_n * gap * ux, node_shift[1] + w_n * gap * uy]
-            self.sd_axes[i] *= math.sqrt(1.0 - w_o)
-            node_weight += 0.5 * w_n
-        node[X] -= node_shift[0]
-        node[Y] -= node_shift[1]
+            return None
+        gap = np.array([node[X] - x, node[Y] - y])
+        step, s = self._correct(_H_XY, gap, v_n * _I2, c)
+        # the node moves toward odometry by C var_node S^-1 of the gap
+        node_gain = c * v_n * np.linalg.inv(s)
+        shift = node_gain @ gap
+        node[X] -= shift[0]
+        node[Y] -= shift[1]
         nav.som.move_node(k, node)
-        self.node_var_xy[k] *= 1.0 - node_weight
+        self.node_var_xy[k] *= 1.0 - 0.5 * float(np.trace(node_gain))
         self.corrections.append(Correction("position", landmark, nav.current or "",
-                                           math.hypot(*odo_shift)))
-        return x + odo_shift[0], y + odo_shift[1]
+                                           math.hypot(step[0], step[1])))
+        return step
 
     def _fuse_wall_line(self, x: float, y: float, direction: float, d: float,
-                        d_std: float) -> tuple[float, float] | None:
+                        d_std: float) -> np.ndarray | None:
         """A straight run along a wall (direction in the odometry frame, distance d):
-        fuse it with the line it matches, or store it as a new line. The corrected
-        position, or None if nothing moved."""
+        fuse it with the line it matches, or store it as a new line. The pose's change,
+        or None if nothing moved. The run measures `N . position = offset - d`."""
         quarter = 0.5 * math.pi
         assert self.frame is not None and self.lines is not None
         k = round((direction - self.frame) / quarter) % 4
@@ -299,8 +382,8 @@ class LandmarkCorrector:
         ux, uy = math.cos(phi), math.sin(phi)
         nx, ny = -uy, ux
         offset, along = nx * x + ny * y + d, ux * x + uy * y
-        axis = 1 if k % 2 == 0 else 0          # the frame axis across this wall
-        v_o = self.sd_axes[axis] ** 2 + d_std ** 2
+        h = np.array([[nx, ny, 0.0]])
+        v_o = float((h @ self.cov @ h.T)[0, 0]) + d_std ** 2   # the observed offset's
         line = self.lines.match(k, offset, along)
         if line is None:
             self._line_run = self.lines.add(k, offset, along, v_o)
@@ -310,16 +393,18 @@ class LandmarkCorrector:
             return None
         self._line_run = line
         gap = line.offset - offset
-        w_o = v_o / (v_o + line.var)
-        line.offset -= (1.0 - w_o) * gap
-        line.var *= w_o
+        step, _ = self._correct(h, np.array([gap]), np.array([[line.var + d_std ** 2]]))
+        total = v_o + line.var
+        line.offset -= line.var / total * gap
+        line.var *= v_o / total
         line.fusions += 1
-        self.sd_axes[axis] *= math.sqrt(1.0 - w_o)
         self.corrections.append(Correction("position", "wall", self.navigator.current or "",
-                                           w_o * gap))
-        return x + w_o * gap * nx, y + w_o * gap * ny
+                                           float(step[0] * nx + step[1] * ny)))
+        return step
 
-    def _fuse_manhattan(self, theta: float, alpha: float) -> float | None:
+    def _fuse_manhattan(self, theta: float, alpha: float) -> np.ndarray | None:
+        """A straight run's wall direction against the frame: the pose's change, or None
+        (no frame yet: a vote toward it; or a wall not along the frame)."""
         quarter = 0.5 * math.pi
         direction = theta + alpha               # the wall's direction, odometry frame
         if self.frame is None:
@@ -330,11 +415,10 @@ class LandmarkCorrector:
         if abs(error) > self.manhattan_gate:
             return None
         self._since_heading_m = 0.0
-        w = self.var_theta / (self.var_theta + self.wall_var)
-        self.sd_theta *= math.sqrt(1.0 - w)
+        step, _ = self._correct(_H_THETA, np.array([-error]), np.array([[self.wall_var]]))
         self.corrections.append(Correction("heading", "manhattan", self.navigator.current or "",
-                                           -w * error))
-        return theta - w * error
+                                           float(step[2])))
+        return step
 
     def _vote(self, direction: float) -> None:
         """One straight run's wall direction (mod 90 degrees) toward the frame."""
@@ -348,9 +432,10 @@ class LandmarkCorrector:
             # gaps[best, j] = votes[best] - votes[j], wrapped: the earliest agreeing votes' mean
             earliest = np.flatnonzero(agree[best])[:self.frame_from]
             self.frame = float((votes[best] - gaps[best, earliest].mean()) % quarter)
-            self.sd_axes = [self.sd_xy] * 2     # the axes turn to the frame's: both the larger
 
-    def _fuse_heading(self, theta: float, alpha: float) -> float | None:
+    def _fuse_heading(self, theta: float, alpha: float) -> np.ndarray | None:
+        """A straight wall against the current node's (without the frame): the pose's
+        change, or None."""
         nav = self.navigator
         if self._seen is None or self._alpha is None:
             return None
@@ -365,8 +450,7 @@ class LandmarkCorrector:
         if abs(error) > self.max_heading_error:
             return None
         self._since_heading_m = 0.0
-        c = nav.current_confidence
-        w_o = c * v_o / (v_o + v_n)
-        self.sd_theta *= math.sqrt(1.0 - w_o)
-        self.corrections.append(Correction("heading", "wall", nav.current or "", -w_o * error))
-        return theta - w_o * error
+        step, _ = self._correct(_H_THETA, np.array([-error]), np.array([[v_n]]),
+                                nav.current_confidence)
+        self.corrections.append(Correction("heading", "wall", nav.current or "", float(step[2])))
+        return step

@@ -108,8 +108,8 @@ class NavigatingFlo(NavigationMixin, Flo):
             state.explore_s += self.dt
         out["Timer"] = 1.0 if state.explore_s >= self.nav_config.explore_open_s else 0.0
         drive = self.body.drive
-        self.corrector.advance(*drive.odometry_increment)
         x, y, theta = drive.odometry_pose
+        self.corrector.advance(*drive.odometry_increment, heading=theta)
         locations = self.navigator.observe(x, y, theta, self.sensing(out), self.controller.active)
         if self.nav_config.landmark_correction:
             wall = self.body.wall.estimate

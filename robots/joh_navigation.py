@@ -116,7 +116,8 @@ class NavigatingJoh(NavigationMixin):
         self.odometry_distance += abs(ds)
         self.joh.odometry_distance = self.odometry_distance
         if self.corrector is not None:
-            self.corrector.advance(*self.body.drive.odometry_increment)
+            self.corrector.advance(*self.body.drive.odometry_increment,
+                                   heading=self.body.drive.odometry_pose[2])
         if self._ticks % self.joh.frame_every == 0:
             self.joh.look()
             self._look_for_poles()
@@ -159,7 +160,7 @@ class NavigatingJoh(NavigationMixin):
                                         POLE_SD_M * math.hypot(*nearest.local))
         if shift is not None:
             x, y, theta = self.body.drive.odometry_pose
-            self.body.drive.reset_odometry((x + shift[0], y + shift[1], theta))
+            self.body.drive.reset_odometry((x + shift[0], y + shift[1], theta + shift[2]))
 
     def pole_seen(self) -> float:
         """The PoleSeen FD's confidence (see POLE)."""

@@ -5,15 +5,16 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from navigation.landmarks import LandmarkCorrector
 from navigation.wall_lines import WallLineMap
 
 
-def _corrector(**kw) -> LandmarkCorrector:
+def _corrector(encoder_std: float = 0.02, **kw) -> LandmarkCorrector:
     navigator = SimpleNamespace(layout=SimpleNamespace(sensing=()), current="At:L0")
-    return LandmarkCorrector(navigator, (), encoder_std=0.02, wheel_base=0.3, **kw)
+    return LandmarkCorrector(navigator, (), encoder_std=encoder_std, wheel_base=0.3, **kw)
 
 
 def test_heading_bound_is_a_random_walk_of_the_wheel_noise():
@@ -29,13 +30,79 @@ def test_heading_bound_is_a_random_walk_of_the_wheel_noise():
     assert c.sd_theta == pytest.approx(math.sqrt(0.02**2 * 2 * 0.15**2 / 0.09))
 
 
-def test_position_bound_adds_up_the_heading_bound_over_the_distance():
+def test_one_increment_carries_the_heading_bound_into_the_position_across_the_travel():
     c = _corrector(heading_var_per_m=math.radians(1.0) ** 2)
     c.sd_theta, c.sd_xy = math.radians(2.0), 0.0
-    c.advance(0.5, 0.0)
+    c.advance(0.5, 0.0, heading=0.0)                 # 0.5 m along +x
     var = math.radians(2.0) ** 2 + 0.02**2 * 0.5 / 0.09 + math.radians(1.0) ** 2 * 0.5
     assert c.sd_theta == pytest.approx(math.sqrt(var))
-    assert c.sd_xy == pytest.approx(math.sqrt(var) * 0.5 + 0.02 * math.sqrt(0.5 * 0.5))
+    p = c.cov
+    # across the travel (y): the old heading's variance times 0.5^2; along it (x): the
+    # wheels' noise, 0.02^2 (0.5^2 + 0.5^2) / 4; y and heading correlated by 0.5 var
+    assert p[1, 1] == pytest.approx(0.25 * math.radians(2.0) ** 2)
+    assert p[0, 0] == pytest.approx(0.02**2 * 0.5 / 4)
+    assert p[1, 2] == pytest.approx(0.5 * math.radians(2.0) ** 2)
+    assert p[0, 1] == p[0, 2] == 0.0
+    # the same increment heading +y: the roles of x and y swap
+    d = _corrector(heading_var_per_m=math.radians(1.0) ** 2)
+    d.sd_theta, d.sd_xy = math.radians(2.0), 0.0
+    d.advance(0.5, 0.0, heading=0.5 * math.pi)
+    assert d.cov[0, 0] == pytest.approx(p[1, 1]) and d.cov[1, 1] == pytest.approx(p[0, 0])
+    assert d.cov[0, 2] == pytest.approx(-p[1, 2])
+
+
+def test_the_propagated_covariance_matches_monte_carlo_odometry():
+    """Odometry integrated over a path (straight, turning, on the spot) by 4000 noisy
+    encoder pairs, each wheel's travel off by 2 % of itself per tick as the drive draws
+    it, from a heading already 1 degree uncertain: the sample covariance of where
+    odometry ends against the corrector's."""
+    rng = np.random.default_rng(7)
+    n, e, base = 4000, 0.02, 0.3
+    ticks = [(0.01, 0.0)] * 150 + [(0.008, 0.02)] * 100 + [(0.0, 0.05)] * 30 \
+        + [(0.01, 0.0)] * 150
+    c = _corrector(heading_var_per_m=0.0)
+    c.sd_axes, c.sd_theta = [0.0, 0.0], math.radians(1.0)
+    pose = np.zeros((n, 3))
+    pose[:, 2] = rng.normal(0.0, math.radians(1.0), n)
+    true_heading = 0.0
+    for ds, dth in ticks:
+        left, right = ds - 0.5 * base * dth, ds + 0.5 * base * dth
+        nl = left * (1 + e * rng.standard_normal(n))
+        nr = right * (1 + e * rng.standard_normal(n))
+        ds_o, dth_o = 0.5 * (nl + nr), (nr - nl) / base
+        pose[:, 0] += ds_o * np.cos(pose[:, 2])
+        pose[:, 1] += ds_o * np.sin(pose[:, 2])
+        pose[:, 2] += dth_o
+        true_heading += dth
+        c.advance(ds, dth, heading=true_heading)
+    sample = np.cov(pose.T)
+    p = c.cov
+    sd = np.sqrt(np.diag(p))
+    assert np.sqrt(np.diag(sample)) == pytest.approx(sd, rel=0.06)
+    # correlations within 0.05
+    assert sample / np.outer(np.sqrt(np.diag(sample)), np.sqrt(np.diag(sample))) \
+        == pytest.approx(p / np.outer(sd, sd), abs=0.05)
+
+
+def test_a_heading_fix_moves_the_position_the_heading_error_has_carried():
+    """After 2 m straight along +x with the heading 2 degrees uncertain, a wall says the
+    heading is off by 1 degree: the Kalman update turns the heading back by w * 1 degree
+    and, through the y-heading covariance, moves y by the 2 m lever arm times that."""
+    c = _corrector(frame_votes=1, frame_from=1, heading_var_per_m=0.0, encoder_std=0.0)
+    c.frame = 0.0
+    c.sd_axes, c.sd_theta = [0.0, 0.0], math.radians(2.0)
+    for _ in range(200):
+        c.advance(0.01, 0.0, heading=0.0)
+    v = math.radians(2.0) ** 2
+    # (the corrector floors encoder_std at 1e-4: a relative 1e-5 of difference)
+    assert c.cov[1, 1] == pytest.approx(4.0 * v, rel=1e-5)
+    assert c.cov[1, 2] == pytest.approx(2.0 * v, rel=1e-5)
+    step = c._fuse_manhattan(math.radians(1.0), 0.0)
+    w = v / (v + c.wall_var)
+    assert step[2] == pytest.approx(-w * math.radians(1.0), rel=1e-5)
+    assert step[1] == pytest.approx(2.0 * step[2], rel=1e-5)   # y moves by 2 m x dtheta
+    assert step[0] == pytest.approx(0.0, abs=1e-12)
+    assert c.sd_theta == pytest.approx(math.sqrt(v * (1 - w)), rel=1e-5)
 
 
 def test_the_frame_is_the_walls_most_runs_agree_on_and_corrects_heading():
@@ -52,8 +119,8 @@ def test_the_frame_is_the_walls_most_runs_agree_on_and_corrects_heading():
     # a wall at 192 degrees now: 1.75 degrees off the frame (mod 90), within the gate
     c.sd_theta = deg(1.5)
     w = deg(1.5) ** 2 / (deg(1.5) ** 2 + deg(1.5) ** 2)       # 0.5
-    theta = c._fuse_manhattan(deg(190.0), deg(2.0))
-    assert theta == pytest.approx(deg(190.0) - w * deg(1.75))
+    step = c._fuse_manhattan(deg(190.0), deg(2.0))
+    assert step[2] == pytest.approx(-w * deg(1.75))
     assert c.sd_theta == pytest.approx(deg(1.5) * math.sqrt(0.5))
     # 20 degrees off (the table): left alone
     assert c._fuse_manhattan(deg(30.0), 0.0) is None
@@ -86,8 +153,8 @@ def test_a_second_run_along_a_wall_line_fuses_its_offset_with_odometry():
     c._line_run = None
     c.sd_axes = [0.3, 0.3]
     w = 0.09 / (0.09 + 0.01)                                   # 0.9 of the gap to odometry
-    x, y = c._fuse_wall_line(3.0, 1.2, 0.0, 0.3, 0.0)
-    assert (x, y) == (pytest.approx(3.0), pytest.approx(1.2 - w * 0.2))
+    dx, dy, _ = c._fuse_wall_line(3.0, 1.2, 0.0, 0.3, 0.0)
+    assert (dx, dy) == (pytest.approx(0.0), pytest.approx(-w * 0.2))
     assert line.offset == pytest.approx(1.3 + (1 - w) * 0.2)     # the line moves 0.02 m
     assert line.var == pytest.approx(0.01 * w)
     assert c.sd_axes == [pytest.approx(0.3), pytest.approx(0.3 * math.sqrt(1 - w))]
@@ -114,10 +181,10 @@ def test_only_a_long_enough_steady_straight_run_is_read():
 
 
 def test_a_pole_seen_again_pulls_odometry_toward_where_it_was_first_seen():
-    """LandmarkCorrector.sighting, by hand: the first sighting stores the point, a later
-    one (at least sighting_every_s on) moves odometry by var_odo / (var_odo +
-    var_from_point) of the gap, var_from_point = the point's variance + (range *
-    heading bound)^2 + the sighting's own."""
+    """LandmarkCorrector.sighting, by hand: the first sighting stores the point (with
+    odometry's variance, the heading's turn of the range and the sighting's own), a
+    later one (at least sighting_every_s on), with the heading known, moves odometry by
+    var_odo / (var_odo + var_point + var_sighting) of the gap."""
     c = _corrector(sighting_every_s=1.0)
     c.sd_axes, c.sd_theta = [0.1, 0.1], 0.0
     # seen 1 m ahead from (1, 2) heading +y: the point is (1, 3); stored with 0.01 + 0.0025
@@ -127,15 +194,57 @@ def test_a_pole_seen_again_pulls_odometry_toward_where_it_was_first_seen():
                                              pytest.approx(0.0125))
     # odometry has drifted: it now says (0.9, 2.2) heading 0 and sees the pole 0.5 m
     # ahead and 0.7 m left, at (1.4, 2.9): 0.4 m off the stored point in x, 0.1 in y
-    c.sd_axes, c.sd_theta = [0.3, 0.3], 0.02
+    c.sd_axes, c.sd_theta = [0.3, 0.3], 0.0
     assert c.sighting("PoleSeen", 0.5, (0.9, 2.2, 0.0), (0.5, 0.7), 0.05) is None   # too soon
     shift = c.sighting("PoleSeen", 1.5, (0.9, 2.2, 0.0), (0.5, 0.7), 0.05)
-    r2 = 0.5 ** 2 + 0.7 ** 2
-    w = 0.09 / (0.09 + 0.0125 + r2 * 0.02 ** 2 + 0.05 ** 2)
-    assert shift == (pytest.approx(w * -0.4), pytest.approx(w * 0.1))
+    w = 0.09 / (0.09 + 0.0125 + 0.05 ** 2)
+    assert shift == (pytest.approx(w * -0.4), pytest.approx(w * 0.1), 0.0)
     assert c.sd_axes == [pytest.approx(0.3 * math.sqrt(1 - w))] * 2
     assert point.fusions == 1 and len(c.corrections) == 1
     # another landmark kind, or a point beyond the gate, is a new point
     assert c.sighting("Other", 3.0, (0.9, 2.2, 0.0), (0.5, 0.7), 0.05) is None
     assert c.sighting("PoleSeen", 4.0, (5.0, 5.0, 0.0), (1.0, 0.0), 0.05) is None
     assert [p.name for p in c.points.points] == ["PoleSeen", "Other", "PoleSeen"]
+
+
+def test_a_landmark_at_a_node_fuses_odometry_and_the_node_by_their_variances():
+    """_fuse_position by hand: odometry (var 0.09 along x, 0.04 along y, heading known)
+    at (1.0, 2.0), the node learnt at (1.2, 1.9) with var 0.01, the location FD 0.8
+    sure. Per axis odometry moves 0.8 * v_o / (v_o + 0.01) of the gap, the node 0.8 *
+    0.01 / (v_o + 0.01) of it back; odometry's variance becomes v_o (1 - 2 C K + C^2 K),
+    K = v_o / (v_o + 0.01) (Joseph form, gain scaled by C)."""
+    moved = {}
+    som = SimpleNamespace(nodes=np.array([[1.2, 1.9, 1.0, 0.0]]),
+                          move_node=lambda k, v: moved.update({k: v.copy()}))
+    navigator = SimpleNamespace(layout=SimpleNamespace(sensing=()), current="At:L0",
+                                current_node=0, current_confidence=0.8, som=som)
+    c = LandmarkCorrector(navigator, (), encoder_std=0.02, wheel_base=0.3)
+    c.node_var_xy = np.array([0.01])
+    c.sd_axes, c.sd_theta = [0.3, 0.2], 0.0
+    step = c._fuse_position("Corner", 1.0, 2.0)
+    kx, ky = 0.09 / 0.10, 0.04 / 0.05
+    assert step == pytest.approx([0.8 * kx * 0.2, 0.8 * ky * -0.1, 0.0])
+    assert moved[0][:2] == pytest.approx([1.2 - 0.8 * 0.1 * 0.2, 1.9 + 0.8 * 0.2 * 0.1])
+    assert c.cov[0, 0] == pytest.approx(0.09 * (1 - 2 * 0.8 * kx + 0.64 * kx))
+    assert c.cov[1, 1] == pytest.approx(0.04 * (1 - 2 * 0.8 * ky + 0.64 * ky))
+    assert c.node_var_xy[0] == pytest.approx(0.01 * (1 - 0.5 * 0.8 * (0.1 + 0.2)))
+    # a node known no better than odometry (within min_ratio) corrects nothing
+    c.node_var_xy = np.array([0.03])
+    assert c._fuse_position("Corner", 1.0, 2.0) is None
+
+
+def test_a_pole_seen_with_the_heading_off_turns_the_heading_back():
+    """Odometry's position exact, its heading 1 degree short (sd 2 degrees): the pole
+    stored at (2, 0) is seen at R(-1 deg) (2, 0). The sighting's heading column is
+    j = (2 sin d, 2 cos d), so the update turns the heading by
+    var_h j'(var_h j j' + r I)^-1 gap = var_h 4 sin d / (4 var_h + r) and leaves the
+    position alone."""
+    c = _corrector(sighting_every_s=0.0)
+    c.sd_axes, c.sd_theta = [0.0, 0.0], math.radians(2.0)
+    c.points.add("PoleSeen", 2.0, 0.0, 0.0)
+    d = math.radians(1.0)
+    step = c.sighting("PoleSeen", 1.0, (0.0, 0.0, 0.0), (2 * math.cos(d), -2 * math.sin(d)),
+                      0.01)
+    v, r = math.radians(2.0) ** 2, 0.01 ** 2
+    assert step == pytest.approx((0.0, 0.0, v * 4 * math.sin(d) / (4 * v + r)), abs=1e-12)
+    assert 0.9 * d < step[2] < d
