@@ -1,5 +1,6 @@
 """The navigation claims that hold, as slow tests (`pytest -m slow tests/navigation`):
-one seed each of `abba experiment planning`, `shortcut`, `rendezvous` and `contingency`."""
+one seed each of `abba experiment planning`, `shortcut`, `rendezvous`, `contingency` and
+`odometry`."""
 
 from __future__ import annotations
 
@@ -38,3 +39,11 @@ def test_planning_reaches_its_goals_by_routes_near_the_shortest():
     assert figures["goals"] == 20
     assert figures["reached"] >= 19                   # measured: 20 (seed 1)
     assert figures["near_shortest"] >= 0.9 * figures["routes_compared"]   # measured: 20 of 20
+
+
+def test_odometry_with_landmark_correction_stays_within_a_third_of_a_metre():
+    figures = navigation.odometry(3, None)
+    assert figures["max_error_with_landmarks_m"] <= 0.3       # measured: 0.191 (seed 3)
+    assert figures["max_error_without_m"] >= 0.5              # measured: 0.585
+    assert figures["final_error_with_m"] <= 0.1               # measured: 0.054
+    assert figures["corrections"] >= 100                      # measured: 177
