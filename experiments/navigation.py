@@ -19,7 +19,10 @@ figures; none reads ground truth to decide anything, only to measure.
   Forward instances, Flo is put back where the Follow run started and sent to C: does it
   take the Follow (one link) rather than the Forward chain?
 - `odometry`: 30 simulated minutes of exploring with 2 % encoder noise, with and without
-  landmark correction (same seed): the largest localisation error of each, and a plot.
+  landmark correction (same seed): the largest localisation error of each, and a plot;
+  and how well the corrector's covariance fits its true error (`position_nees_mean`,
+  `heading_nees_mean`: the normalised estimation error squared, 2 and 1 on average for
+  a consistent filter).
 """
 
 from __future__ import annotations
@@ -244,17 +247,28 @@ def odometry(seed: int, scenario: str | None, out: Path | None = None,
              duration_s: float = 1800.0) -> dict[str, Any]:
     noise = DriveNoise(slip_std=0.02, encoder_std=0.02)
     series: dict[str, list[tuple[float, float]]] = {}
+    bound: list[tuple[float, float]] = []
+    nees: list[tuple[float, float]] = []
     corrections = 0
     for label, correct in (("with", True), ("without", False)):
         run = NavRun(_scenario(scenario), seed, noise=noise,
                      config=NavFloConfig(landmark_correction=correct))
         errors: list[tuple[float, float]] = []
 
-        def measure(r: NavRun, errors: list = errors) -> None:
-            if r.world.tick % 100 == 0:
-                x, y, _ = r.flo.body.drive.true_pose
-                ox, oy, _ = r.flo.body.drive.odometry_pose
-                errors.append((r.t, math.hypot(x - ox, y - oy)))
+        def measure(r: NavRun, errors: list = errors, correct: bool = correct) -> None:
+            if r.world.tick % 100:
+                return
+            x, y, th = r.flo.body.drive.true_pose
+            ox, oy, oth = r.flo.body.drive.odometry_pose
+            errors.append((r.t, math.hypot(x - ox, y - oy)))
+            if correct:
+                # the corrector's covariance against the true error: NEES, 2 (position)
+                # and 1 (heading) on average for a consistent filter
+                p = r.flo.corrector.cov
+                e = np.array([x - ox, y - oy])
+                e_th = math.remainder(th - oth, 2 * math.pi)
+                bound.append((r.t, math.sqrt(p[0, 0] + p[1, 1])))
+                nees.append((float(e @ np.linalg.solve(p[:2, :2], e)), e_th * e_th / p[2, 2]))
 
         run.observers.append(measure)
         run.explore(duration_s)
@@ -263,12 +277,16 @@ def odometry(seed: int, scenario: str | None, out: Path | None = None,
             corrections = len(run.flo.corrector.corrections)
     if out is not None:
         from experiments.navigation_plots import plot_odometry
-        plot_odometry(series, out / "odometry.png")
+        plot_odometry(series, out / "odometry.png", bound)
+    position_nees, heading_nees = np.mean(nees, axis=0).tolist()
     return {"max_error_with_landmarks_m": round(max(e for _, e in series["with"]), 3),
             "max_error_without_m": round(max(e for _, e in series["without"]), 3),
             "final_error_with_m": round(series["with"][-1][1], 3),
             "final_error_without_m": round(series["without"][-1][1], 3),
-            "corrections": corrections, "duration_s": duration_s}
+            "corrections": corrections,
+            "position_nees_mean": round(position_nees, 2),
+            "heading_nees_mean": round(heading_nees, 2),
+            "duration_s": duration_s}
 
 
 class Dock:

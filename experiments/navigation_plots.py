@@ -23,11 +23,18 @@ def _save(fig: plt.Figure, path: Path) -> None:
     os.replace(tmp, path)
 
 
-def plot_odometry(series: dict[str, list[tuple[float, float]]], path: Path) -> None:
+def plot_odometry(series: dict[str, list[tuple[float, float]]], path: Path,
+                  bound: list[tuple[float, float]] | None = None) -> None:
+    """Odometry's position error over time with and without correction, and (`bound`)
+    the corrector's one-sigma bound on it, sqrt(trace of the position covariance)."""
     fig, ax = plt.subplots(figsize=(7, 3.5))
     for label, points in series.items():
         t, e = zip(*points, strict=True)
         ax.plot([s / 60 for s in t], e, label=f"{label} landmark correction")
+    if bound:
+        t, b = zip(*bound, strict=True)
+        ax.plot([s / 60 for s in t], b, color="tab:blue", lw=0.8, ls=":",
+                label="its bound (one sigma)")
     ax.axhline(0.3, color="grey", lw=0.8, ls="--")
     ax.set_xlabel("simulated time (min)")
     ax.set_ylabel("odometry error (m)")

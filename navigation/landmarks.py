@@ -203,8 +203,8 @@ class LandmarkCorrector:
 
     @property
     def sd_xy(self) -> float:
-        """The larger of the two position bounds (m)."""
-        return max(self.sd_axes)
+        """The position bound (m) in its worst direction."""
+        return math.sqrt(self.var_xy)
 
     @sd_xy.setter
     def sd_xy(self, value: float) -> None:
@@ -212,7 +212,10 @@ class LandmarkCorrector:
 
     @property
     def var_xy(self) -> float:
-        return self.sd_xy ** 2
+        """The position covariance's larger eigenvalue (m^2)."""
+        xx, xy, _, yy, _, _ = self._cov
+        mid, half = 0.5 * (xx + yy), 0.5 * (xx - yy)
+        return max(mid + math.sqrt(half * half + xy * xy), 0.0)
 
     @property
     def sd_theta(self) -> float:
@@ -284,22 +287,25 @@ class LandmarkCorrector:
         return (corrected[0], corrected[1], corrected[2]) if changed else None
 
     def sighting(self, landmark: str, t: float, viewpoint: tuple[float, float, float],
-                 local: tuple[float, float], sd_m: float
+                 local: tuple[float, float], sd_m: float, camera_ahead_m: float = 0.0
                  ) -> tuple[float, float, float] | None:
         """A landmark seen at `local` (m, x forward, y left) from `viewpoint` (the
-        camera's odometry pose) at time `t` (s): the change of odometry's pose (dx, dy,
-        dheading) it calls for, if any (navigation.seen_points). At most one fusion per
-        `sighting_every_s`: successive frames of one sighting are not independent.
+        camera's odometry pose, `camera_ahead_m` ahead of the robot's centre) at time `t`
+        (s): the change of odometry's pose (dx, dy, dheading) it calls for, if any
+        (navigation.seen_points). At most one fusion per `sighting_every_s`: successive
+        frames of one sighting are not independent.
 
-        The point seen is `position + R(heading) local`, so a sighting measures the
-        heading too, through the Jacobian `d(R local)/d(heading)`; the noise is the stored
-        point's variance and the sighting's own."""
+        From the robot's centre the point seen is `position + R(heading) (local +
+        (camera_ahead_m, 0))`, so a sighting measures the heading too, through the
+        Jacobian of that offset's turn; the noise is the stored point's variance and the
+        sighting's own."""
         x, y, th = viewpoint
         c, s = math.cos(th), math.sin(th)
         wx, wy = x + c * local[0] - s * local[1], y + s * local[0] + c * local[1]
+        ax, ay = local[0] + camera_ahead_m, local[1]      # the offset from the centre
         # the seen point's variance: odometry's position, its heading turning the offset
-        # (range times the heading bound), and the sighting's own
-        v_seen = self.var_xy + (math.hypot(*local) * self.sd_theta) ** 2 + sd_m ** 2
+        # (its length times the heading bound), and the sighting's own
+        v_seen = self.var_xy + (math.hypot(ax, ay) * self.sd_theta) ** 2 + sd_m ** 2
         point = self.points.match(landmark, wx, wy)
         if t - self._last_sighting_t < self.sighting_every_s:
             return None
@@ -307,7 +313,7 @@ class LandmarkCorrector:
         if point is None:
             self.points.add(landmark, wx, wy, v_seen)
             return None
-        turn = (-(s * local[0] + c * local[1]), c * local[0] - s * local[1])
+        turn = (-(s * ax + c * ay), c * ax - s * ay)
         h = np.array([[1.0, 0.0, turn[0]], [0.0, 1.0, turn[1]]])
         r = (point.var + sd_m ** 2) * _I2
         step, _ = self._correct(h, np.array([point.x - wx, point.y - wy]), r)

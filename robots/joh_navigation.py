@@ -159,7 +159,8 @@ class NavigatingJoh(NavigationMixin):
         if math.hypot(*nearest.local) > POLE_FUSE_WITHIN_M:
             return
         shift = self.corrector.sighting(POLE, self.t, viewpoint, nearest.local,
-                                        POLE_SD_M * math.hypot(*nearest.local))
+                                        POLE_SD_M * math.hypot(*nearest.local),
+                                        camera_ahead_m=self.body.camera.forward)
         if shift is not None:
             x, y, theta = self.body.drive.odometry_pose
             self.body.drive.reset_odometry((x + shift[0], y + shift[1], theta + shift[2]))

@@ -248,3 +248,128 @@ def test_a_pole_seen_with_the_heading_off_turns_the_heading_back():
     v, r = math.radians(2.0) ** 2, 0.01 ** 2
     assert step == pytest.approx((0.0, 0.0, v * 4 * math.sin(d) / (4 * v + r)), abs=1e-12)
     assert 0.9 * d < step[2] < d
+
+
+def test_an_increment_that_turns_moves_along_the_heading_it_started_from():
+    """0.5 m while turning 0.2 rad, ending at heading 0.2: the travel was along heading 0,
+    so the heading's variance goes into y only; the wheels (0.47 and 0.53 m) correlate
+    the travel with the turn, q_st = e^2 (r^2 - l^2) / (2 B), which lands in x-heading."""
+    c = _corrector(heading_var_per_m=0.0)
+    c.sd_axes, c.sd_theta = [0.0, 0.0], math.radians(2.0)
+    c.advance(0.5, 0.2, heading=0.2)
+    e2, v = 0.02**2, math.radians(2.0) ** 2
+    left, right = 0.5 - 0.15 * 0.2, 0.5 + 0.15 * 0.2
+    p = c.cov
+    assert p[0, 0] == pytest.approx(0.25 * e2 * (left**2 + right**2))
+    assert p[0, 2] == pytest.approx(0.5 * e2 * (right**2 - left**2) / 0.3)
+    assert p[1, 1] == pytest.approx(0.25 * v)
+    assert p[1, 2] == pytest.approx(0.5 * v)
+    assert p[2, 2] == pytest.approx(v + e2 * (left**2 + right**2) / 0.09)
+    assert p[0, 1] == pytest.approx(0.0, abs=1e-15)
+
+
+def test_the_wall_distance_noise_is_the_measurements_not_odometrys():
+    """A wall-line fusion with the wall estimate's distance 0.05 m uncertain: odometry
+    moves by v_o / (v_o + line var + 0.05^2) of the gap, the line by its var / (v_o +
+    line var + 0.05^2), and the line's variance becomes line var (v_o + 0.05^2) / total."""
+    c = _corrector(frame_votes=3, frame_from=2)
+    c.frame = 0.0
+    c.sd_axes = [0.1, 0.1]
+    assert c._fuse_wall_line(2.0, 1.0, 0.0, 0.3, 0.0) is None      # stored, var 0.01
+    (line,) = c.lines.lines
+    c._line_run = None
+    c.sd_axes = [0.3, 0.3]
+    dx, dy, _ = c._fuse_wall_line(2.4, 1.2, 0.0, 0.3, 0.05)
+    total = 0.09 + 0.01 + 0.05**2
+    assert (dx, dy) == (pytest.approx(0.0), pytest.approx(-0.09 / total * 0.2))
+    assert line.offset == pytest.approx(1.3 + 0.01 / total * 0.2)
+    assert line.var == pytest.approx(0.01 * (0.09 + 0.05**2) / total)
+
+
+def _node_navigator(node: list[float], confidence: float = 1.0) -> SimpleNamespace:
+    """A stand-in navigator at one node whose sensing is (wall_seen, wall_alpha)."""
+    return SimpleNamespace(
+        layout=SimpleNamespace(sensing=("wall_seen", "wall_alpha")), current="At:L0",
+        current_node=0, current_confidence=confidence,
+        som=SimpleNamespace(nodes=np.array([node]), size=1, move_node=lambda k, v: None),
+        network=SimpleNamespace(params=SimpleNamespace(confidence_threshold=0.5)))
+
+
+def test_a_straight_wall_at_a_node_turns_the_heading_toward_the_nodes():
+    """_fuse_heading: the node learnt heading +x with the wall parallel on the left; now
+    odometry says 2 degrees with the wall at -0.5 degrees relative: the wall runs 1.5
+    degrees off, and the heading turns back by C v_o / (v_o + v_n) of that."""
+    nav = _node_navigator([0.0, 0.0, 1.0, 0.0, 1.0, 0.0], confidence=0.8)
+    c = LandmarkCorrector(nav, (), encoder_std=0.02, wheel_base=0.3, manhattan=False)
+    c.node_var_theta = np.array([math.radians(0.5) ** 2])
+    c.sd_theta = math.radians(2.0)
+    step = c._fuse_heading(math.radians(2.0), math.radians(-0.5))
+    v_o, v_n = math.radians(2.0) ** 2, math.radians(0.5) ** 2
+    assert step[2] == pytest.approx(-0.8 * v_o / (v_o + v_n) * math.radians(1.5))
+    assert step[0] == step[1] == 0.0
+    # a node learnt no better than odometry is not used
+    c.node_var_theta = np.array([math.radians(1.9) ** 2])
+    assert c._fuse_heading(math.radians(2.0), math.radians(-0.5)) is None
+
+
+def test_update_makes_each_correction_at_the_pose_the_previous_one_left():
+    """A straight run along a known wall line, odometry 1 degree and 0.1 m off: the
+    manhattan heading fix comes first, then the wall line is fused at the pose it left
+    (differential: the same two private steps applied in order to a copy)."""
+    import copy
+
+    nav = _node_navigator([0.0, 0.0, 1.0, 0.0, 1.0, 0.0], confidence=0.9)
+    c = LandmarkCorrector(nav, (), encoder_std=0.02, wheel_base=0.3, run_min_m=0.3,
+                          heading_every_m=0.3)
+    c.frame = 0.0
+    c.lines.add(0, 1.3, along=0.0, var=1e-4)           # the wall y = 1.3, seen before
+    c.sd_axes, c.sd_theta = [0.1, 0.1], math.radians(1.5)
+    pose, direction = (0.0, 1.1, math.radians(1.0)), math.radians(1.0)
+    # straight along the wall, seen parallel at 0.3 m: the run starts at the first tick
+    # (0.01 m on the odometer) and is read once 0.3 m longer
+    for i in range(31):
+        c.advance(0.01, 0.0, heading=pose[2])
+        pose = (pose[0] + 0.01, pose[1], pose[2])
+        if i < 30:
+            assert c.update(pose, {}, True, 0.0, 0.3, 0.0) is None
+    reference = copy.deepcopy(c)
+    got = c.update(pose, {}, True, 0.0, 0.3, 0.0)
+    reference._straight_run(True, direction, 0.0)
+    first = reference._fuse_manhattan(pose[2], 0.0)
+    x, y, th = (pose[i] + first[i] for i in range(3))
+    second = reference._fuse_wall_line(x, y, th, 0.3, 0.0)
+    assert got == pytest.approx((x + second[0], y + second[1], th + second[2]))
+    assert first[2] < 0 and second[1] < 0                 # turned back, moved toward y 1.0
+    # the run's direction turned with the pose: the next tick continues the same run
+    assert c._run[1] == pytest.approx(direction + first[2] + second[2])
+
+
+def test_a_pole_seen_by_a_camera_ahead_of_the_centre_turns_the_heading_by_its_error():
+    """Joh's camera is 0.1 m ahead of its centre. Position exact, heading 1 degree short,
+    the pole (2, 0) seen at 0.5-1.9 m with a tiny sighting noise: the heading turns by
+    the whole degree (the lever from the centre, not from the camera, is the one that
+    turns the view) and the position stays."""
+    d = math.radians(1.0)
+    for pole_x in (0.6, 1.0, 2.0):
+        c = _corrector(sighting_every_s=0.0)
+        c.sd_axes, c.sd_theta = [0.0, 0.0], math.radians(2.0)
+        c.points.add("PoleSeen", pole_x, 0.0, 0.0)
+        cam = np.array([0.1 * math.cos(d), 0.1 * math.sin(d)])        # truly
+        rel = np.array([pole_x, 0.0]) - cam
+        local = (math.cos(d) * rel[0] + math.sin(d) * rel[1],
+                 -math.sin(d) * rel[0] + math.cos(d) * rel[1])
+        step = c.sighting("PoleSeen", 1.0, (0.1, 0.0, 0.0), local, 1e-4, camera_ahead_m=0.1)
+        assert step[2] == pytest.approx(d, rel=0.01)
+        assert math.hypot(step[0], step[1]) < 1e-4
+
+
+def test_the_position_bound_is_the_worst_direction_of_the_covariance():
+    """3 m at 45 degrees with the heading 2 degrees uncertain: the position is uncertain
+    across the travel only, sd 3 m x 2 degrees, which neither frame axis shows whole."""
+    c = _corrector(heading_var_per_m=0.0, encoder_std=0.0)
+    c.frame = 0.0
+    c.sd_axes, c.sd_theta = [0.0, 0.0], math.radians(2.0)
+    for _ in range(300):
+        c.advance(0.01, 0.0, heading=0.25 * math.pi)
+    assert c.sd_xy == pytest.approx(3.0 * math.radians(2.0), rel=1e-4)
+    assert c.sd_axes == [pytest.approx(3.0 * math.radians(2.0) / math.sqrt(2), rel=1e-4)] * 2
