@@ -110,7 +110,7 @@ class LandmarkCorrector:
                  frame_from: int = 2,
                  wall_lines: bool = True, line_gate_m: float = 0.4, run_min_m: float = 0.4,
                  run_steady_rad: float = math.radians(1.5), point_gate_m: float = 0.6,
-                 sighting_every_s: float = 1.0) -> None:
+                 sighting_every_s: float = 1.0, sighting_heading: bool = False) -> None:
         self.navigator = navigator
         self.landmarks = landmarks
         self.encoder_std = max(encoder_std, 1e-4)
@@ -136,6 +136,8 @@ class LandmarkCorrector:
         self.lines = WallLineMap(gate_m=line_gate_m) if wall_lines else None
         self.points = SeenPointMap(gate_m=point_gate_m)
         self.sighting_every_s = sighting_every_s
+        self.sighting_heading = sighting_heading
+        """Whether a sighting measures the heading through the offset's turn (`sighting`)."""
         self._last_sighting_t = -math.inf
         self._line_run: WallLine | None = None
         self.run_min_m, self.run_steady = run_min_m, run_steady_rad
@@ -274,7 +276,9 @@ class LandmarkCorrector:
 
         for landmark in risen:
             if self._shares_cm(landmark, nav.current):
+                # one fusion with the node: two landmarks rising together saw one place
                 apply(self._fuse_position(landmark, corrected[0], corrected[1]))
+                break
         x, y, theta = corrected
         straight = self._straight_run(wall_seen, theta + wall_alpha, wall_alpha)
         if straight and self._since_heading_m >= self.heading_every_m:
@@ -296,9 +300,13 @@ class LandmarkCorrector:
         frames of one sighting are not independent.
 
         From the robot's centre the point seen is `position + R(heading) (local +
-        (camera_ahead_m, 0))`, so a sighting measures the heading too, through the
-        Jacobian of that offset's turn; the noise is the stored point's variance and the
-        sighting's own."""
+        (camera_ahead_m, 0))`. With `sighting_heading` the update measures the heading
+        too, through the Jacobian of that offset's turn, with the stored point's and the
+        sighting's noise. By default it measures the position, and the offset's turn by
+        the heading's uncertainty is noise (its length times the heading bound); the
+        heading still moves as far as its covariance with the position says. One point
+        cannot tell a heading error from a position error well: for Joh (one pole, seen
+        within 0.7 m) measuring the heading did worse, see `robots/joh_navigation.py`."""
         x, y, th = viewpoint
         c, s = math.cos(th), math.sin(th)
         wx, wy = x + c * local[0] - s * local[1], y + s * local[0] + c * local[1]
@@ -313,10 +321,13 @@ class LandmarkCorrector:
         if point is None:
             self.points.add(landmark, wx, wy, v_seen)
             return None
-        turn = (-(s * ax + c * ay), c * ax - s * ay)
-        h = np.array([[1.0, 0.0, turn[0]], [0.0, 1.0, turn[1]]])
-        r = (point.var + sd_m ** 2) * _I2
-        step, _ = self._correct(h, np.array([point.x - wx, point.y - wy]), r)
+        gap = np.array([point.x - wx, point.y - wy])
+        if self.sighting_heading:
+            turn = (-(s * ax + c * ay), c * ax - s * ay)
+            h = np.array([[1.0, 0.0, turn[0]], [0.0, 1.0, turn[1]]])
+            step, _ = self._correct(h, gap, (point.var + sd_m ** 2) * _I2)
+        else:
+            step, _ = self._correct(_H_XY, gap, (v_seen - self.var_xy + point.var) * _I2)
         point.fusions += 1
         self.corrections.append(Correction("position", landmark, self.navigator.current or "",
                                            math.hypot(step[0], step[1])))

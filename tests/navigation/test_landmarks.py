@@ -183,8 +183,8 @@ def test_only_a_long_enough_steady_straight_run_is_read():
 def test_a_pole_seen_again_pulls_odometry_toward_where_it_was_first_seen():
     """LandmarkCorrector.sighting, by hand: the first sighting stores the point (with
     odometry's variance, the heading's turn of the range and the sighting's own), a
-    later one (at least sighting_every_s on), with the heading known, moves odometry by
-    var_odo / (var_odo + var_point + var_sighting) of the gap."""
+    later one (at least sighting_every_s on) moves odometry by var_odo / (var_odo +
+    var_point + (range x heading bound)^2 + var_sighting) of the gap."""
     c = _corrector(sighting_every_s=1.0)
     c.sd_axes, c.sd_theta = [0.1, 0.1], 0.0
     # seen 1 m ahead from (1, 2) heading +y: the point is (1, 3); stored with 0.01 + 0.0025
@@ -194,10 +194,10 @@ def test_a_pole_seen_again_pulls_odometry_toward_where_it_was_first_seen():
                                              pytest.approx(0.0125))
     # odometry has drifted: it now says (0.9, 2.2) heading 0 and sees the pole 0.5 m
     # ahead and 0.7 m left, at (1.4, 2.9): 0.4 m off the stored point in x, 0.1 in y
-    c.sd_axes, c.sd_theta = [0.3, 0.3], 0.0
+    c.sd_axes, c.sd_theta = [0.3, 0.3], 0.02
     assert c.sighting("PoleSeen", 0.5, (0.9, 2.2, 0.0), (0.5, 0.7), 0.05) is None   # too soon
     shift = c.sighting("PoleSeen", 1.5, (0.9, 2.2, 0.0), (0.5, 0.7), 0.05)
-    w = 0.09 / (0.09 + 0.0125 + 0.05 ** 2)
+    w = 0.09 / (0.09 + 0.0125 + (0.5**2 + 0.7**2) * 0.02**2 + 0.05 ** 2)
     assert shift == (pytest.approx(w * -0.4), pytest.approx(w * 0.1), 0.0)
     assert c.sd_axes == [pytest.approx(0.3 * math.sqrt(1 - w))] * 2
     assert point.fusions == 1 and len(c.corrections) == 1
@@ -234,12 +234,13 @@ def test_a_landmark_at_a_node_fuses_odometry_and_the_node_by_their_variances():
 
 
 def test_a_pole_seen_with_the_heading_off_turns_the_heading_back():
-    """Odometry's position exact, its heading 1 degree short (sd 2 degrees): the pole
+    """With `sighting_heading`: odometry's position exact, its heading 1 degree short
+    (sd 2 degrees): the pole
     stored at (2, 0) is seen at R(-1 deg) (2, 0). The sighting's heading column is
     j = (2 sin d, 2 cos d), so the update turns the heading by
     var_h j'(var_h j j' + r I)^-1 gap = var_h 4 sin d / (4 var_h + r) and leaves the
     position alone."""
-    c = _corrector(sighting_every_s=0.0)
+    c = _corrector(sighting_every_s=0.0, sighting_heading=True)
     c.sd_axes, c.sd_theta = [0.0, 0.0], math.radians(2.0)
     c.points.add("PoleSeen", 2.0, 0.0, 0.0)
     d = math.radians(1.0)
@@ -345,13 +346,14 @@ def test_update_makes_each_correction_at_the_pose_the_previous_one_left():
 
 
 def test_a_pole_seen_by_a_camera_ahead_of_the_centre_turns_the_heading_by_its_error():
-    """Joh's camera is 0.1 m ahead of its centre. Position exact, heading 1 degree short,
-    the pole (2, 0) seen at 0.5-1.9 m with a tiny sighting noise: the heading turns by
+    """With `sighting_heading`: Joh's camera is 0.1 m ahead of its centre. Position
+    exact, heading 1 degree short, the pole (2, 0) seen at 0.5-1.9 m with a tiny
+    sighting noise: the heading turns by
     the whole degree (the lever from the centre, not from the camera, is the one that
     turns the view) and the position stays."""
     d = math.radians(1.0)
     for pole_x in (0.6, 1.0, 2.0):
-        c = _corrector(sighting_every_s=0.0)
+        c = _corrector(sighting_every_s=0.0, sighting_heading=True)
         c.sd_axes, c.sd_theta = [0.0, 0.0], math.radians(2.0)
         c.points.add("PoleSeen", pole_x, 0.0, 0.0)
         cam = np.array([0.1 * math.cos(d), 0.1 * math.sin(d)])        # truly
