@@ -42,12 +42,11 @@ POLE = "PoleSeen"
 learn correlations."""
 POLE_HOLD_S = 1.0
 POLE_FUSE_WITHIN_M = 0.7
-"""Only a pole this close corrects odometry. A sighting measures position and heading
-together (`LandmarkCorrector.sighting`), but one point cannot tell them apart well, and
-the farther the pole the more a heading error looks like a position error: at 2 %
-encoder noise, `lab` seeds 1-6 (15 minutes), sightings within 2.0 m gave largest errors
-of 0.27, 0.28, 0.23, 0.19, 0.51 and 0.16 m, against 0.22, 0.18, 0.19, 0.22, 0.23 and
-0.17 m within 0.7 m (`benchmarks/joh_pole_odometry.py`)."""
+"""Only a pole this close corrects odometry: the farther the pole, the more a heading
+error looks like a position error, and one point cannot tell them apart. Measured in
+session 7 (2 % encoder noise, `lab` seeds 1-6, 15 minutes, a sighting measuring the
+heading too): sightings within 2.0 m gave largest errors of 0.27, 0.28, 0.23, 0.19, 0.51
+and 0.16 m, against 0.22, 0.18, 0.19, 0.22, 0.23 and 0.17 m within 0.7 m."""
 POLE_SD_M = 0.04
 """A pole sighting's position error per metre of range (tests/vision/test_pole_landmark:
 within 0.08 m at 1.2-2.2 m)."""
