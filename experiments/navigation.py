@@ -271,7 +271,10 @@ def odometry(seed: int, scenario: str | None, out: Path | None = None,
                 nees.append((float(e @ np.linalg.solve(p[:2, :2], e)), e_th * e_th / p[2, 2]))
 
         run.observers.append(measure)
+        recorder = _recorder(run, out) if correct else None
         run.explore(duration_s)
+        if recorder is not None:
+            recorder.close()
         series[label] = errors
         if correct:
             corrections = len(run.flo.corrector.corrections)

@@ -6,6 +6,10 @@ positions and, whenever the map changed, the map itself. Entity paths:
 
     lab/walls, lab/furniture     the room (static), metres, north up
     lab/flo/true, lab/flo/odometry   points: where Flo is and where odometry says
+    lab/flo/odometry_bound       the one-sigma ellipse of odometry's position covariance
+                                 (`LandmarkCorrector.cov`) round the odometry point
+    odometry/error_m, odometry/bound_m   scalars: odometry's true position error and its
+                                 one-sigma bound, sqrt(trace of the position covariance)
     map/nodes                    SOM nodes at their odometry x, y (grey)
     map/locations                location FDs at their centres, labelled; the current one
                                  orange, a navigation goal green
@@ -35,6 +39,15 @@ if TYPE_CHECKING:
 
 TYPE_COLOURS = {"Forward": (60, 110, 220), "Follow": (240, 140, 30)}
 GREY, ORANGE, GREEN, BLACK = (150, 150, 150), (255, 140, 0), (40, 180, 60), (30, 30, 30)
+
+
+def bound_ellipse(centre: tuple[float, float], cov: np.ndarray, points: int = 33
+                  ) -> np.ndarray:
+    """The one-sigma ellipse (points, 2) of a 2 x 2 covariance round `centre`, closed."""
+    values, vectors = np.linalg.eigh(cov)
+    t = np.linspace(0.0, 2.0 * math.pi, points)
+    circle = np.stack([np.cos(t), np.sin(t)])
+    return (vectors @ (np.sqrt(np.maximum(values, 0.0))[:, None] * circle)).T + centre
 
 
 class MapRecorder:
@@ -75,6 +88,11 @@ class MapRecorder:
         ox, oy, _ = flo.body.drive.odometry_pose
         rec.log("lab/flo/true", rr.Points2D([[x, y]], radii=0.18, colors=[BLACK]))
         rec.log("lab/flo/odometry", rr.Points2D([[ox, oy]], radii=0.06, colors=[ORANGE]))
+        cov = flo.corrector.cov[:2, :2]
+        rec.log("lab/flo/odometry_bound", rr.LineStrips2D([bound_ellipse((ox, oy), cov)],
+                                                          colors=[ORANGE], radii=0.006))
+        rec.log("odometry/error_m", rr.Scalars([math.hypot(x - ox, y - oy)]))
+        rec.log("odometry/bound_m", rr.Scalars([math.sqrt(max(cov[0, 0] + cov[1, 1], 0.0))]))
         self._log_map()
         self._log_events()
 
