@@ -58,9 +58,10 @@ assumption about rooms, not the paper's.
 In the same frame, straight walls also correct position, across the wall
 (`navigation.wall_lines`): the first straight run along a wall stores its line, and a
 later run along the same line fuses the line's offset with the one odometry and the wall
-estimate's distance give, as above. The position bound is therefore kept per axis of the
-frame (along and across its walls); a landmark at a node corrects both axes. Only the
-first matching observation of a run is fused: the rest of the run would only confirm it.
+estimate's distance give, as above: a measurement of the position across the wall only
+(`sd_axes` reads the bounds along and across the frame's walls); a landmark at a node
+measures both. Only the first matching observation of a run is fused: the rest of the
+run would only confirm it.
 """
 
 from __future__ import annotations
