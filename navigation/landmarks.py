@@ -8,10 +8,10 @@ odometry reading and the SOM coordinates. The actual position depends on the con
 of the location FD's condition and the current error bounds on the odometry readings."
 
 Here the error bounds are odometry's covariance (x, y, heading), propagated with each
-encoder increment by the linearised motion model (an EKF's prediction, as in Thrun,
-Burgard and Fox, *Probabilistic Robotics*, section 5.4): each wheel's travel is off by
-`encoder_std` of itself, independently per tick, so one increment adds the noise of its
-travel and turn, `encoder_std^2 (left^2 + right^2) / 4` and
+encoder increment by the linearised motion model (the prediction step of EKF
+localisation, as in Thrun, Burgard and Fox, *Probabilistic Robotics*, 2005): each
+wheel's travel is off by `encoder_std` of itself, independently per tick, so one
+increment adds the noise of its travel and turn, `encoder_std^2 (left^2 + right^2) / 4` and
 `encoder_std^2 (left^2 + right^2) / wheel_base^2`, plus `heading_var_per_m` per metre to
 the heading for what the encoders cannot see (a bump that turns the robot); and the
 heading's uncertainty turns every later metre, which the cross-covariance of heading and
