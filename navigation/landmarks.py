@@ -330,6 +330,8 @@ class LandmarkCorrector:
         else:
             step, _ = self._correct(_H_XY, gap, (v_seen - self.var_xy + point.var) * _I2)
         point.fusions += 1
+        if self._run is not None:                 # a straight run's direction turns too
+            self._run = (self._run[0], self._run[1] + float(step[2]))
         self.corrections.append(Correction("position", landmark, self.navigator.current or "",
                                            math.hypot(step[0], step[1])))
         return float(step[0]), float(step[1]), float(step[2])
