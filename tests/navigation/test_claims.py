@@ -46,4 +46,7 @@ def test_odometry_with_landmark_correction_stays_within_a_third_of_a_metre():
     assert figures["max_error_with_landmarks_m"] <= 0.3       # measured: 0.191 (seed 3)
     assert figures["max_error_without_m"] >= 0.5              # measured: 0.585
     assert figures["final_error_with_m"] <= 0.1               # measured: 0.054
-    assert figures["corrections"] >= 100                      # measured: 177
+    assert figures["corrections"] >= 100                      # measured: 178
+    # the corrector's covariance fits its error: NEES near 2 (position) and 1 (heading)
+    assert 0.5 <= figures["position_nees_mean"] <= 5.0        # measured: 2.76
+    assert 0.2 <= figures["heading_nees_mean"] <= 2.0         # measured: 0.64
