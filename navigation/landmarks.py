@@ -184,7 +184,10 @@ class LandmarkCorrector:
 
     @cov.setter
     def cov(self, value: np.ndarray) -> None:
+        """Set the covariance (3, 3); it must be symmetric (its upper triangle is kept)."""
         m = np.asarray(value, dtype=float)
+        if m.shape != (3, 3) or not np.allclose(m, m.T, rtol=1e-9, atol=1e-15):
+            raise ValueError(f"odometry's covariance must be a symmetric 3 x 3, got {m!r}")
         self._cov = [float(v) for v in (m[0, 0], m[0, 1], m[0, 2], m[1, 1], m[1, 2], m[2, 2])]
 
     @property
@@ -244,7 +247,8 @@ class LandmarkCorrector:
         s = h @ p @ h.T + r
         gain = scale * (p @ h.T @ np.linalg.inv(s))
         i_kh = np.eye(3) - gain @ h
-        self.cov = i_kh @ p @ i_kh.T + gain @ r @ gain.T
+        updated = i_kh @ p @ i_kh.T + gain @ r @ gain.T
+        self.cov = 0.5 * (updated + updated.T)       # symmetric to the last bit
         return gain @ residual, s
 
     def update(self, pose: tuple[float, float, float], confidences: dict[str, float],

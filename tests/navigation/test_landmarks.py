@@ -375,3 +375,11 @@ def test_the_position_bound_is_the_worst_direction_of_the_covariance():
         c.advance(0.01, 0.0, heading=0.25 * math.pi)
     assert c.sd_xy == pytest.approx(3.0 * math.radians(2.0), rel=1e-4)
     assert c.sd_axes == [pytest.approx(3.0 * math.radians(2.0) / math.sqrt(2), rel=1e-4)] * 2
+
+
+def test_the_covariance_must_be_set_symmetric():
+    c = _corrector()
+    c.cov = np.diag([0.01, 0.02, 0.003])
+    assert c.sd_axes == [pytest.approx(0.1), pytest.approx(math.sqrt(0.02))]
+    with pytest.raises(ValueError, match="symmetric"):
+        c.cov = np.array([[0.01, 0.001, 0.0], [0.0, 0.02, 0.0], [0.0, 0.0, 0.003]])
