@@ -38,7 +38,8 @@ def load_experiment(name: str) -> Experiment:
 
 
 def experiment(
-    name: Annotated[str, typer.Argument(help="which experiment (see the list in --help)")],
+    name: Annotated[str, typer.Argument(
+        help="which experiment: " + ", ".join(sorted(EXPERIMENTS)))],
     seed: Annotated[int, typer.Option(help="seed of every random draw")] = 1,
     scenario: Annotated[str | None, typer.Option(help="scenario, where the experiment takes one")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,

@@ -27,8 +27,16 @@ def resolve_scenario(name_or_path: str) -> Scenario:
 
 
 def describe_scenario(path: Path) -> str:
-    """The first comment line of a scenario file, for `abba scenarios`."""
+    """The first sentence of a scenario file's opening comment, for `abba scenarios`
+    (the comment may run over several lines)."""
+    words: list[str] = []
     for line in path.read_text().splitlines():
-        if line.startswith("#"):
-            return line.lstrip("# ").strip()
-    return ""
+        if not line.startswith("#"):
+            if words:
+                break
+            continue
+        words.extend(line.lstrip("# ").split())
+        text = " ".join(words)
+        if text.endswith(".") or ". " in text:
+            return text.split(". ")[0].rstrip(".") + "."
+    return " ".join(words)

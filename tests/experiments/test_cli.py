@@ -80,3 +80,15 @@ def test_scenarios_lists_the_builtins():
     assert proc.returncode == 0
     names = [line.split()[0] for line in proc.stdout.splitlines()]
     assert names == ["handoff", "lab", "small"]
+    lab = proc.stdout.splitlines()[1]                 # its comment runs over three lines
+    assert lab.endswith("a thin column, one scheduled door and two people walking loops.")
+
+
+def test_a_scenarios_description_is_its_comments_first_sentence(tmp_path):
+    from experiments.scenarios import describe_scenario
+
+    path = tmp_path / "s.yaml"
+    path.write_text("# A room: 3 x 2 m, with\n# one box. Litter: none.\nname: s\n")
+    assert describe_scenario(path) == "A room: 3 x 2 m, with one box."
+    path.write_text("# No full stop here\nname: s\n# A later comment.\n")
+    assert describe_scenario(path) == "No full stop here"
