@@ -267,7 +267,7 @@ def odometry(seed: int, scenario: str | None, out: Path | None = None,
                 p = r.flo.corrector.cov
                 e = np.array([x - ox, y - oy])
                 e_th = math.remainder(th - oth, 2 * math.pi)
-                bound.append((r.t, math.sqrt(p[0, 0] + p[1, 1])))
+                bound.append((r.t, r.flo.corrector.sd_position))
                 nees.append((float(e @ np.linalg.solve(p[:2, :2], e)), e_th * e_th / p[2, 2]))
 
         run.observers.append(measure)

@@ -92,7 +92,7 @@ class MapRecorder:
         rec.log("lab/flo/odometry_bound", rr.LineStrips2D([bound_ellipse((ox, oy), cov)],
                                                           colors=[ORANGE], radii=0.006))
         rec.log("odometry/error_m", rr.Scalars([math.hypot(x - ox, y - oy)]))
-        rec.log("odometry/bound_m", rr.Scalars([math.sqrt(max(cov[0, 0] + cov[1, 1], 0.0))]))
+        rec.log("odometry/bound_m", rr.Scalars([flo.corrector.sd_position]))
         self._log_map()
         self._log_events()
 

@@ -224,6 +224,11 @@ class LandmarkCorrector:
         return max(mid + math.sqrt(half * half + xy * xy), 0.0)
 
     @property
+    def sd_position(self) -> float:
+        """The RMS position error the covariance expects (m): sqrt of its x-y trace."""
+        return math.sqrt(max(self._cov[0] + self._cov[3], 0.0))
+
+    @property
     def sd_theta(self) -> float:
         """The heading's bound (rad)."""
         return math.sqrt(self._cov[5])

@@ -45,8 +45,9 @@ POLE_FUSE_WITHIN_M = 0.7
 """Only a pole this close corrects odometry: the farther the pole, the more a heading
 error looks like a position error, and one point cannot tell them apart. Measured in
 session 7 (2 % encoder noise, `lab` seeds 1-6, 15 minutes, a sighting measuring the
-heading too): sightings within 2.0 m gave largest errors of 0.27, 0.28, 0.23, 0.19, 0.51
-and 0.16 m, against 0.22, 0.18, 0.19, 0.22, 0.23 and 0.17 m within 0.7 m."""
+heading too, before its lever from the robot's centre was fixed): sightings within
+2.0 m gave largest errors of 0.27, 0.28, 0.23, 0.19, 0.51 and 0.16 m, against 0.22,
+0.18, 0.19, 0.22, 0.23 and 0.17 m within 0.7 m."""
 POLE_SD_M = 0.04
 """A pole sighting's position error per metre of range (tests/vision/test_pole_landmark:
 within 0.08 m at 1.2-2.2 m)."""

@@ -375,6 +375,7 @@ def test_the_position_bound_is_the_worst_direction_of_the_covariance():
         c.advance(0.01, 0.0, heading=0.25 * math.pi)
     assert c.sd_xy == pytest.approx(3.0 * math.radians(2.0), rel=1e-4)
     assert c.sd_axes == [pytest.approx(3.0 * math.radians(2.0) / math.sqrt(2), rel=1e-4)] * 2
+    assert c.sd_position == pytest.approx(3.0 * math.radians(2.0), rel=1e-4)   # sqrt(trace)
 
 
 def test_the_covariance_must_be_set_symmetric():
