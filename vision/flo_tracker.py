@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from vision import marker
+from vision import kernels, marker
 from vision.camera import CameraModel, PlaneMap
 from vision.flo_acquire import AcquireParams, PatternFinder
 from vision.kalman_bank import KalmanBank
@@ -107,6 +107,7 @@ class FloTracker:
 
     def __init__(self, camera: CameraModel, params: TrackerParams | None = None,
                  dt: float = 0.1, acquire: AcquireParams | None = None) -> None:
+        kernels.warm_up()
         self.camera = camera
         self.params = params or TrackerParams()
         self.dt = dt
@@ -170,7 +171,7 @@ class FloTracker:
                 return
             ex, ey = x - dx, y - dy
             moved.append((c * ex + s * ey, -s * ex + c * ey))
-        px, _, behind = self.projector.posed(moved, 0.0, 0.0, 0.0, jacobian=False)
+        px, _, behind = self.projector.posed(np.array(moved), 0.0, 0.0, 0.0, jacobian=False)
         if behind:
             self.reset()
             return

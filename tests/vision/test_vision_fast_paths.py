@@ -13,7 +13,7 @@ from vision.camera import CameraModel
 from vision.flo_acquire import _COLS, _ROWS, _TEXTURE, PatternFinder
 from vision.flo_tracker import FloTracker
 from vision.kalman_bank import KalmanBank
-from vision.pattern_fit import fit_in_image
+from vision.pattern_fit import ImageFit, fit_in_image, leave_one_out
 from vision.scene import FLO_HEIGHT
 
 CAM = CameraModel()
@@ -98,3 +98,46 @@ def test_ego_motion_moves_the_filters_where_the_camera_model_puts_the_points():
     want, inside = CAM.world_to_pixels(motion, np.column_stack([flat, np.full(10, FLO_HEIGHT)]))
     assert inside.all()
     np.testing.assert_allclose(tracker.points(), want, atol=1e-6)
+
+
+def _reference_leave_one_out(fit, pixels, floor_px2):
+    """For each point: the normal matrix and gradient without its own term, one
+    Gauss-Newton step from the fit, with numpy's solve and inverse."""
+    j, w = fit.jacobian, fit.info
+    r = pixels - fit.pixels
+    n = len(j)
+    z, cov, ok = np.zeros((n, 2)), np.zeros((n, 2, 2)), np.zeros(n, bool)
+    for i in range(n):
+        others = [k for k in range(n) if k != i]
+        a = sum(j[k].T @ w[k] @ j[k] for k in others)
+        b = sum(j[k].T @ w[k] @ r[k] for k in others)
+        ok[i] = abs(np.linalg.det(a)) > 1e-9
+        if not ok[i]:
+            continue
+        z[i] = fit.pixels[i] + j[i] @ np.linalg.solve(a, b)
+        cov[i] = j[i] @ np.linalg.inv(a) @ j[i].T + floor_px2 * np.eye(2)
+    return z, cov, ok
+
+
+def test_leave_one_out_equals_refitting_without_each_point():
+    """The compiled leave-one-out against the normal equations rebuilt without each
+    point, on random Jacobians and informations; and where only one point informs, and
+    says nothing of the heading, the others never fix the pose."""
+    rng = np.random.default_rng(13)
+    for trial in range(4):
+        j = rng.normal(0.0, 40.0, (10, 2, 3))
+        a = rng.normal(0.0, 0.5, (10, 2, 2))
+        info = a @ a.transpose(0, 2, 1) + 0.1 * np.eye(2)
+        if trial == 3:
+            info[1:] = 0.0
+            j[0, :, 2] = 0.0
+        normal = np.einsum("nai,nab,nbj->ij", j, info, j)
+        fit_pixels = rng.uniform(0.0, 300.0, (10, 2))
+        fit = ImageFit((0.0, 0.0, 0.0), fit_pixels, j, info, normal)
+        pixels = fit_pixels + rng.normal(0.0, 1.0, (10, 2))
+        z, cov, ok = leave_one_out(fit, pixels, 1.5)
+        rz, rcov, rok = _reference_leave_one_out(fit, pixels, 1.5)
+        np.testing.assert_array_equal(ok, rok)
+        assert ok.all() if trial != 3 else not ok.any()
+        np.testing.assert_allclose(z[ok], rz[ok], rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(cov[ok], rcov[ok], rtol=1e-9, atol=1e-9)

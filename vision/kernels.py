@@ -1,0 +1,313 @@
+"""Compiled arithmetic of Flo's tracker (numba): the per-frame work on ten points that
+numpy's small-array calls and Python's loops make slow.
+
+Each kernel works on small arrays in place or returns new ones, with the operations in
+the order of the plain-float code they replaced, so the results are the same to the
+bit; `NUMBA_DISABLE_JIT=1` runs them as Python, for debugging. The callers
+(`vision.pattern_fit`, `vision.kalman_bank`, `vision.flo_tracker`) keep the API and
+the explanations; tests/vision checks each against a numpy reference or filterpy.
+
+Compiled on first use and cached beside this file (`cache=True`): the first run after
+an install spends a few seconds compiling, later runs load the cache.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def project_posed(h: np.ndarray, f: float, cx: float, cy: float, k: float,
+                  model: np.ndarray, px: float, py: float, th: float, pix: np.ndarray,
+                  jac: np.ndarray, want_jac: bool) -> bool:
+    """Model points (n, 2) at pose (px, py, th) on the plane of homography `h` to
+    distorted pixels `pix` (n, 2), and with `want_jac` their Jacobians `jac` (n, 6: u
+    row, v row) with respect to the pose; returns whether a point is behind the camera
+    (its row is NaN). The lens model r_d (1 + k r_d^2) = r_u is inverted by two Newton
+    steps from its first-order inverse."""
+    c, s = math.cos(th), math.sin(th)
+    inv_f = 1.0 / f
+    behind = False
+    for i in range(model.shape[0]):
+        mx, my = model[i, 0], model[i, 1]
+        rx, ry = c * mx - s * my, s * mx + c * my
+        wx, wy = px + rx, py + ry
+        w = h[2, 0] * wx + h[2, 1] * wy + h[2, 2]
+        if w <= 1e-9:
+            behind = True
+            pix[i, 0] = pix[i, 1] = np.nan
+            if want_jac:
+                jac[i, :] = np.nan
+            continue
+        iw = 1.0 / w
+        ix = (h[0, 0] * wx + h[0, 1] * wy + h[0, 2]) * iw
+        iy = (h[1, 0] * wx + h[1, 1] * wy + h[1, 2]) * iw
+        ux, uy = (ix - cx) * inv_f, (iy - cy) * inv_f
+        ru2 = ux * ux + uy * uy
+        sc = 1.0 - k * ru2                     # r_d / r_u
+        for _ in range(2):
+            s2 = sc * sc * ru2
+            sc -= (sc * (1.0 + k * s2) - 1.0) / (1.0 + 3.0 * k * s2)
+        dx, dy = ux * sc, uy * sc
+        pix[i, 0] = dx * f + cx
+        pix[i, 1] = dy * f + cy
+        if not want_jac:
+            continue
+        # d(ideal)/d(plane) of the homography, then d(distorted)/d(ideal): the inverse
+        # of the lens model's (1 + k r^2) I + 2 k d d'
+        a00, a01 = (h[0, 0] - ix * h[2, 0]) * iw, (h[0, 1] - ix * h[2, 1]) * iw
+        a10, a11 = (h[1, 0] - iy * h[2, 0]) * iw, (h[1, 1] - iy * h[2, 1]) * iw
+        r2 = dx * dx + dy * dy
+        a = 1.0 + k * r2
+        coef = 2.0 * k / (a + 2.0 * k * r2)
+        d00, d01 = (1.0 - coef * dx * dx) / a, -coef * dx * dy / a
+        d11 = (1.0 - coef * dy * dy) / a
+        j00, j01 = d00 * a00 + d01 * a10, d00 * a01 + d01 * a11
+        j10, j11 = d01 * a00 + d11 * a10, d01 * a01 + d11 * a11
+        jac[i, 0], jac[i, 1], jac[i, 2] = j00, j01, j01 * rx - j00 * ry
+        jac[i, 3], jac[i, 4], jac[i, 5] = j10, j11, j11 * rx - j10 * ry
+    return behind
+
+
+@njit(cache=True)
+def _normal(rows: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
+    """out (9,) = sum_i J_i' W_i J_i, row by row, of Jacobian rows (n, 6) and
+    information matrices w (n, 4: w00, w01, w10, w11)."""
+    out[:] = 0.0
+    for i in range(rows.shape[0]):
+        a0, a1, a2, b0, b1, b2 = rows[i, 0], rows[i, 1], rows[i, 2], rows[i, 3], \
+            rows[i, 4], rows[i, 5]
+        w00, w01, w10, w11 = w[i, 0], w[i, 1], w[i, 2], w[i, 3]
+        # J' W: column u (p) and column v (q) of the 3 x 2 product
+        p0, p1, p2 = a0 * w00 + b0 * w10, a1 * w00 + b1 * w10, a2 * w00 + b2 * w10
+        q0, q1, q2 = a0 * w01 + b0 * w11, a1 * w01 + b1 * w11, a2 * w01 + b2 * w11
+        out[0] += p0 * a0 + q0 * b0
+        out[1] += p0 * a1 + q0 * b1
+        out[2] += p0 * a2 + q0 * b2
+        out[3] += p1 * a0 + q1 * b0
+        out[4] += p1 * a1 + q1 * b1
+        out[5] += p1 * a2 + q1 * b2
+        out[6] += p2 * a0 + q2 * b0
+        out[7] += p2 * a1 + q2 * b1
+        out[8] += p2 * a2 + q2 * b2
+
+
+@njit(cache=True)
+def gauss_newton(h: np.ndarray, f: float, cx: float, cy: float, k: float,
+                 model: np.ndarray, pose: np.ndarray, pixels: np.ndarray, info: np.ndarray,
+                 iterations: int, tol: float, chord: np.ndarray, use_chord: bool
+                 ) -> tuple[bool, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The pose fit of `pattern_fit.fit_in_image`: (ok, pose (3,), pixels (n, 2),
+    Jacobian rows (n, 6), normal matrix (9,)); ok is False when a point is behind the
+    camera or the normal matrix is (near) singular. NaN pixels count as 0 (their
+    information is zero). With `use_chord`, the Jacobian `chord` (n, 6) serves every
+    iteration."""
+    n = model.shape[0]
+    w = info.reshape(n, 4)
+    pred = np.empty((n, 2))
+    rows = np.empty((n, 6))
+    normal = np.zeros(9)
+    x = pose.copy()
+    target = np.where(pixels == pixels, pixels, 0.0)
+    if use_chord:
+        rows[:] = chord
+        _normal(rows, w, normal)
+    for it in range(iterations + 1):
+        if project_posed(h, f, cx, cy, k, model, x[0], x[1], x[2], pred, rows,
+                         not use_chord):
+            return False, x, pred, rows, normal
+        if not use_chord:
+            _normal(rows, w, normal)
+        if it == iterations:
+            break
+        g0 = g1 = g2 = 0.0                     # sum J' W r
+        for i in range(n):
+            ru, rv = target[i, 0] - pred[i, 0], target[i, 1] - pred[i, 1]
+            wu, wv = w[i, 0] * ru + w[i, 1] * rv, w[i, 2] * ru + w[i, 3] * rv
+            g0 += rows[i, 0] * wu + rows[i, 3] * wv
+            g1 += rows[i, 1] * wu + rows[i, 4] * wv
+            g2 += rows[i, 2] * wu + rows[i, 5] * wv
+        # the 3 x 3 solve by Cramer's rule
+        a00, a01, a02, a10, a11, a12, a20, a21, a22 = normal[0], normal[1], normal[2], \
+            normal[3], normal[4], normal[5], normal[6], normal[7], normal[8]
+        c0 = a11 * a22 - a12 * a21
+        c1 = a12 * a20 - a10 * a22
+        c2 = a10 * a21 - a11 * a20
+        det = a00 * c0 + a01 * c1 + a02 * c2
+        if abs(det) < 1e-9:
+            return False, x, pred, rows, normal
+        s0 = (g0 * c0 + a01 * (a12 * g2 - g1 * a22) + a02 * (g1 * a21 - a11 * g2)) / det
+        s1 = (a00 * (g1 * a22 - a12 * g2) + g0 * c1 + a02 * (a10 * g2 - g1 * a20)) / det
+        s2 = (a00 * (a11 * g2 - g1 * a21) + a01 * (g1 * a20 - a10 * g2) + g0 * c2) / det
+        x[0] += s0
+        x[1] += s1
+        x[2] += s2
+        if abs(s0) + abs(s1) + abs(s2) < tol:
+            # the last linearisation serves: the step was tiny
+            for i in range(n):
+                u = pred[i, 0] + rows[i, 0] * s0 + rows[i, 1] * s1 + rows[i, 2] * s2
+                v = pred[i, 1] + rows[i, 3] * s0 + rows[i, 4] * s1 + rows[i, 5] * s2
+                pred[i, 0], pred[i, 1] = u, v
+            break
+    return True, x, pred, rows, normal
+
+
+@njit(cache=True)
+def leave_one_out(jac: np.ndarray, info: np.ndarray, residual: np.ndarray,
+                  fit_pixels: np.ndarray, normal: np.ndarray, floor_px2: float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`pattern_fit.leave_one_out` of a fit's Jacobians (n, 2, 3), information (n, 2,
+    2), residuals (n, 2), pixels (n, 2) and normal matrix (3, 3): one Gauss-Newton step
+    from the fit with point i's own term taken out, for every i."""
+    n = jac.shape[0]
+    jw = np.empty((n, 3, 2))                   # J' W
+    b_all = np.zeros(3)
+    own_b = np.empty((n, 3))
+    for i in range(n):
+        for a in range(3):
+            for c in range(2):
+                jw[i, a, c] = jac[i, 0, a] * info[i, 0, c] + jac[i, 1, a] * info[i, 1, c]
+            own_b[i, a] = jw[i, a, 0] * residual[i, 0] + jw[i, a, 1] * residual[i, 1]
+            b_all[a] += own_b[i, a]
+    z = np.empty((n, 2))
+    cov = np.empty((n, 2, 2))
+    ok = np.empty(n, dtype=np.bool_)
+    m = np.empty((3, 3))
+    inv = np.empty((3, 3))
+    for i in range(n):
+        for a in range(3):
+            for c in range(3):
+                m[a, c] = normal[a, c] - (jw[i, a, 0] * jac[i, 0, c] + jw[i, a, 1] * jac[i, 1, c])
+        inv[0, 0] = m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]
+        inv[0, 1] = m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]
+        inv[0, 2] = m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]
+        inv[1, 0] = m[1, 2] * m[2, 0] - m[1, 0] * m[2, 2]
+        inv[1, 1] = m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]
+        inv[1, 2] = m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]
+        inv[2, 0] = m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]
+        inv[2, 1] = m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]
+        inv[2, 2] = m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]
+        det = m[0, 0] * inv[0, 0] + m[0, 1] * inv[1, 0] + m[0, 2] * inv[2, 0]
+        ok[i] = abs(det) > 1e-9
+        if ok[i]:
+            for a in range(3):
+                for c in range(3):
+                    inv[a, c] /= det
+        else:                                   # the others do not fix the pose
+            inv[:] = 0.0
+            for a in range(3):
+                inv[a, a] = 1.0
+        delta = np.empty(3)
+        for a in range(3):
+            delta[a] = (inv[a, 0] * (b_all[0] - own_b[i, 0]) + inv[a, 1] * (b_all[1] - own_b[i, 1])
+                        + inv[a, 2] * (b_all[2] - own_b[i, 2]))
+        for r in range(2):
+            z[i, r] = fit_pixels[i, r] + (jac[i, r, 0] * delta[0] + jac[i, r, 1] * delta[1]
+                                          + jac[i, r, 2] * delta[2])
+            for c in range(2):
+                acc = 0.0
+                for a in range(3):
+                    acc += jac[i, r, a] * (inv[a, 0] * jac[i, c, 0] + inv[a, 1] * jac[i, c, 1]
+                                           + inv[a, 2] * jac[i, c, 2])
+                cov[i, r, c] = acc + (floor_px2 if r == c else 0.0)
+    return z, cov, ok
+
+
+@njit(cache=True)
+def kalman_predict(x: np.ndarray, p: np.ndarray, f: np.ndarray, q: np.ndarray) -> None:
+    """x = F x, P = F P F' + Q for every filter of a bank (x (n, 4), P (n, 4, 4)), in
+    place."""
+    n, d = x.shape
+    xi = np.empty(d)
+    fp = np.empty((d, d))
+    for i in range(n):
+        for a in range(d):
+            acc = 0.0
+            for b in range(d):
+                acc += f[a, b] * x[i, b]
+            xi[a] = acc
+        x[i, :] = xi
+        for a in range(d):
+            for b in range(d):
+                acc = 0.0
+                for c in range(d):
+                    acc += f[a, c] * p[i, c, b]
+                fp[a, b] = acc
+        for a in range(d):
+            for b in range(d):
+                acc = 0.0
+                for c in range(d):
+                    acc += fp[a, c] * f[b, c]
+                p[i, a, b] = acc + q[a, b]
+
+
+@njit(cache=True)
+def kalman_update(x: np.ndarray, p: np.ndarray, z: np.ndarray, r: np.ndarray,
+                  use: np.ndarray) -> None:
+    """The filters `use` of a bank (x (n, 4), P (n, 4, 4)) updated in place by position
+    measurements z (n, 2) of covariances r (n, 2, 2) (H = [I 0]), with the Joseph form
+    (I - K H) P (I - K H)' + K R K' of filterpy's `KalmanFilter.update`."""
+    n, d = x.shape
+    k = np.empty((d, 2))
+    ikh = np.empty((d, d))
+    t = np.empty((d, d))
+    kr = np.empty((d, 2))
+    for i in range(n):
+        if not use[i]:
+            continue
+        s00, s01 = p[i, 0, 0] + r[i, 0, 0], p[i, 0, 1] + r[i, 0, 1]
+        s10, s11 = p[i, 1, 0] + r[i, 1, 0], p[i, 1, 1] + r[i, 1, 1]
+        inv_det = 1.0 / (s00 * s11 - s01 * s10)
+        i00, i01, i10, i11 = s11 * inv_det, -s01 * inv_det, -s10 * inv_det, s00 * inv_det
+        for a in range(d):                     # K = P H' S^-1
+            k[a, 0] = p[i, a, 0] * i00 + p[i, a, 1] * i10
+            k[a, 1] = p[i, a, 0] * i01 + p[i, a, 1] * i11
+        y0, y1 = z[i, 0] - x[i, 0], z[i, 1] - x[i, 1]
+        for a in range(d):
+            x[i, a] += k[a, 0] * y0 + k[a, 1] * y1
+        for a in range(d):
+            for b in range(d):
+                ikh[a, b] = (1.0 if a == b else 0.0) - (k[a, b] if b < 2 else 0.0)
+        for a in range(d):                     # (I - K H) P
+            for b in range(d):
+                acc = 0.0
+                for c in range(d):
+                    acc += ikh[a, c] * p[i, c, b]
+                t[a, b] = acc
+        for a in range(d):
+            kr[a, 0] = k[a, 0] * r[i, 0, 0] + k[a, 1] * r[i, 1, 0]
+            kr[a, 1] = k[a, 0] * r[i, 0, 1] + k[a, 1] * r[i, 1, 1]
+        for a in range(d):                     # ... (I - K H)' + K R K'
+            for b in range(d):
+                acc = 0.0
+                for c in range(d):
+                    acc += t[a, c] * ikh[b, c]
+                p[i, a, b] = acc + (kr[a, 0] * k[b, 0] + kr[a, 1] * k[b, 1])
+
+
+_WARM = False
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) every kernel for the argument types the vision
+    passes, once per process: called when a tracker is built, so the first frame of an
+    episode does not pay for it (a third of a second with the cache)."""
+    global _WARM
+    if _WARM:
+        return
+    n = 10
+    h, pix, rows = np.eye(3), np.empty((n, 2)), np.empty((n, 6))
+    model = np.column_stack([np.linspace(-0.1, 0.1, n), np.zeros(n)])
+    project_posed(h, 300.0, 160.0, 120.0, 0.0, model, 1.0, 0.0, 0.0, pix, rows, True)
+    info = np.tile(np.eye(2), (n, 1, 1))
+    for chord in (False, True):
+        gauss_newton(h, 300.0, 160.0, 120.0, 0.0, model, np.array([1.0, 0.0, 0.0]), pix,
+                     info, 1, 1e-4, rows, chord)
+    leave_one_out(rows.reshape(n, 2, 3), info, np.zeros((n, 2)), pix, np.eye(3), 0.0)
+    x, p = np.zeros((n, 4)), np.tile(np.eye(4), (n, 1, 1))
+    kalman_predict(x, p, np.eye(4), np.eye(4))
+    kalman_update(x, p, np.zeros((n, 2)), info, np.ones(n, dtype=np.bool_))
+    _WARM = True
