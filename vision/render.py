@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from numba import njit
 
 from vision import marker
 from vision.camera import CameraModel
@@ -119,10 +120,10 @@ class Renderer:
         texel = np.array([[1.0 / TEXEL, 0.0, TEXTURE_PAD / TEXEL - 0.5],
                           [0.0, 1.0 / TEXEL, TEXTURE_PAD / TEXEL - 0.5], [0.0, 0.0, 1.0]])
         self._texel_to_world = np.linalg.inv(texel)
-        self._edge_key: tuple[int, ...] | None = None
         self._layout_key: tuple[int, ...] | None = None
-        self._layout_cache: tuple[np.ndarray, list[int]] = (np.zeros(0, np.intp), [])
-        self._edge_cache = (np.zeros(0, np.intp),) * 3
+        self._layout_cache: tuple[np.ndarray, ...] = (np.zeros(0, np.int64),) * 4
+        self._outlines([Prism(np.array([[1.0, -0.1], [1.2, -0.1], [1.2, 0.1]]), 0.2, 0.3)],
+                       (0.0, 0.0, 0.0))      # compiled (or loaded) now, not mid-episode
 
     # -- public ----------------------------------------------------------------------
 
@@ -213,87 +214,33 @@ class Renderer:
     def _outlines(self, prisms: list[Prism], pose: tuple[float, float, float]
                   ) -> list[np.ndarray | None]:
         """Convex hulls (k, 2) of the prisms' projections in canvas pixels (fixed point
-        for `cv2.fillConvexPoly`), None for those behind the camera or out of view. All
-        vertices go through the camera transform in one matrix product, the prisms
-        wholly in front of the near plane are culled by their bounding boxes at once,
-        and the edges of all the others are cut at the near plane at once; the vertices
-        are put in fixed point at once too, and each hull is taken of those."""
+        for `cv2.fillConvexPoly`), None for those behind the camera or out of view: all
+        vertices go through the camera transform in one matrix product, and
+        `_outline_points` (compiled) culls the prisms and cuts the edges of those that
+        cross the near plane; each hull is taken of the points it leaves."""
         if not prisms:
             return []
         counts = tuple(len(p.vertices) for p in prisms)
-        starts, ends = self._layout(counts)
+        starts, a, b, owner = self._layout(counts)
         cam = self.camera.to_camera(pose, np.concatenate([p.vertices for p in prisms]))
-        z = cam[:, 2]
         cx, cy = self.camera.centre
-        zz = np.where(z != 0.0, z, np.nan)          # in the camera's plane: not in front
         w, h = self.canvas_size
-        # canvas pixels, clipped far outside the canvas (the culling tests below only
-        # compare them with the canvas's sides)
-        px = cam[:, :2] * (self.camera.focal / zz)[:, None] + (cx + MARGIN, cy + MARGIN)
-        np.clip(px, _CLIP_LO, _CLIP_HI, out=px)
-        front = z > NEAR
-        n_front = np.add.reduceat(front, starts, dtype=np.int32)
-        # bounding boxes of the prisms wholly in front (the others' come with their cuts)
-        safe = np.where(front[:, None], px, 0.0)
-        lo = np.minimum.reduceat(safe, starts)
-        hi = np.maximum.reduceat(safe, starts)
-        whole = (n_front == np.asarray(counts)).tolist()
-        seen = ((n_front > 0) & ((hi[:, 0] >= 0) & (lo[:, 0] <= w) & (hi[:, 1] >= 0)
-                                 & (lo[:, 1] <= h) | ~np.asarray(whole))).tolist()
-        scale = float(1 << _FILL_SHIFT)
-        fixed = np.rint(px * scale).astype(np.int32)
-        out: list[np.ndarray | None] = [None] * len(prisms)
-        if not all(whole):
-            cuts, cut_at = self._near_cuts(cam, front, np.asarray(counts), starts,
-                                           (n_front > 0) & ~np.asarray(whole), w)
-            cuts = np.rint(cuts).astype(np.int32)
-        for i, (a, b) in enumerate(zip(starts.tolist(), ends, strict=True)):
-            if not seen[i]:
-                continue
-            if whole[i]:
-                pts = fixed[a:b]
-            else:
-                c0, c1 = cut_at[i], cut_at[i + 1]
-                pts = np.concatenate([fixed[a:b][front[a:b]], cuts[c0:c1]])
-                lo_i, hi_i = pts.min(axis=0), pts.max(axis=0)
-                if hi_i[0] < 0 or lo_i[0] > w * scale or hi_i[1] < 0 or lo_i[1] > h * scale:
-                    continue
-            out[i] = cv2.convexHull(pts).reshape(-1, 2)
-        return out
+        pts, at, seen = _outline_points(
+            cam, float(self.camera.focal), float(cx), float(cy), float(MARGIN), float(w),
+            float(h), _CLIP_LO, _CLIP_HI, NEAR, float(1 << _FILL_SHIFT), starts, a, b, owner)
+        hull = cv2.convexHull
+        return [hull(pts[i:j]).reshape(-1, 2) if ok else None
+                for i, j, ok in zip(at[:-1].tolist(), at[1:].tolist(), seen.tolist(),
+                                    strict=True)]
 
-    def _layout(self, counts: tuple[int, ...]) -> tuple[np.ndarray, list[int]]:
-        """Where each prism's vertices start in the stacked array, and end (a list),
+    def _layout(self, counts: tuple[int, ...]
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Where each prism's vertices start in the stacked array, and its edges (vertex
+        pairs: base ring, top ring, verticals, prism by prism) with each edge's prism,
         for prisms with `counts` vertices (the same from frame to frame)."""
         if self._layout_key != counts:
             ends = np.cumsum(counts)
-            self._layout_key = counts
-            self._layout_cache = (ends - np.asarray(counts), ends.tolist())
-        return self._layout_cache
-
-    def _near_cuts(self, cam: np.ndarray, front: np.ndarray, counts: np.ndarray,
-                   starts: np.ndarray, cut: np.ndarray, w: int
-                   ) -> tuple[np.ndarray, list[int]]:
-        """Where the edges of the prisms flagged `cut` cross the near plane, projected
-        (canvas pixels, clipped and in fixed point like the vertices), in prism order,
-        and where each prism's cuts start in that list (prisms + 1 offsets)."""
-        a, b, owner = self._edges(tuple(counts.tolist()), starts)
-        cross = (front[a] != front[b]) & cut[owner]
-        a, b = a[cross], b[cross]
-        at = np.searchsorted(owner[cross], np.arange(len(counts) + 1)).tolist()
-        if not len(a):
-            return np.zeros((0, 2), np.float32), at
-        za, zb = cam[a, 2], cam[b, 2]
-        s = ((NEAR - za) / (zb - za))[:, None]
-        px = self.camera.project_ideal(cam[a] + s * (cam[b] - cam[a])) + MARGIN
-        np.clip(px, _CLIP_LO, _CLIP_HI, out=px)
-        return (px * float(1 << _FILL_SHIFT)).astype(np.float32), at
-
-    def _edges(self, counts: tuple[int, ...], starts: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The edges (vertex pairs) of prisms with `counts` vertices stacked from
-        `starts` (base ring, top ring, verticals, prism by prism) and each edge's prism;
-        the same from frame to frame while the scene's prisms are."""
-        if self._edge_key != counts:
+            starts = ends - np.asarray(counts)
             aa, bb, oo = [], [], []
             for i, (n, st) in enumerate(zip(counts, starts.tolist(), strict=True)):
                 k = n // 2
@@ -301,9 +248,10 @@ class Renderer:
                 aa.append(st + np.concatenate([ring, ring + k, ring]))
                 bb.append(st + np.concatenate([(ring + 1) % k, (ring + 1) % k + k, ring + k]))
                 oo.append(np.full(3 * k, i))
-            self._edge_key = counts
-            self._edge_cache = (np.concatenate(aa), np.concatenate(bb), np.concatenate(oo))
-        return self._edge_cache
+            self._layout_key = counts
+            self._layout_cache = (np.append(starts, ends[-1]).astype(np.int64),
+                                  *(np.concatenate(x).astype(np.int64) for x in (aa, bb, oo)))
+        return self._layout_cache
 
     def _draw_pattern(self, canvas: np.ndarray, flo_pose: tuple[float, float, float],
                       pose: tuple[float, float, float]) -> None:
@@ -330,3 +278,85 @@ class Renderer:
                             (x1 - x0, y1 - y0), dst=roi, flags=cv2.INTER_LINEAR,
                             borderMode=cv2.BORDER_TRANSPARENT)
         canvas[y0:y1, x0:x1] = roi
+
+
+@njit(cache=True)
+def _outline_points(cam: np.ndarray, focal: float, cx: float, cy: float, margin: float,
+                    w: float, h: float, lo: float, hi: float, near: float, scale: float,
+                    starts: np.ndarray, edge_a: np.ndarray, edge_b: np.ndarray,
+                    owner: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The fixed-point canvas points of each prism's outline: prism i's are
+    points[at[i]:at[i + 1]], and seen[i] says whether it is drawn at all. Vertices
+    (camera frame, `cam`) project to canvas pixels, clipped to [lo, hi]; a prism
+    wholly in front of the near plane is seen when its bounding box meets the canvas,
+    and gives its vertices; one partly in front gives its vertices in front and the
+    points where its edges (`edge_a`, `edge_b`, of prism `owner`, in prism order)
+    cross the near plane, and is seen when their box meets the canvas; one wholly
+    behind is not seen. The operations are the numpy ones this replaced, in their
+    order, so the points are the same to the bit."""
+    n_prisms = len(starts) - 1
+    n = cam.shape[0]
+    px = np.empty((n, 2))
+    front = cam[:, 2] > near
+    for v in range(n):
+        z = cam[v, 2]
+        if z == 0.0:                       # in the camera's plane: never used
+            px[v, 0] = px[v, 1] = np.nan
+            continue
+        r = focal / z
+        px[v, 0] = min(max(cam[v, 0] * r + (cx + margin), lo), hi)
+        px[v, 1] = min(max(cam[v, 1] * r + (cy + margin), lo), hi)
+    points = np.empty((n + len(edge_a), 2), dtype=np.int32)
+    at = np.zeros(n_prisms + 1, dtype=np.int64)
+    seen = np.zeros(n_prisms, dtype=np.bool_)
+    e = 0
+    m = 0
+    for i in range(n_prisms):
+        s0, s1 = starts[i], starts[i + 1]
+        n_front = 0
+        for v in range(s0, s1):
+            if front[v]:
+                n_front += 1
+        while e < len(edge_a) and owner[e] < i:
+            e += 1
+        at[i] = m
+        if n_front == 0:
+            at[i + 1] = m
+            continue
+        start = m
+        if n_front == s1 - s0:             # wholly in front: its box in pixels
+            x0, y0, x1, y1 = np.inf, np.inf, -np.inf, -np.inf
+            for v in range(s0, s1):
+                x0, x1 = min(x0, px[v, 0]), max(x1, px[v, 0])
+                y0, y1 = min(y0, px[v, 1]), max(y1, px[v, 1])
+                points[m, 0] = np.int32(np.rint(px[v, 0] * scale))
+                points[m, 1] = np.int32(np.rint(px[v, 1] * scale))
+                m += 1
+            seen[i] = x1 >= 0 and x0 <= w and y1 >= 0 and y0 <= h
+        else:                              # its vertices in front and the cuts
+            for v in range(s0, s1):
+                if front[v]:
+                    points[m, 0] = np.int32(np.rint(px[v, 0] * scale))
+                    points[m, 1] = np.int32(np.rint(px[v, 1] * scale))
+                    m += 1
+            k = e
+            while k < len(edge_a) and owner[k] == i:
+                a, b = edge_a[k], edge_b[k]
+                k += 1
+                if front[a] == front[b]:
+                    continue
+                za, zb = cam[a, 2], cam[b, 2]
+                t = (near - za) / (zb - za)
+                qx = cam[a, 0] + t * (cam[b, 0] - cam[a, 0])
+                qy = cam[a, 1] + t * (cam[b, 1] - cam[a, 1])
+                qz = cam[a, 2] + t * (cam[b, 2] - cam[a, 2])
+                u = min(max(focal * qx / qz + cx + margin, lo), hi)
+                v2 = min(max(focal * qy / qz + cy + margin, lo), hi)
+                points[m, 0] = np.int32(np.rint(np.float32(u * scale)))
+                points[m, 1] = np.int32(np.rint(np.float32(v2 * scale)))
+                m += 1
+            x0, y0 = points[start:m, 0].min(), points[start:m, 1].min()
+            x1, y1 = points[start:m, 0].max(), points[start:m, 1].max()
+            seen[i] = not (x1 < 0 or x0 > w * scale or y1 < 0 or y0 > h * scale)
+        at[i + 1] = m
+    return points[:m], at, seen
