@@ -51,8 +51,7 @@ from vision.scene import CARPET, FLO_BODY, FLO_HEIGHT, FLO_RADIUS, disc
 ORIGIN = (0.0, 0.0, 0.0)
 _FILL_SHIFT = 4
 """Fixed-point bits of Flo's outline in the templates' patch (as the renderer's)."""
-_I2 = np.eye(2)
-_TANGENTS = marker.TEMPLATE_TANGENTS.tolist()
+_TANGENTS = np.ascontiguousarray(marker.TEMPLATE_TANGENTS, dtype=float)
 
 
 def _inv2(m: np.ndarray) -> np.ndarray:
@@ -85,7 +84,7 @@ class TrackerParams:
     fit is a mismatch."""
     weak_score: float = 0.5
     """In the fit that judges the matches' agreement, a match of this score would weigh
-    nothing, a perfect one fully (`_score_weights`)."""
+    nothing, a perfect one fully (`_consistent`)."""
     outlier_m: float = 0.08
 
 
@@ -325,24 +324,17 @@ class FloTracker:
         """Each filter updated by its own match if the match is strong, near its
         prediction and consistent with the others (`_consistent`). A template on a side
         of the band is placed across the band only: its measurement along the band is
-        replaced by the prediction, with a wide variance there. Returns the pose the
-        consistent matches fit (or `pose`)."""
+        replaced by the prediction, with a wide variance there (`kernels.gate_matches`).
+        Returns the pose the consistent matches fit (or `pose`)."""
         p, bank = self.params, self.bank
-        assert bank is not None
+        assert bank is not None and self._jac is not None
         self.scores = scores
-        pred = bank.x[:, :2]
-        assert self._jac is not None
         t = self._image_tangents(pose, self._jac)
-        innov = meas - pred
-        innov = np.where(innov == innov, innov, 1e9)       # unmatched: never gated in
-        along = np.einsum("ij,ij->i", innov, t)
-        across = innov - along[:, None] * t
-        candidate = (scores >= p.min_score) & np.isfinite(meas).all(axis=1) \
-            & (np.hypot(across[:, 0], across[:, 1]) <= p.gate_px)
+        z, r, candidate = kernels.gate_matches(meas, bank.x[:, :2].copy(), t, scores,
+                                               p.min_score, p.gate_px, p.own_std_px ** 2,
+                                               p.along_std_px ** 2)
         self.matched, pose = self._consistent(finite_or_zero(meas), candidate, scores, t, pose)
-        tt = t[:, :, None] * t[:, None, :]
-        r = p.own_std_px ** 2 * _I2 + (p.along_std_px ** 2 - p.own_std_px ** 2) * tt
-        bank.update(pred + across, r, self.matched)
+        bank.update(z, r, self.matched)
         return pose
 
     def _consistent(self, meas: np.ndarray, candidate: np.ndarray, scores: np.ndarray,
@@ -351,45 +343,31 @@ class FloTracker:
                     ) -> tuple[np.ndarray, tuple[float, float, float]]:
         """The candidate matches that agree with one pose of the rigid pattern, and that
         pose: fit the pose to them in the image (sides across the band only, each
-        weighted by its score, `_score_weights`), drop those more than `consistent_px`
-        off it, and fit again if any were dropped. A mismatch (a template caught on an
-        occluder's edge) is caught by the others: it is a weak peak, so weighted it
-        cannot pull the fit its way, even with a few others caught on the same edge."""
-        p = self.params
-        if candidate.sum() <= p.min_points:
-            return candidate, pose
-        nn = _I2[None] - t[:, :, None] * t[:, None, :]   # across-band projector
-        info = (nn + 1e-3 * _I2[None]) * _score_weights(scores, p.weak_score)[:, None, None]
-        keep = candidate.copy()
-        for _ in range(2):
-            fit = fit_in_image(self.projector, self.model, pose, meas,
-                               info * keep[:, None, None], self.iters[1],
-                               jacobian=self._jac)
-            if fit is None:
-                return keep, pose
-            pose = fit.pose
-            d = np.einsum("nij,nj->ni", nn, meas - fit.pixels)
-            now = candidate & (np.hypot(d[:, 0], d[:, 1]) <= p.consistent_px)
-            if (now == keep).all() or now.sum() < p.min_points:
-                return now, pose
-            keep = now
-        return keep, pose
+        weighted by its score: ((score - weak) / (1 - weak))^2, clipped to [0, 1]), drop
+        those more than `consistent_px` off it, and fit again if any were dropped
+        (`kernels.consistent_matches`). A mismatch (a template caught on an occluder's
+        edge) is caught by the others: it is a weak peak, so weighted it cannot pull the
+        fit its way, even with a few others caught on the same edge.
+
+        Over seeds 1-60 of the vision experiment's tracking part, the matches more than
+        3 px off the truth (across the band) scored 0.66 in the median, the true ones
+        0.89; weighted so, 37 such mismatches were used, against 379 with equal weights
+        (and 9 with the fourth power, which lost Flo on other seeds)."""
+        p, proj = self.params, self.projector
+        assert self._jac is not None
+        keep, x = kernels.consistent_matches(
+            proj.h, proj.f, proj._cx, proj._cy, proj.k, self.model,
+            np.asarray(pose, dtype=float), meas, candidate, np.asarray(scores, dtype=float),
+            t, self._jac.reshape(-1, 6), p.weak_score, self.iters[1], p.consistent_px,
+            p.min_points)
+        return keep, (float(x[0]), float(x[1]), float(x[2]))
 
     def _image_tangents(self, pose: tuple[float, float, float], jacobian: np.ndarray
                         ) -> np.ndarray:
         """Unit image directions (10, 2) of the band through each template at `pose`
         (zero for the corners): the model's band directions, turned by the heading and
-        taken through each point's plane-to-pixel Jacobian (`jacobian[:, :, :2]`), in
-        plain floats (ten 2 x 2 products)."""
-        c, s = math.cos(pose[2]), math.sin(pose[2])
-        out = []
-        for (tx, ty), (j00, j01, _, j10, j11, _) in zip(
-                _TANGENTS, jacobian.reshape(-1, 6).tolist(), strict=True):
-            ax, ay = tx * c - ty * s, tx * s + ty * c
-            dx, dy = j00 * ax + j01 * ay, j10 * ax + j11 * ay
-            norm = math.sqrt(dx * dx + dy * dy)
-            out.append((dx / norm, dy / norm) if norm > 1e-9 else (0.0, 0.0))
-        return np.array(out)
+        taken through each point's plane-to-pixel Jacobian (`jacobian[:, :, :2]`)."""
+        return kernels.image_tangents(_TANGENTS, jacobian, float(pose[2]))
 
     def _network_updates(self, pose: tuple[float, float, float]) -> ImageFit | None:
         """Each filter updated by where the other nine place its template: the pattern's
@@ -410,16 +388,6 @@ class FloTracker:
                 ) -> tuple[float, float, float] | None:
         """Flo's pose from one frame alone (`PatternFinder.find`), or None."""
         return self.finder.find(image, brightness)
-
-
-def _score_weights(scores: np.ndarray, weak: float) -> np.ndarray:
-    """Weights (n,) of matches by their correlation scores: ((score - weak) / (1 -
-    weak))^2, clipped to [0, 1]. Over seeds 1-60 of the vision experiment's tracking
-    part, the matches more than 3 px off the truth (across the band) scored 0.66 in the
-    median, the true ones 0.89; weighted so, 37 such mismatches were used, against 379
-    with equal weights (and 9 with the fourth power, which lost Flo on other seeds)."""
-    w = np.clip((scores - weak) / (1.0 - weak), 0.0, 1.0)
-    return w * w
 
 
 def _peak(res: np.ndarray, bx: int, by: int, axis: int) -> float:

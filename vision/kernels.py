@@ -288,6 +288,101 @@ def kalman_update(x: np.ndarray, p: np.ndarray, z: np.ndarray, r: np.ndarray,
                 p[i, a, b] = acc + (kr[a, 0] * k[b, 0] + kr[a, 1] * k[b, 1])
 
 
+@njit(cache=True)
+def image_tangents(tangents: np.ndarray, jac: np.ndarray, heading: float) -> np.ndarray:
+    """Unit image directions (n, 2) of the model's band directions `tangents` (n, 2;
+    zero for corners), turned by `heading` and taken through each point's
+    plane-to-pixel Jacobian (the first two columns of `jac`, n x 2 x 3)."""
+    c, s = math.cos(heading), math.sin(heading)
+    out = np.zeros((tangents.shape[0], 2))
+    for i in range(tangents.shape[0]):
+        tx, ty = tangents[i, 0], tangents[i, 1]
+        ax, ay = tx * c - ty * s, tx * s + ty * c
+        dx = jac[i, 0, 0] * ax + jac[i, 0, 1] * ay
+        dy = jac[i, 1, 0] * ax + jac[i, 1, 1] * ay
+        norm = math.sqrt(dx * dx + dy * dy)
+        if norm > 1e-9:
+            out[i, 0], out[i, 1] = dx / norm, dy / norm
+    return out
+
+
+@njit(cache=True)
+def gate_matches(meas: np.ndarray, pred: np.ndarray, t: np.ndarray, scores: np.ndarray,
+                 min_score: float, gate_px: float, own_var: float, along_var: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each template's match against its prediction: the measurement it gives its filter
+    (n, 2: the match across the band `t`, the prediction along it), that measurement's
+    covariance (n, 2, 2: `own_var` across, `along_var` along), and whether it is a
+    candidate (n,: strong, found, and within `gate_px` across the band). A corner
+    (t = 0) is measured whole, with `own_var` both ways."""
+    n = meas.shape[0]
+    z = np.empty((n, 2))
+    r = np.empty((n, 2, 2))
+    candidate = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        t0, t1 = t[i, 0], t[i, 1]
+        e0, e1 = meas[i, 0] - pred[i, 0], meas[i, 1] - pred[i, 1]
+        found = e0 == e0 and e1 == e1
+        if not found:
+            e0 = e1 = 1e9                 # unmatched: never gated in
+        along = e0 * t0 + e1 * t1
+        c0, c1 = e0 - along * t0, e1 - along * t1
+        candidate[i] = scores[i] >= min_score and found and math.hypot(c0, c1) <= gate_px
+        z[i, 0], z[i, 1] = pred[i, 0] + c0, pred[i, 1] + c1
+        extra = along_var - own_var
+        r[i, 0, 0] = own_var + extra * t0 * t0
+        r[i, 0, 1] = r[i, 1, 0] = extra * t0 * t1
+        r[i, 1, 1] = own_var + extra * t1 * t1
+    return z, r, candidate
+
+
+@njit(cache=True)
+def consistent_matches(h: np.ndarray, f: float, cx: float, cy: float, k: float,
+                       model: np.ndarray, pose: np.ndarray, meas: np.ndarray,
+                       candidate: np.ndarray, scores: np.ndarray, t: np.ndarray,
+                       chord: np.ndarray, weak: float, iterations: int, within_px: float,
+                       min_points: int) -> tuple[np.ndarray, np.ndarray]:
+    """`FloTracker._consistent`: the candidates that agree with one pose of the rigid
+    pattern, and that pose (3,). The pose is fitted to them in the image (chord
+    `gauss_newton`), sides across the band only, each weighted by ((score - weak) /
+    (1 - weak))^2 clipped to [0, 1]; those more than `within_px` off it (across the
+    band) are dropped and the pose fitted again, at most twice. `meas` has no NaN."""
+    n = meas.shape[0]
+    keep = candidate.copy()
+    if candidate.sum() <= min_points:
+        return keep, pose
+    nn = np.empty((n, 2, 2))                 # across-band projectors
+    base = np.empty((n, 2, 2))
+    for i in range(n):
+        t0, t1 = t[i, 0], t[i, 1]
+        nn[i, 0, 0], nn[i, 0, 1] = 1.0 - t0 * t0, -t0 * t1
+        nn[i, 1, 0], nn[i, 1, 1] = -t1 * t0, 1.0 - t1 * t1
+        wgt = min(max((scores[i] - weak) / (1.0 - weak), 0.0), 1.0)
+        wgt = wgt * wgt
+        for a in range(2):
+            for b in range(2):
+                base[i, a, b] = (nn[i, a, b] + (1e-3 if a == b else 0.0)) * wgt
+    info = np.empty((n, 2, 2))
+    now = keep.copy()
+    for _ in range(2):
+        for i in range(n):
+            info[i] = base[i] * (1.0 if keep[i] else 0.0)
+        ok, x, pix, _, _ = gauss_newton(h, f, cx, cy, k, model, pose, meas, info,
+                                        iterations, 1e-4, chord, True)
+        if not ok:
+            return keep, pose
+        pose = x
+        for i in range(n):
+            r0, r1 = meas[i, 0] - pix[i, 0], meas[i, 1] - pix[i, 1]
+            d0 = nn[i, 0, 0] * r0 + nn[i, 0, 1] * r1
+            d1 = nn[i, 1, 0] * r0 + nn[i, 1, 1] * r1
+            now[i] = candidate[i] and math.hypot(d0, d1) <= within_px
+        if (now == keep).all() or now.sum() < min_points:
+            return now, pose
+        keep = now.copy()
+    return keep, pose
+
+
 _WARM = False
 
 
@@ -310,4 +405,8 @@ def warm_up() -> None:
     x, p = np.zeros((n, 4)), np.tile(np.eye(4), (n, 1, 1))
     kalman_predict(x, p, np.eye(4), np.eye(4))
     kalman_update(x, p, np.zeros((n, 2)), info, np.ones(n, dtype=np.bool_))
+    t = image_tangents(model, rows.reshape(n, 2, 3), 0.0)
+    _, _, candidate = gate_matches(pix, pix, t, np.ones(n), 0.5, 8.0, 0.5, 400.0)
+    consistent_matches(h, 300.0, 160.0, 120.0, 0.0, model, np.array([1.0, 0.0, 0.0]), pix,
+                       candidate, np.ones(n), t, rows, 0.5, 1, 2.5, 4)
     _WARM = True
