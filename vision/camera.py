@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 WIDTH = 320
 HEIGHT = 240
@@ -195,10 +196,9 @@ class PlaneMap:
         self.homography = camera.plane_homography(pose, h)
         self.inverse = np.linalg.inv(self.homography)
         self._det = abs(float(np.linalg.det(self.inverse)))
-        self._dz = camera.rotation(pose[2])[:, 2]
+        self._dz = np.ascontiguousarray(camera.rotation(pose[2])[:, 2])
         self._below = h - camera.height
-        self._inverse = self.inverse.tolist()
-        self._dz_f = tuple(float(v) for v in self._dz)
+        self._few(np.zeros((1, 2)), True)   # compiled (or loaded) now, not mid-episode
 
     def _ideal(self, pixels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Ideal pixels (n, 2) of distorted ones and the plane points in homogeneous
@@ -225,36 +225,13 @@ class PlaneMap:
         return xy
 
     def _few(self, pixels: np.ndarray, check: bool) -> np.ndarray:
-        """`__call__` for a few pixels (the tracker's ten) in plain floats: numpy's
-        small-array calls cost more than the arithmetic."""
-        return np.array(self.few(np.asarray(pixels, dtype=float).reshape(-1, 2).tolist(),
-                                 check)).reshape(-1, 2)
-
-    def few(self, pixels: list[list[float]], check: bool = True
-            ) -> list[tuple[float, float]]:
-        """`__call__` of pixels [(u, v)] as a list of plane points [(x, y)], in plain
-        floats (NaN where the ray misses the plane)."""
+        """`__call__` for a few pixels (the tracker's ten), compiled (`_plane_points`):
+        numpy's small-array calls cost more than the arithmetic."""
         cam = self.camera
-        f = cam.focal
         cx, cy = cam.centre
-        kf = cam.k1 / (f * f)
-        (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = self._inverse
-        dz0, dz1, dz2 = self._dz_f
-        out = []
-        nan = math.nan
-        for u, v in pixels:
-            eu, ev = u - cx, v - cy
-            g = 1.0 + kf * (eu * eu + ev * ev)
-            iu, iv = eu * g, ev * g                       # ideal, from the centre
-            x = i00 * iu + i01 * iv + (i00 * cx + i01 * cy + i02)
-            y = i10 * iu + i11 * iv + (i10 * cx + i11 * cy + i12)
-            w = i20 * iu + i21 * iv + (i20 * cx + i21 * cy + i22)
-            if w == 0.0 or (check and (iu / f * dz0 + iv / f * dz1 + dz2) * self._below
-                            <= 1e-9):
-                out.append((nan, nan))
-            else:
-                out.append((x / w, y / w))
-        return out
+        return _plane_points(self.inverse, float(cam.focal), float(cx), float(cy),
+                             float(cam.k1 / (cam.focal * cam.focal)), self._dz, self._below,
+                             np.ascontiguousarray(pixels, dtype=float).reshape(-1, 2), check)
 
     def area(self, pixels: np.ndarray) -> np.ndarray:
         """Plane area (m^2) each distorted pixel covers: the Jacobian determinant of the
@@ -273,3 +250,26 @@ def relative(pose: tuple[float, float, float], xy: np.ndarray) -> np.ndarray:
     c, s = math.cos(pose[2]), math.sin(pose[2])
     d = np.asarray(xy, dtype=float).reshape(-1, 2) - np.array(pose[:2])
     return np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
+
+
+@njit(cache=True)
+def _plane_points(inv: np.ndarray, f: float, cx: float, cy: float, kf: float,
+                  dz: np.ndarray, below: float, pixels: np.ndarray, check: bool
+                  ) -> np.ndarray:
+    """`PlaneMap.__call__` point by point: each distorted pixel undistorted (closed
+    form, kf = k1 / f^2), taken through the plane's inverse homography `inv`; NaN where
+    w is 0 or (with `check`) the ray does not go down to the plane (`below`: the
+    plane's height less the camera's, `dz`: the camera's axis)."""
+    out = np.empty((pixels.shape[0], 2))
+    for i in range(pixels.shape[0]):
+        eu, ev = pixels[i, 0] - cx, pixels[i, 1] - cy
+        g = 1.0 + kf * (eu * eu + ev * ev)
+        iu, iv = eu * g, ev * g                       # ideal, from the centre
+        x = inv[0, 0] * iu + inv[0, 1] * iv + (inv[0, 0] * cx + inv[0, 1] * cy + inv[0, 2])
+        y = inv[1, 0] * iu + inv[1, 1] * iv + (inv[1, 0] * cx + inv[1, 1] * cy + inv[1, 2])
+        w = inv[2, 0] * iu + inv[2, 1] * iv + (inv[2, 0] * cx + inv[2, 1] * cy + inv[2, 2])
+        if w == 0.0 or (check and (iu / f * dz[0] + iv / f * dz[1] + dz[2]) * below <= 1e-9):
+            out[i, 0] = out[i, 1] = np.nan
+        else:
+            out[i, 0], out[i, 1] = x / w, y / w
+    return out

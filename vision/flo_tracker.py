@@ -157,20 +157,18 @@ class FloTracker:
     def ego_motion(self, dx: float, dy: float, dtheta: float) -> None:
         """The camera moved by (dx, dy) (m, in its old frame) and turned by `dtheta` since
         the last frame (odometry): move every filter's position to where its point now
-        appears, so the template searches need not cover the robot's own turning. The
-        ten points go to the plane, through the motion and back in plain floats."""
+        appears, so the template searches need not cover the robot's own turning: the
+        ten points go to the plane, through the motion and back."""
         if self.bank is None:
             return
-        plane = self.plane.few(self.bank.x[:, :2].tolist())
+        plane = self.plane(self.bank.x[:, :2])
+        if np.isnan(plane).any():          # a ray missed the plane
+            self.reset()
+            return
         c, s = math.cos(dtheta), math.sin(dtheta)
-        moved = []
-        for x, y in plane:
-            if x != x:                     # NaN: the ray missed the plane
-                self.reset()
-                return
-            ex, ey = x - dx, y - dy
-            moved.append((c * ex + s * ey, -s * ex + c * ey))
-        px, _, behind = self.projector.posed(np.array(moved), 0.0, 0.0, 0.0, jacobian=False)
+        ex, ey = plane[:, 0] - dx, plane[:, 1] - dy
+        moved = np.column_stack([c * ex + s * ey, -s * ex + c * ey])
+        px, _, behind = self.projector.posed(moved, 0.0, 0.0, 0.0, jacobian=False)
         if behind:
             self.reset()
             return
