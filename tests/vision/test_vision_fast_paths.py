@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from vision import marker
+from vision import kernels, marker
 from vision.camera import CameraModel
 from vision.flo_acquire import _COLS, _ROWS, _TEXTURE, PatternFinder
 from vision.flo_tracker import FloTracker
@@ -141,3 +141,25 @@ def test_leave_one_out_equals_refitting_without_each_point():
         assert ok.all() if trial != 3 else not ok.any()
         np.testing.assert_allclose(z[ok], rz[ok], rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(cov[ok], rcov[ok], rtol=1e-9, atol=1e-9)
+
+
+def test_gating_keeps_a_side_match_across_its_band_only():
+    """By hand: a side template along u (tangent (1, 0)) matched 3 px along and 2 px
+    across its band is measured at the prediction moved 2 px across, with the wide
+    variance along; a corner keeps its whole match; a weak, a far and a lost match are
+    no candidates."""
+    pred = np.array([[100.0, 50.0]] * 5)
+    meas = pred + np.array([[3.0, 2.0], [3.0, 2.0], [3.0, 2.0], [0.0, 9.0], [np.nan, np.nan]])
+    t = np.array([[1.0, 0.0], [0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 0.0]])
+    scores = np.array([0.9, 0.9, 0.5, 0.9, 0.9])
+    z, r, candidate = kernels.gate_matches(meas, pred, t, scores, 0.6, 8.0, 0.49, 400.0)
+    np.testing.assert_array_equal(candidate, [True, True, False, False, False])
+    np.testing.assert_allclose(z[0], [100.0, 52.0])
+    np.testing.assert_allclose(z[1], [103.0, 52.0])
+    np.testing.assert_allclose(r[0], [[400.0, 0.0], [0.0, 0.49]])
+    np.testing.assert_allclose(r[1], [[0.49, 0.0], [0.0, 0.49]])
+    # a band at 45 degrees: the covariance is the rotated diagonal
+    c = np.sqrt(0.5)
+    _, r45, _ = kernels.gate_matches(meas[:1], pred[:1], np.array([[c, c]]), scores[:1], 0.6,
+                                     8.0, 0.49, 400.0)
+    np.testing.assert_allclose(r45[0], [[200.245, 199.755], [199.755, 200.245]])
