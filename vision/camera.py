@@ -24,7 +24,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+
+from vision.jit import kernel
 
 WIDTH = 320
 HEIGHT = 240
@@ -252,7 +253,7 @@ def relative(pose: tuple[float, float, float], xy: np.ndarray) -> np.ndarray:
     return np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
 
 
-@njit(cache=True)
+@kernel
 def _plane_points(inv: np.ndarray, f: float, cx: float, cy: float, kf: float,
                   dz: np.ndarray, below: float, pixels: np.ndarray, check: bool
                   ) -> np.ndarray:

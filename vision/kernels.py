@@ -16,10 +16,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from vision.jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def project_posed(h: np.ndarray, f: float, cx: float, cy: float, k: float,
                   model: np.ndarray, px: float, py: float, th: float, pix: np.ndarray,
                   jac: np.ndarray, want_jac: bool) -> bool:
@@ -72,7 +73,7 @@ def project_posed(h: np.ndarray, f: float, cx: float, cy: float, k: float,
     return behind
 
 
-@njit(cache=True)
+@kernel
 def _normal(rows: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
     """out (9,) = sum_i J_i' W_i J_i, row by row, of Jacobian rows (n, 6) and
     information matrices w (n, 4: w00, w01, w10, w11)."""
@@ -95,7 +96,7 @@ def _normal(rows: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
         out[8] += p2 * a2 + q2 * b2
 
 
-@njit(cache=True)
+@kernel
 def gauss_newton(h: np.ndarray, f: float, cx: float, cy: float, k: float,
                  model: np.ndarray, pose: np.ndarray, pixels: np.ndarray, info: np.ndarray,
                  iterations: int, tol: float, chord: np.ndarray, use_chord: bool
@@ -155,7 +156,7 @@ def gauss_newton(h: np.ndarray, f: float, cx: float, cy: float, k: float,
     return True, x, pred, rows, normal
 
 
-@njit(cache=True)
+@kernel
 def leave_one_out(jac: np.ndarray, info: np.ndarray, residual: np.ndarray,
                   fit_pixels: np.ndarray, normal: np.ndarray, floor_px2: float
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -216,7 +217,7 @@ def leave_one_out(jac: np.ndarray, info: np.ndarray, residual: np.ndarray,
     return z, cov, ok
 
 
-@njit(cache=True)
+@kernel
 def kalman_predict(x: np.ndarray, p: np.ndarray, f: np.ndarray, q: np.ndarray) -> None:
     """x = F x, P = F P F' + Q for every filter of a bank (x (n, 4), P (n, 4, 4)), in
     place."""
@@ -244,7 +245,7 @@ def kalman_predict(x: np.ndarray, p: np.ndarray, f: np.ndarray, q: np.ndarray) -
                 p[i, a, b] = acc + q[a, b]
 
 
-@njit(cache=True)
+@kernel
 def kalman_update(x: np.ndarray, p: np.ndarray, z: np.ndarray, r: np.ndarray,
                   use: np.ndarray) -> None:
     """The filters `use` of a bank (x (n, 4), P (n, 4, 4)) updated in place by position
@@ -288,7 +289,7 @@ def kalman_update(x: np.ndarray, p: np.ndarray, z: np.ndarray, r: np.ndarray,
                 p[i, a, b] = acc + (kr[a, 0] * k[b, 0] + kr[a, 1] * k[b, 1])
 
 
-@njit(cache=True)
+@kernel
 def image_tangents(tangents: np.ndarray, jac: np.ndarray, heading: float) -> np.ndarray:
     """Unit image directions (n, 2) of the model's band directions `tangents` (n, 2;
     zero for corners), turned by `heading` and taken through each point's
@@ -306,7 +307,7 @@ def image_tangents(tangents: np.ndarray, jac: np.ndarray, heading: float) -> np.
     return out
 
 
-@njit(cache=True)
+@kernel
 def gate_matches(meas: np.ndarray, pred: np.ndarray, t: np.ndarray, scores: np.ndarray,
                  min_score: float, gate_px: float, own_var: float, along_var: float
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -336,7 +337,7 @@ def gate_matches(meas: np.ndarray, pred: np.ndarray, t: np.ndarray, scores: np.n
     return z, r, candidate
 
 
-@njit(cache=True)
+@kernel
 def consistent_matches(h: np.ndarray, f: float, cx: float, cy: float, k: float,
                        model: np.ndarray, pose: np.ndarray, meas: np.ndarray,
                        candidate: np.ndarray, scores: np.ndarray, t: np.ndarray,

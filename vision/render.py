@@ -28,10 +28,10 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-from numba import njit
 
 from vision import marker
 from vision.camera import CameraModel
+from vision.jit import kernel
 from vision.scene import CARPET, FLO_HEIGHT, LITTER, LITTER_RADIUS, Prism, Scene
 
 MARGIN = 8
@@ -280,7 +280,7 @@ class Renderer:
         canvas[y0:y1, x0:x1] = roi
 
 
-@njit(cache=True)
+@kernel
 def _outline_points(cam: np.ndarray, focal: float, cx: float, cy: float, margin: float,
                     w: float, h: float, lo: float, hi: float, near: float, scale: float,
                     starts: np.ndarray, edge_a: np.ndarray, edge_b: np.ndarray,
