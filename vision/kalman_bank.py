@@ -68,6 +68,9 @@ class KalmanBank:
             r = np.broadcast_to(r * np.eye(2), (n, 2, 2))
         elif r.ndim == 2:
             r = np.broadcast_to(r, (n, 2, 2))
+        z = np.ascontiguousarray(z, dtype=float)
         mask = np.ones(n, dtype=bool) if use is None else np.asarray(use, dtype=bool)
-        kernels.kalman_update(self.x, self.P, np.asarray(z, dtype=float),
-                              np.ascontiguousarray(r), mask)
+        if z.shape != (n, 2) or r.shape != (n, 2, 2) or mask.shape != (n,):
+            raise ValueError(f"update of {n} filters with z {z.shape}, R {r.shape}, "
+                             f"use {mask.shape}")
+        kernels.kalman_update(self.x, self.P, z, np.ascontiguousarray(r), mask)

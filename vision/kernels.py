@@ -2,13 +2,18 @@
 numpy's small-array calls and Python's loops make slow.
 
 Each kernel works on small arrays in place or returns new ones, with the operations in
-the order of the plain-float code they replaced, so the results are the same to the
-bit; `NUMBA_DISABLE_JIT=1` runs them as Python, for debugging. The callers
-(`vision.pattern_fit`, `vision.kalman_bank`, `vision.flo_tracker`) keep the API and
-the explanations; tests/vision checks each against a numpy reference or filterpy.
+the order of the plain-float or numpy code they replaced: the projection and pose fit,
+the match gating, the consistency test and the band tangents give the same results to
+the bit; the Kalman bank and leave-one-out sum their small matrix products in another
+order than numpy's batched products did, and agree with them to about 1e-13.
+`NUMBA_DISABLE_JIT=1` runs the kernels as Python, for debugging. The callers
+(`vision.pattern_fit`, `vision.kalman_bank`, `vision.flo_tracker`) keep the API, check
+the shapes (numba does not check bounds) and hold the explanations; tests/vision checks
+each kernel against filterpy, a numpy reference or values worked out by hand.
 
-Compiled on first use and cached beside this file (`cache=True`): the first run after
-an install spends a few seconds compiling, later runs load the cache.
+Compiled on first use (`vision.jit.kernel`: about 13 s for the vision's kernels in all)
+and cached where numba can write (this package's `__pycache__`, else the user's cache
+folder); `warm_up` loads them when a tracker is built, not mid-episode.
 """
 
 from __future__ import annotations
@@ -330,10 +335,10 @@ def gate_matches(meas: np.ndarray, pred: np.ndarray, t: np.ndarray, scores: np.n
         c0, c1 = e0 - along * t0, e1 - along * t1
         candidate[i] = scores[i] >= min_score and found and math.hypot(c0, c1) <= gate_px
         z[i, 0], z[i, 1] = pred[i, 0] + c0, pred[i, 1] + c1
-        extra = along_var - own_var
-        r[i, 0, 0] = own_var + extra * t0 * t0
-        r[i, 0, 1] = r[i, 1, 0] = extra * t0 * t1
-        r[i, 1, 1] = own_var + extra * t1 * t1
+        extra = along_var - own_var            # own_var I + extra t t'
+        r[i, 0, 0] = own_var + extra * (t0 * t0)
+        r[i, 0, 1] = r[i, 1, 0] = extra * (t0 * t1)
+        r[i, 1, 1] = own_var + extra * (t1 * t1)
     return z, r, candidate
 
 

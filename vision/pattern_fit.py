@@ -139,7 +139,9 @@ class PlaneProjector:
         `jacobian` the Jacobian rows (n, 6: du/dx, du/dy, du/dth, dv/dx, dv/dy, dv/dth;
         else an empty array), and whether a point is behind the camera (its pixel and
         row are NaN)."""
-        model = np.asarray(model, dtype=float)
+        model = np.ascontiguousarray(model, dtype=float)
+        if model.ndim != 2 or model.shape[1] != 2:
+            raise ValueError(f"model points of shape {model.shape}, not (n, 2)")
         pix = np.empty((len(model), 2))
         jac = np.empty((len(model) if jacobian else 0, 6))
         behind = kernels.project_posed(self.h, self.f, self._cx, self._cy, self.k, model,
@@ -161,12 +163,19 @@ def fit_in_image(project: PlaneProjector, model: np.ndarray,
 
     The iterations run compiled (`kernels.gauss_newton`): for ten points numpy's
     batched 2 x 3 products cost more than the arithmetic."""
+    model = np.ascontiguousarray(model, dtype=float)
+    pixels = np.ascontiguousarray(pixels, dtype=float)
     info = np.ascontiguousarray(info, dtype=float)
     chord = _NO_CHORD if jacobian is None else np.ascontiguousarray(jacobian).reshape(-1, 6)
+    n = len(model)
+    if model.shape != (n, 2) or pixels.shape != (n, 2) or info.shape != (n, 2, 2) \
+            or (jacobian is not None and chord.shape != (n, 6)):
+        raise ValueError(f"fit of {n} points with pixels {pixels.shape}, info {info.shape}"
+                         + ("" if jacobian is None else f", Jacobian {np.shape(jacobian)}"))
     ok, x, pred, rows, normal = kernels.gauss_newton(
-        project.h, project.f, project._cx, project._cy, project.k,
-        np.asarray(model, dtype=float), np.asarray(pose, dtype=float),
-        np.asarray(pixels, dtype=float), info, iterations, tol, chord, jacobian is not None)
+        project.h, project.f, project._cx, project._cy, project.k, model,
+        np.asarray(pose, dtype=float), pixels, info, iterations, tol, chord,
+        jacobian is not None)
     if not ok:
         return None
     return ImageFit((float(x[0]), float(x[1]), float(x[2])), pred, rows.reshape(-1, 2, 3),
@@ -179,6 +188,8 @@ def leave_one_out(fit: ImageFit, pixels: np.ndarray, floor_px2: float = 0.0
     prediction J_i A_i^-1 J_i' (n, 2, 2; plus `floor_px2` for what the model leaves
     out), and whether the others fix it at all (n,). Compiled
     (`kernels.leave_one_out`)."""
+    if np.shape(pixels) != fit.pixels.shape:
+        raise ValueError(f"pixels {np.shape(pixels)} for a fit of {fit.pixels.shape}")
     residual = finite_or_zero(pixels) - fit.pixels
     return kernels.leave_one_out(np.ascontiguousarray(fit.jacobian), fit.info, residual,
                                  fit.pixels, fit.normal, float(floor_px2))

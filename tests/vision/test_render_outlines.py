@@ -76,5 +76,7 @@ def test_outlines_equal_a_per_prism_near_plane_clip():
             cut += bool((cam_z <= NEAR).any())
             want = _filled(cv2.convexHull(np.rint(ref * (1 << _FILL_SHIFT)).astype(np.int32)))
             got = _filled(hull)
+            scale = 1 << _FILL_SHIFT
+            assert hull.min() >= _CLIP_LO * scale and hull.max() <= _CLIP_HI * scale
             assert np.count_nonzero(want != got) <= 2 + 0.002 * np.count_nonzero(want)
     assert drawn >= 80 and cut >= 10

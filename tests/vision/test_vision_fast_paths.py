@@ -124,8 +124,9 @@ def test_leave_one_out_equals_refitting_without_each_point():
     point, on random Jacobians and informations; and where only one point informs, and
     says nothing of the heading, the others never fix the pose."""
     rng = np.random.default_rng(13)
-    for trial in range(4):
-        j = rng.normal(0.0, 40.0, (10, 2, 3))
+    for trial, scale in enumerate((40.0, 40.0, 0.2, 40.0)):
+        # (at scale 0.2 the others' determinants are about 1e-3: small, not singular)
+        j = rng.normal(0.0, scale, (10, 2, 3))
         a = rng.normal(0.0, 0.5, (10, 2, 2))
         info = a @ a.transpose(0, 2, 1) + 0.1 * np.eye(2)
         if trial == 3:
@@ -163,3 +164,131 @@ def test_gating_keeps_a_side_match_across_its_band_only():
     _, r45, _ = kernels.gate_matches(meas[:1], pred[:1], np.array([[c, c]]), scores[:1], 0.6,
                                      8.0, 0.49, 400.0)
     np.testing.assert_allclose(r45[0], [[200.245, 199.755], [199.755, 200.245]])
+
+
+def _reference_consistent(tracker, meas, candidate, scores, t, pose):
+    """`FloTracker._consistent` in numpy, as it was before it was compiled: the chord
+    fit weighted by the squared score weights over the across-band projectors (plus
+    1e-3 I), the matches more than `consistent_px` across the band from it dropped and
+    the fit done again, at most twice."""
+    p = tracker.params
+    if candidate.sum() <= p.min_points:
+        return candidate, pose
+    nn = np.eye(2)[None] - t[:, :, None] * t[:, None, :]
+    w = np.clip((scores - p.weak_score) / (1.0 - p.weak_score), 0.0, 1.0) ** 2
+    info = (nn + 1e-3 * np.eye(2)[None]) * w[:, None, None]
+    keep = candidate.copy()
+    for _ in range(2):
+        fit = fit_in_image(tracker.projector, tracker.model, pose, meas,
+                           info * keep[:, None, None], tracker.iters[1],
+                           jacobian=tracker._jac)
+        if fit is None:
+            return keep, pose
+        pose = fit.pose
+        d = np.einsum("nij,nj->ni", nn, meas - fit.pixels)
+        now = candidate & (np.hypot(d[:, 0], d[:, 1]) <= p.consistent_px)
+        if (now == keep).all() or now.sum() < p.min_points:
+            return now, pose
+        keep = now
+    return keep, pose
+
+
+def test_consistency_test_equals_its_numpy_form():
+    """Random mismatches (along and across the band, of random scores) and candidate
+    sets from four to ten: the compiled test keeps the same matches and fits the same
+    pose as the numpy reference, including with exactly `min_points` and one more."""
+    tracker = FloTracker(CAM)
+    rng = np.random.default_rng(14)
+    sizes = {4: 0, 5: 0, 6: 0}
+    for trial in range(60):
+        pose = (rng.uniform(1.0, 2.5), rng.uniform(-0.4, 0.4), rng.uniform(-math.pi, math.pi))
+        pixels, jac = tracker.projector.at_pose(tracker.model, np.array(pose))
+        tracker._jac = jac
+        t = tracker._image_tangents(pose, jac)
+        meas = pixels + rng.normal(0.0, 0.3, (10, 2))
+        wrong = rng.random(10) < 0.3
+        meas[wrong] += rng.normal(0.0, 4.0, (int(wrong.sum()), 2))
+        scores = rng.uniform(0.45, 1.0, 10)
+        candidate = np.zeros(10, bool)
+        candidate[rng.permutation(10)[:4 + trial % 7]] = True
+        sizes[int(candidate.sum())] = sizes.get(int(candidate.sum()), 0) + 1
+        start = (pose[0] + 0.01, pose[1] - 0.01, pose[2] + 0.02)
+        got_keep, got_pose = tracker._consistent(meas, candidate, scores, t, start)
+        want_keep, want_pose = _reference_consistent(tracker, meas, candidate, scores, t,
+                                                     start)
+        np.testing.assert_array_equal(got_keep, want_keep)
+        assert got_pose == pytest.approx(want_pose, abs=1e-12)
+    assert sizes[4] >= 5 and sizes[5] >= 5
+
+
+def test_the_fit_converged_refused_singular_and_behind():
+    """From a start near the pose, enough iterations stop on a tiny step: the pixels
+    are the last linearisation moved by that step (as the numpy reference has them); no
+    information at all, or the pattern behind the camera, gives no fit."""
+    tracker = FloTracker(CAM)
+    pose = (1.6, 0.1, 0.4)
+    pixels = tracker._project(pose, tracker.model) + np.random.default_rng(15).normal(
+        0.0, 0.3, (10, 2))
+    info = np.tile(np.eye(2), (10, 1, 1))
+    start = (1.61, 0.095, 0.41)
+    fit = fit_in_image(tracker.projector, tracker.model, start, pixels, info, 8)
+    ref = _reference_fit(tracker, start, pixels, info, 8)
+    np.testing.assert_allclose(fit.pose, ref[0], rtol=0.0, atol=1e-10)
+    # the last step moves the pixels by about 1e-5 px: compared absolutely, not relatively
+    np.testing.assert_allclose(fit.pixels, ref[1], rtol=0.0, atol=1e-9)
+    # information of 1e-9 px^-2 leaves a normal matrix of determinant ~1e-14, not zero
+    assert fit_in_image(tracker.projector, tracker.model, start, pixels, 1e-9 * info, 2) is None
+    # half a metre behind the camera: every point's depth is between -0.33 and -0.09 m
+    assert fit_in_image(tracker.projector, tracker.model, (-0.5, 0.0, 0.0), pixels, info,
+                        2) is None
+
+
+def test_few_pixels_go_to_the_plane_as_many_do():
+    """The compiled path for up to 16 pixels equals the numpy path for many, over the
+    frame and above it: pixels above the horizon (rays that never come down to Flo's
+    top) are NaN in both, and finite with the check off (the ray's line meets the plane
+    behind the camera)."""
+    plane = FloTracker(CAM).plane
+    rng = np.random.default_rng(16)
+    pix = np.column_stack([rng.uniform(0, CAM.width, 400), rng.uniform(0, CAM.height_px, 400)])
+    pix[:40, 1] = rng.uniform(-300.0, -50.0, 40)           # above the horizon
+    many = plane(pix)
+    few = np.vstack([plane(pix[i:i + 10]) for i in range(0, 400, 10)])
+    np.testing.assert_array_equal(np.isnan(few), np.isnan(many))
+    assert np.isnan(many[:40]).all() and np.isfinite(many[40:]).all()
+    ok = ~np.isnan(many[:, 0])
+    np.testing.assert_allclose(few[ok], many[ok], rtol=1e-12, atol=1e-12)
+    unchecked = plane(pix[:10], check=False)
+    assert np.isfinite(unchecked).all()
+
+
+def test_band_tangents_follow_the_band_in_the_image():
+    """A side template's image tangent is the direction in which a point moved along
+    the band (in Flo's frame) moves in the image; corners have none."""
+    tracker = FloTracker(CAM)
+    pose = (1.4, -0.2, 0.9)
+    _, jac = tracker.projector.at_pose(tracker.model, np.array(pose))
+    t = tracker._image_tangents(pose, jac)
+    eps = 1e-6
+    for i, (tx, ty) in enumerate(marker.TEMPLATE_TANGENTS):
+        if tx == 0.0 and ty == 0.0:
+            assert t[i].tolist() == [0.0, 0.0]
+            continue
+        a = tracker._project(pose, tracker.model[i:i + 1])[0]
+        b = tracker._project(pose, tracker.model[i:i + 1] + eps * np.array([[tx, ty]]))[0]
+        d = (b - a) / np.linalg.norm(b - a)
+        np.testing.assert_allclose(t[i], d, atol=1e-5)
+
+
+def test_wrong_shapes_are_refused_not_read_out_of_bounds():
+    tracker = FloTracker(CAM)
+    bank = KalmanBank(np.zeros((10, 2)), 0.1, 150.0)
+    with pytest.raises(ValueError, match="10 filters"):
+        bank.update(np.zeros((3, 2)), 1.0)
+    with pytest.raises(ValueError, match="10 filters"):
+        bank.update(np.zeros((10, 2)), 1.0, np.ones(2, bool))
+    info = np.tile(np.eye(2), (10, 1, 1))
+    with pytest.raises(ValueError, match="fit of 10 points"):
+        fit_in_image(tracker.projector, tracker.model, (1.5, 0.0, 0.0), np.zeros((9, 2)), info)
+    with pytest.raises(ValueError, match="not \\(n, 2\\)"):
+        tracker.projector.posed(np.zeros((4, 1)), 1.0, 0.0, 0.0)
