@@ -15,6 +15,7 @@ import typer
 
 from abba import Network, NetworkError
 from abba.display import describe, render_text
+from experiments import single_threaded_opencv
 from world import ScenarioError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
@@ -26,6 +27,7 @@ USAGE_ERROR = 2
 @app.callback()
 def root() -> None:
     """ABBA behaviour networks and the two-robot cleaning simulator."""
+    single_threaded_opencv()
 
 
 def fail(message: str) -> NoReturn:

@@ -44,6 +44,7 @@ import yaml
 
 from abba import NetworkError
 from abba.spec import Params
+from experiments import single_threaded_opencv
 
 if TYPE_CHECKING:
     from world import Scenario
@@ -299,6 +300,7 @@ def flatten(data: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
 
 def run_task(experiment: Experiment, task: EpisodeTask) -> dict[str, Any]:
     """One row: the task's identity and parameters, then the experiment's figures."""
+    single_threaded_opencv()
     try:
         figures = experiment.run(task.params(), task.seed)
     except Exception as exc:
