@@ -223,6 +223,24 @@ def leave_one_out(jac: np.ndarray, info: np.ndarray, residual: np.ndarray,
 
 
 @kernel
+def _congruence(a: np.ndarray, p: np.ndarray, tmp: np.ndarray) -> None:
+    """p = a p a' in place (square matrices; `tmp` holds a p)."""
+    d = p.shape[0]
+    for r in range(d):
+        for c in range(d):
+            acc = 0.0
+            for j in range(d):
+                acc += a[r, j] * p[j, c]
+            tmp[r, c] = acc
+    for r in range(d):
+        for c in range(d):
+            acc = 0.0
+            for j in range(d):
+                acc += tmp[r, j] * a[c, j]
+            p[r, c] = acc
+
+
+@kernel
 def kalman_predict(x: np.ndarray, p: np.ndarray, f: np.ndarray, q: np.ndarray) -> None:
     """x = F x, P = F P F' + Q for every filter of a bank (x (n, 4), P (n, 4, 4)), in
     place."""
@@ -236,18 +254,10 @@ def kalman_predict(x: np.ndarray, p: np.ndarray, f: np.ndarray, q: np.ndarray) -
                 acc += f[a, b] * x[i, b]
             xi[a] = acc
         x[i, :] = xi
+        _congruence(f, p[i], fp)
         for a in range(d):
             for b in range(d):
-                acc = 0.0
-                for c in range(d):
-                    acc += f[a, c] * p[i, c, b]
-                fp[a, b] = acc
-        for a in range(d):
-            for b in range(d):
-                acc = 0.0
-                for c in range(d):
-                    acc += fp[a, c] * f[b, c]
-                p[i, a, b] = acc + q[a, b]
+                p[i, a, b] += q[a, b]
 
 
 @kernel
@@ -277,21 +287,13 @@ def kalman_update(x: np.ndarray, p: np.ndarray, z: np.ndarray, r: np.ndarray,
         for a in range(d):
             for b in range(d):
                 ikh[a, b] = (1.0 if a == b else 0.0) - (k[a, b] if b < 2 else 0.0)
-        for a in range(d):                     # (I - K H) P
-            for b in range(d):
-                acc = 0.0
-                for c in range(d):
-                    acc += ikh[a, c] * p[i, c, b]
-                t[a, b] = acc
         for a in range(d):
             kr[a, 0] = k[a, 0] * r[i, 0, 0] + k[a, 1] * r[i, 1, 0]
             kr[a, 1] = k[a, 0] * r[i, 0, 1] + k[a, 1] * r[i, 1, 1]
-        for a in range(d):                     # ... (I - K H)' + K R K'
+        _congruence(ikh, p[i], t)              # (I - K H) P (I - K H)'
+        for a in range(d):                     # ... + K R K'
             for b in range(d):
-                acc = 0.0
-                for c in range(d):
-                    acc += t[a, c] * ikh[b, c]
-                p[i, a, b] = acc + (kr[a, 0] * k[b, 0] + kr[a, 1] * k[b, 1])
+                p[i, a, b] += kr[a, 0] * k[b, 0] + kr[a, 1] * k[b, 1]
 
 
 @kernel
