@@ -10,8 +10,9 @@ which, every frame,
 2. is updated by its own match: the template, imaged from a model of Flo (its body and
    pattern over plain carpet) at the predicted pose as the camera images them (so
    scale and orientation changes do not lose it, nor does the carpet round a far-off
-   Flo), is correlated (`cv2.matchTemplate`, normalised, so lighting does not matter)
-   over a search window around the prediction, cut to the frame; a weak peak
+   Flo), is correlated (normalised, so lighting does not matter; compiled,
+   `kernels.match_templates`) over a search window around the prediction (three
+   standard deviations of the filter's predicted position), cut to the frame; a weak peak
    (occlusion) or one far outside the filter's uncertainty (a mismatch) is not used;
 3. is updated by the position that the other nine predict: the pattern is rigid and lies
    in the plane of Flo's top (known height), so the other nine filtered points, taken to
@@ -70,6 +71,11 @@ class TrackerParams:
     half_w: int = 7
     half_h: int = 5
     search: int = 10
+    """The largest search radius (px) about a template's prediction."""
+    search_sigmas: float = 3.0
+    """A template's search radius in standard deviations of its filter's predicted
+    position (`FloTracker._search_radii`)."""
+    min_search: int = 4
     min_score: float = 0.6
     gate_px: float = 8.0
     own_std_px: float = 0.7
@@ -291,31 +297,31 @@ class FloTracker:
 
     def _match(self, image: np.ndarray, predicted: np.ndarray,
                pose: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
-        """Best match (10, 2) of each template near its prediction and its score."""
+        """Best match (10, 2) of each template near its prediction and its score
+        (`kernels.match_templates`), each searched `_search_radii` about it."""
         p = self.params
         templates = self._templates(pose, predicted)
-        rows, cols = image.shape
         n = len(predicted)
         flat = templates.reshape(n, -1)
-        flat_ok = ((flat.max(axis=1) - flat.min(axis=1)) > 1e-3).tolist()
-        hw, hh, sr = p.half_w, p.half_h, p.search
-        # plain lists, filled per template and made arrays once (numpy's item
-        # assignment costs more than the arithmetic)
-        meas = [(math.nan, math.nan)] * n
-        scores = [0.0] * n
-        match = cv2.matchTemplate
-        for i, (cu, cv) in enumerate(np.rint(predicted).astype(int).tolist()):
-            # the template itself must lie in the frame; its search window is cut to the
-            # frame (far off, Flo is near the top of the view, within a search's reach)
-            if not (hw <= cu < cols - hw and hh <= cv < rows - hh) or not flat_ok[i]:
-                continue
-            x0, y0 = max(cu - hw - sr, 0), max(cv - hh - sr, 0)
-            res = match(image[y0:min(cv + hh + sr + 1, rows), x0:min(cu + hw + sr + 1, cols)],
-                        templates[i], cv2.TM_CCOEFF_NORMED)
-            _, best, _, (bx, by) = cv2.minMaxLoc(res)
-            scores[i] = best
-            meas[i] = (x0 + hw + bx + _peak(res, bx, by, 1), y0 + hh + by + _peak(res, bx, by, 0))
-        return np.array(meas), np.array(scores)
+        usable = (flat.max(axis=1) - flat.min(axis=1)) > 1e-3
+        meas, scores = np.empty((n, 2)), np.empty(n)
+        kernels.match_templates(image, templates, np.rint(predicted).astype(np.int64),
+                                usable, p.half_w, p.half_h, self._search_radii(), meas,
+                                scores)
+        return meas, scores
+
+    def _search_radii(self) -> np.ndarray:
+        """Each template's search radius (px): `search_sigmas` standard deviations of
+        its filter's predicted position along the covariance's major axis, within
+        [`min_search`, `search`]. The filters' uncertainty after the prediction is
+        where the match can be (a validation gate); the correlation's cost grows with
+        the window's area."""
+        p, bank = self.params, self.bank
+        assert bank is not None
+        a, b, d = bank.P[:, 0, 0], bank.P[:, 0, 1], bank.P[:, 1, 1]
+        major = 0.5 * (a + d) + np.sqrt((0.5 * (a - d)) ** 2 + b * b)
+        radius = np.ceil(p.search_sigmas * np.sqrt(major))
+        return np.clip(radius, p.min_search, p.search).astype(np.int64)
 
     def _own_updates(self, meas: np.ndarray, scores: np.ndarray,
                      pose: tuple[float, float, float]) -> tuple[float, float, float]:
@@ -386,17 +392,3 @@ class FloTracker:
                 ) -> tuple[float, float, float] | None:
         """Flo's pose from one frame alone (`PatternFinder.find`), or None."""
         return self.finder.find(image, brightness)
-
-
-def _peak(res: np.ndarray, bx: int, by: int, axis: int) -> float:
-    """Sub-pixel offset of a correlation peak along one axis (parabola through 3 values)."""
-    if axis == 1:
-        if bx <= 0 or bx >= res.shape[1] - 1:
-            return 0.0
-        a, b, c = res[by, bx - 1:bx + 2].tolist()
-    else:
-        if by <= 0 or by >= res.shape[0] - 1:
-            return 0.0
-        a, b, c = res[by - 1:by + 2, bx].tolist()
-    den = a - 2 * b + c
-    return 0.5 * (a - c) / den if abs(den) > 1e-9 else 0.0

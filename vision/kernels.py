@@ -394,6 +394,114 @@ def consistent_matches(h: np.ndarray, f: float, cx: float, cy: float, k: float,
 _WARM = False
 
 
+@kernel
+def match_templates(image: np.ndarray, templates: np.ndarray, centres: np.ndarray,
+                    usable: np.ndarray, half_w: int, half_h: int, search: np.ndarray,
+                    meas: np.ndarray, scores: np.ndarray) -> None:
+    """Each template i (n, 2 half_h + 1, 2 half_w + 1) correlated with `image` over the
+    window of +-`search[i]` px about its centre `centres[i]` (integer u, v), the window
+    cut to the image: `scores[i]` is the best normalised correlation coefficient
+    (OpenCV's TM_CCOEFF_NORMED; 0 for a flat window, as there; the first best in row
+    order, as `cv2.minMaxLoc` takes it) and `meas[i]` (u, v) where it lies, refined by a
+    parabola through its neighbours along each axis. Templates not `usable`, or whose
+    centre does not leave them whole in the image, get NaN and 0.
+
+    The correlation of the zero-mean template runs in float32 (numba vectorises it);
+    the window sums for the normalisation come from integral images in float64.
+    `cv2.matchTemplate` takes the Fourier path whatever the size, about 15 us a call
+    however small the window; this is 4-5 us for a +-5 px window."""
+    rows, cols = image.shape
+    h, w = 2 * half_h + 1, 2 * half_w + 1
+    n = templates.shape[0]
+    if (templates.shape[1] != h or templates.shape[2] != w or centres.shape[0] != n
+            or usable.shape[0] != n or search.shape[0] != n or meas.shape[0] != n
+            or scores.shape[0] != n or centres.shape[1] != 2 or meas.shape[1] != 2):
+        raise ValueError("match_templates: the arrays' shapes disagree")
+    n_pix = h * w
+    side = 2 * search.max() + 1
+    size = (side + h) * (side + w)
+    win = np.empty(size, np.float32)
+    acc = np.empty(size, np.float32)
+    res = np.empty((side, side))
+    s1 = np.empty((side + h, side + w))
+    s2 = np.empty((side + h, side + w))
+    zero = np.empty((h, w), np.float32)
+    for i in range(n):
+        cu, cv = centres[i, 0], centres[i, 1]
+        meas[i, 0] = meas[i, 1] = np.nan
+        scores[i] = 0.0
+        if not (usable[i] and half_w <= cu < cols - half_w and half_h <= cv < rows - half_h):
+            continue
+        sr = search[i]
+        x0, y0 = max(cu - half_w - sr, 0), max(cv - half_h - sr, 0)
+        x1, y1 = min(cu + half_w + sr + 1, cols), min(cv + half_h + sr + 1, rows)
+        wh, ww = y1 - y0, x1 - x0
+        rh, rw = wh - h + 1, ww - w + 1
+        mean = 0.0
+        for a in range(h):
+            for b in range(w):
+                mean += templates[i, a, b]
+        mean /= n_pix
+        t2 = 0.0
+        for a in range(h):
+            for b in range(w):
+                z = templates[i, a, b] - mean
+                zero[a, b] = z
+                t2 += z * z
+        # the window as one row, so that each template pixel's products are one long
+        # loop over it (the columns past the last position are worked out and dropped)
+        for y in range(wh):
+            win[y * ww:(y + 1) * ww] = image[y0 + y, x0:x1]
+        n_acc = (rh - 1) * ww + rw
+        out = acc[:n_acc]
+        out[:] = 0.0
+        for a in range(h):
+            for b in range(w):
+                z = zero[a, b]
+                src = win[a * ww + b:a * ww + b + n_acc]     # slices: no index checks,
+                for k in range(n_acc):                      # so numba vectorises
+                    out[k] += z * src[k]
+        # integral images of the window's values and squares
+        for x in range(ww + 1):
+            s1[0, x] = s2[0, x] = 0.0
+        for y in range(wh):
+            r1 = r2 = 0.0
+            s1[y + 1, 0] = s2[y + 1, 0] = 0.0
+            for x in range(ww):
+                v = np.float64(win[y * ww + x])
+                r1 += v
+                r2 += v * v
+                s1[y + 1, x + 1] = s1[y, x + 1] + r1
+                s2[y + 1, x + 1] = s2[y, x + 1] + r2
+        best, bx, by = -math.inf, 0, 0
+        for y in range(rh):
+            for x in range(rw):
+                sw = s1[y + h, x + w] - s1[y, x + w] - s1[y + h, x] + s1[y, x]
+                sq = s2[y + h, x + w] - s2[y, x + w] - s2[y + h, x] + s2[y, x]
+                var = sq - sw * sw / n_pix
+                # a flat window's variance is rounding noise: no correlation (as OpenCV)
+                t = math.sqrt(var * t2) if var > 1e-10 * sq else 0.0
+                # |c| <= t but for rounding (Cauchy-Schwarz)
+                c = min(max(np.float64(acc[y * ww + x]) / t, -1.0), 1.0) if t > 0.0 else 0.0
+                res[y, x] = c
+                if c > best:
+                    best, bx, by = c, x, y
+        scores[i] = best
+        du = dv = 0.0
+        if 0 < bx < rw - 1:
+            l, m, r = res[by, bx - 1], res[by, bx], res[by, bx + 1]
+            den = l - 2.0 * m + r
+            if abs(den) > 1e-9:
+                du = 0.5 * (l - r) / den
+        if 0 < by < rh - 1:
+            l, m, r = res[by - 1, bx], res[by, bx], res[by + 1, bx]
+            den = l - 2.0 * m + r
+            if abs(den) > 1e-9:
+                dv = 0.5 * (l - r) / den
+        meas[i, 0] = x0 + half_w + bx + du
+        meas[i, 1] = y0 + half_h + by + dv
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel for the argument types the vision
     passes, once per process: called when a tracker is built, so the first frame of an
@@ -417,4 +525,8 @@ def warm_up() -> None:
     _, _, candidate = gate_matches(pix, pix, t, np.ones(n), 0.5, 8.0, 0.5, 400.0)
     consistent_matches(h, 300.0, 160.0, 120.0, 0.0, model, np.array([1.0, 0.0, 0.0]), pix,
                        candidate, np.ones(n), t, rows, 0.5, 1, 2.5, 4)
+    match_templates(np.zeros((40, 40), np.float32), np.zeros((n, 11, 15), np.float32),
+                    np.full((n, 2), 20, np.int64), np.ones(n, dtype=np.bool_), 7, 5,
+                    np.full(n, 10, np.int64), pix,
+                    np.zeros(n))
     _WARM = True

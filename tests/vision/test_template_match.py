@@ -1,0 +1,122 @@
+"""Flo's template matching (`kernels.match_templates`) against OpenCV's normalised
+correlation, and the search radii the tracker gives it."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from vision import kernels
+from vision.camera import CameraModel
+from vision.flo_tracker import FloTracker
+from vision.kalman_bank import KalmanBank
+
+HALF_W, HALF_H = 7, 5
+
+
+def _parabola(a: float, b: float, c: float) -> float:
+    den = a - 2 * b + c
+    return 0.5 * (a - c) / den if abs(den) > 1e-9 else 0.0
+
+
+def _opencv_matches(image, templates, centres, radii):
+    """The tracker's matching as it was: `cv2.matchTemplate` (TM_CCOEFF_NORMED) over
+    the window cut to the image, `cv2.minMaxLoc`, a parabola along each axis."""
+    rows, cols = image.shape
+    meas = np.full((len(centres), 2), np.nan)
+    scores = np.zeros(len(centres))
+    for i, ((cu, cv), sr) in enumerate(zip(centres.tolist(), radii.tolist(), strict=True)):
+        if not (HALF_W <= cu < cols - HALF_W and HALF_H <= cv < rows - HALF_H):
+            continue
+        x0, y0 = max(cu - HALF_W - sr, 0), max(cv - HALF_H - sr, 0)
+        window = image[y0:min(cv + HALF_H + sr + 1, rows), x0:min(cu + HALF_W + sr + 1, cols)]
+        res = cv2.matchTemplate(window, templates[i], cv2.TM_CCOEFF_NORMED)
+        _, best, _, (bx, by) = cv2.minMaxLoc(res)
+        du = _parabola(*res[by, bx - 1:bx + 2]) if 0 < bx < res.shape[1] - 1 else 0.0
+        dv = _parabola(*res[by - 1:by + 2, bx]) if 0 < by < res.shape[0] - 1 else 0.0
+        scores[i] = best
+        meas[i] = (x0 + HALF_W + bx + du, y0 + HALF_H + by + dv)
+    return meas, scores
+
+
+def _kernel_matches(image, templates, centres, radii, usable=None):
+    n = len(centres)
+    meas, scores = np.empty((n, 2)), np.empty(n)
+    usable = np.ones(n, dtype=bool) if usable is None else usable
+    kernels.match_templates(image, templates, centres, usable, HALF_W, HALF_H, radii, meas,
+                            scores)
+    return meas, scores
+
+
+def _scene(seed: int):
+    """A smooth random image, and templates cut from it near random centres (a few
+    pixels off, with noise), some centres by the border or off the image."""
+    rng = np.random.default_rng(seed)
+    image = cv2.GaussianBlur(rng.random((240, 320), dtype=np.float32), (0, 0), 1.5)
+    n = 12
+    true = np.column_stack([rng.integers(HALF_W, 320 - HALF_W, n),
+                            rng.integers(HALF_H, 240 - HALF_H, n)])
+    true[0], true[1] = (HALF_W, HALF_H), (319 - HALF_W, 239 - HALF_H)   # corners
+    templates = np.stack([image[v - HALF_H:v + HALF_H + 1, u - HALF_W:u + HALF_W + 1]
+                          for u, v in true.tolist()])
+    templates = (templates + 0.02 * rng.standard_normal(templates.shape)).astype(np.float32)
+    centres = (true + rng.integers(-3, 4, true.shape)).astype(np.int64)
+    centres[2] = (3, 100)                 # the template would not lie in the image
+    radii = rng.integers(4, 11, n).astype(np.int64)
+    return image, np.ascontiguousarray(templates), centres, radii, true
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_matches_agree_with_opencv(seed):
+    image, templates, centres, radii, true = _scene(seed)
+    want_meas, want_scores = _opencv_matches(image, templates, centres, radii)
+    meas, scores = _kernel_matches(image, templates, centres, radii)
+    # OpenCV correlates through the Fourier transform in float32: about 1e-5 apart
+    np.testing.assert_allclose(scores, want_scores, atol=2e-4)
+    np.testing.assert_allclose(meas, want_meas, atol=2e-3, equal_nan=True)
+    assert np.isnan(meas[2]).all() and scores[2] == 0.0
+    # and the templates are found where they were cut (within the search)
+    inside = (centres[:, 0] >= HALF_W) & (centres[:, 0] < 320 - HALF_W) \
+        & (centres[:, 1] >= HALF_H) & (centres[:, 1] < 240 - HALF_H)
+    near = inside & (np.abs(centres - true) <= radii[:, None]).all(axis=1)
+    assert near.sum() >= 6
+    np.testing.assert_allclose(meas[near], true[near], atol=0.35)
+    assert (scores[near] > 0.85).all()
+
+
+def test_unusable_templates_and_flat_windows():
+    image, templates, centres, radii, _ = _scene(7)
+    usable = np.ones(len(centres), dtype=bool)
+    usable[5] = False
+    meas, scores = _kernel_matches(image, templates, centres, radii, usable)
+    assert np.isnan(meas[5]).all() and scores[5] == 0.0
+    assert np.isfinite(meas[6]).all()
+    # a flat image: every coefficient is 0 (OpenCV's rule for a window without
+    # variance), so the first position wins and nothing is refined
+    flat = np.full((240, 320), 0.4, np.float32)
+    meas, scores = _kernel_matches(flat, templates[3:4], centres[3:4], np.array([5]))
+    assert scores[0] == 0.0
+    assert tuple(meas[0]) == (centres[3, 0] - 5, centres[3, 1] - 5)
+    with pytest.raises(ValueError, match="shapes disagree"):
+        _kernel_matches(flat, templates, centres[3:4], np.array([5]))
+
+
+def test_a_perfect_match_scores_one_at_its_place():
+    image, templates, _, _, _ = _scene(8)
+    u, v = 150, 100
+    template = image[v - HALF_H:v + HALF_H + 1, u - HALF_W:u + HALF_W + 1].copy()
+    meas, scores = _kernel_matches(image, template[None], np.array([[u + 4, v - 2]]),
+                                   np.array([6]))
+    assert scores[0] == pytest.approx(1.0, abs=1e-5)
+    np.testing.assert_allclose(meas[0], (u, v), atol=0.05)
+
+
+def test_search_radii_are_three_sigmas_of_the_major_axis_clipped():
+    tracker = FloTracker(CameraModel())
+    tracker.bank = KalmanBank(np.zeros((4, 2)), 0.1, 150.0)
+    tracker.bank.P[:, :2, :2] = [[[4.0, 0.0], [0.0, 1.0]],      # sigma 2: radius 6
+                                 [[5.0, 2.0], [2.0, 2.0]],      # eigenvalues 6, 1: 7.35 -> 8
+                                 [[0.5, 0.0], [0.0, 0.5]],      # 2.1 -> the least, 4
+                                 [[30.0, 0.0], [0.0, 30.0]]]    # 16.4 -> the most, 10
+    assert tracker._search_radii().tolist() == [6, 8, 4, 10]
