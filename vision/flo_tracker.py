@@ -128,18 +128,15 @@ class FloTracker:
         self.acquisitions = 0
         self.iters = (2, 2, 2)
         self._jac: np.ndarray | None = None
-        p = self.params
-        dy, dx = np.mgrid[-p.half_h:p.half_h + 1, -p.half_w:p.half_w + 1]
-        self._offsets = np.stack([dx.ravel(), dy.ravel()], axis=1).astype(float)
-        self._off_u, self._off_v = self._offsets[None, :, 0], self._offsets[None, :, 1]
-        """The template's pixel offsets (1, h w) in u and v: added to the centres' columns
-        (a trailing axis of 2 makes numpy's broadcast slow)."""
-        mx, my = camera.distortion_maps(0)
-        self._ideal_map = np.dstack([mx, my])
+        self._k_over_f2 = camera.k1 / (camera.focal * camera.focal)
+        """The lens model's coefficient on squared pixel radii (`CameraModel.undistort`)."""
         self._floor = camera.plane_homography(ORIGIN, 0.0)
         self._texel_to_flo = np.linalg.inv(marker.flo_to_texel())
-        self._octagon = (disc((0.0, 0.0), FLO_RADIUS)[None]).astype(float)
+        self._octagon = np.ascontiguousarray(disc((0.0, 0.0), FLO_RADIUS), dtype=float)
         self._fill_scale = float(1 << _FILL_SHIFT)
+        self._ring = np.empty((2 * len(self._octagon), 2), np.int32)
+        self._top = np.empty((3, 3))
+        """`kernels.flo_patch_geometry`'s outputs, written in place each frame."""
         self._guess: tuple[float, float, float] | None = None
         """The last frame's pose, moved by the camera's motion since (None: none)."""
 
@@ -263,18 +260,16 @@ class FloTracker:
         its band is finer than a pixel."""
         p = self.params
         h, w = 2 * p.half_h + 1, 2 * p.half_w + 1
-        pu = (centres[:, 0:1] + self._off_u).astype(np.float32).reshape(-1, w)
-        pv = (centres[:, 1:2] + self._off_v).astype(np.float32).reshape(-1, w)
-        # the lens model undone by interpolating it, worked out per pixel (smooth: the
-        # interpolation is good to 1e-4 px)
-        ideal = cv2.remap(self._ideal_map, pu, pv, cv2.INTER_LINEAR)
-        corners = ideal.reshape(len(centres), h, w, 2)[:, ::h - 1, ::w - 1].reshape(-1, 2)
-        lo = np.floor(corners.min(axis=0)).astype(int) - 2
-        hi = np.ceil(corners.max(axis=0)).astype(int) + 3
-        x0, y0 = int(lo[0]), int(lo[1])
-        patch = self._ideal_patch(pose, x0, y0, int(hi[0]) - x0, int(hi[1]) - y0)
-        cv2.subtract(ideal, (float(x0), float(y0), 0.0, 0.0), dst=ideal)
-        return cv2.remap(patch, ideal, None, cv2.INTER_LINEAR).reshape(len(centres), h, w)
+        n = len(centres)
+        ideal = np.empty((n * h, w, 2), np.float32)
+        box = np.empty(4, np.int64)
+        cx, cy = self.camera.centre
+        kernels.template_sample_points(np.ascontiguousarray(centres, dtype=float), p.half_w,
+                                       p.half_h, float(cx), float(cy), self._k_over_f2,
+                                       ideal, box)
+        x0, y0, x1, y1 = box.tolist()
+        patch = self._ideal_patch(pose, x0, y0, x1 - x0, y1 - y0)
+        return cv2.remap(patch, ideal, None, cv2.INTER_LINEAR).reshape(n, h, w)
 
     def _ideal_patch(self, pose: tuple[float, float, float], x0: int, y0: int, w: int,
                      h: int) -> np.ndarray:
@@ -282,15 +277,11 @@ class FloTracker:
         plain carpet, drawn as the renderer draws it: Flo's body (its octagon prism's
         outline), then the pattern warped onto its top."""
         patch = np.full((h, w), CARPET, dtype=np.float32)
-        c, s = math.cos(pose[2]), math.sin(pose[2])
-        flo = np.array([[c, -s, pose[0]], [s, c, pose[1]], [0.0, 0.0, 1.0]])
-        move = np.array([[1.0, 0.0, -x0], [0.0, 1.0, -y0], [0.0, 0.0, 1.0]])
-        top = move @ self.plane.homography @ flo
-        ring = np.vstack([cv2.perspectiveTransform(self._octagon, top)[0],
-                          cv2.perspectiveTransform(self._octagon, move @ self._floor @ flo)[0]])
-        hull = cv2.convexHull((ring * self._fill_scale).astype(np.float32))
-        cv2.fillConvexPoly(patch, np.rint(hull).astype(np.int32), FLO_BODY, cv2.LINE_8,
-                           _FILL_SHIFT)
+        ring, top = self._ring, self._top
+        kernels.flo_patch_geometry(float(pose[0]), float(pose[1]), float(pose[2]), float(x0),
+                                   float(y0), self.plane.homography, self._floor,
+                                   self._octagon, self._fill_scale, ring, top)
+        cv2.fillConvexPoly(patch, cv2.convexHull(ring), FLO_BODY, cv2.LINE_8, _FILL_SHIFT)
         cv2.warpPerspective(self.texture, top @ self._texel_to_flo, (w, h), dst=patch,
                             flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_TRANSPARENT)
         return patch

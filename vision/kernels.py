@@ -502,6 +502,77 @@ def match_templates(image: np.ndarray, templates: np.ndarray, centres: np.ndarra
         meas[i, 1] = y0 + half_h + by + dv
 
 
+@kernel
+def template_sample_points(centres: np.ndarray, half_w: int, half_h: int, cx: float,
+                           cy: float, k_over_f2: float, ideal: np.ndarray, box: np.ndarray
+                           ) -> None:
+    """Where the pixels of the templates about `centres` (n, 2: distorted, u v) lie in
+    the ideal image: `ideal` (n (2 half_h + 1), 2 half_w + 1, 2; float32, a
+    `cv2.remap` map) by the lens model's closed form (`CameraModel.undistort`), and
+    `box` (4: x0, y0, x1, y1, int) the ideal pixels that hold them and their
+    interpolation's neighbours, 2 px to spare; `ideal` is then made relative to
+    (x0, y0)."""
+    h, w = 2 * half_h + 1, 2 * half_w + 1
+    if ideal.shape[0] != centres.shape[0] * h or ideal.shape[1] != w or box.shape[0] != 4:
+        raise ValueError("template_sample_points: the arrays' shapes disagree")
+    lo_x = lo_y = math.inf
+    hi_x = hi_y = -math.inf
+    for i in range(centres.shape[0]):
+        for a in range(h):
+            ey = centres[i, 1] + (a - half_h) - cy
+            for b in range(w):
+                ex = centres[i, 0] + (b - half_w) - cx
+                g = 1.0 + k_over_f2 * (ex * ex + ey * ey)
+                ux, uy = ex * g + cx, ey * g + cy
+                ideal[i * h + a, b, 0], ideal[i * h + a, b, 1] = ux, uy
+                lo_x, hi_x = min(lo_x, ux), max(hi_x, ux)
+                lo_y, hi_y = min(lo_y, uy), max(hi_y, uy)
+    x0, y0 = math.floor(lo_x) - 2, math.floor(lo_y) - 2
+    box[0], box[1] = x0, y0
+    box[2], box[3] = math.ceil(hi_x) + 3, math.ceil(hi_y) + 3
+    for r in range(ideal.shape[0]):
+        for b in range(w):
+            ideal[r, b, 0] -= x0
+            ideal[r, b, 1] -= y0
+
+
+@kernel
+def flo_patch_geometry(x: float, y: float, heading: float, x0: float, y0: float,
+                       plane_top: np.ndarray, plane_floor: np.ndarray, outline: np.ndarray,
+                       scale: float, ring: np.ndarray, top: np.ndarray) -> None:
+    """Flo at (x, y, heading) drawn into the ideal image's patch from (x0, y0): `top`
+    (3, 3) the homography of Flo's frame on its top's plane into the patch, and `ring`
+    (2 k, 2; int32, fixed point `scale`) its `outline` (k, 2, Flo's frame) on its top
+    and on the floor, rounded as the renderer rounds a prism's vertices. `plane_top`
+    and `plane_floor` take those planes' points (camera at the origin) to ideal pixels."""
+    k = outline.shape[0]
+    if ring.shape[0] != 2 * k or ring.shape[1] != 2 or top.shape[0] != 3 or top.shape[1] != 3:
+        raise ValueError("flo_patch_geometry: the arrays' shapes disagree")
+    c, s = math.cos(heading), math.sin(heading)
+    for layer in range(2):
+        hm = plane_top if layer == 0 else plane_floor
+        # move @ hm @ flo, with flo = [[c, -s, x], [s, c, y], [0, 0, 1]] and move the shift
+        # by (-x0, -y0)
+        m = np.empty((3, 3))
+        for r in range(3):
+            a0, a1, a2 = hm[r, 0], hm[r, 1], hm[r, 2]
+            m[r, 0] = a0 * c + a1 * s
+            m[r, 1] = a1 * c - a0 * s
+            m[r, 2] = a0 * x + a1 * y + a2
+        for col in range(3):
+            m[0, col] -= x0 * m[2, col]
+            m[1, col] -= y0 * m[2, col]
+        if layer == 0:
+            top[:, :] = m
+        for i in range(k):
+            ox, oy = outline[i, 0], outline[i, 1]
+            w = m[2, 0] * ox + m[2, 1] * oy + m[2, 2]
+            u = (m[0, 0] * ox + m[0, 1] * oy + m[0, 2]) / w
+            v = (m[1, 0] * ox + m[1, 1] * oy + m[1, 2]) / w
+            ring[layer * k + i, 0] = np.int32(np.rint(u * scale))
+            ring[layer * k + i, 1] = np.int32(np.rint(v * scale))
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel for the argument types the vision
     passes, once per process: called when a tracker is built, so the first frame of an
@@ -529,4 +600,8 @@ def warm_up() -> None:
                     np.full((n, 2), 20, np.int64), np.ones(n, dtype=np.bool_), 7, 5,
                     np.full(n, 10, np.int64), pix,
                     np.zeros(n))
+    template_sample_points(pix, 7, 5, 160.0, 120.0, 1e-6, np.empty((n * 11, 15, 2), np.float32),
+                           np.empty(4, np.int64))
+    flo_patch_geometry(1.0, 0.0, 0.0, 0.0, 0.0, h, h, pix, 16.0,
+                       np.empty((2 * n, 2), np.int32), np.empty((3, 3)))
     _WARM = True

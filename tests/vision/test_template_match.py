@@ -1,5 +1,5 @@
 """Flo's template matching (`kernels.match_templates`) against OpenCV's normalised
-correlation, and the search radii the tracker gives it."""
+correlation, the search radii the tracker gives it, and the templates' geometry kernels."""
 
 from __future__ import annotations
 
@@ -120,3 +120,41 @@ def test_search_radii_are_three_sigmas_of_the_major_axis_clipped():
                                  [[0.5, 0.0], [0.0, 0.5]],      # 2.1 -> the least, 4
                                  [[30.0, 0.0], [0.0, 30.0]]]    # 16.4 -> the most, 10
     assert tracker._search_radii().tolist() == [6, 8, 4, 10]
+
+
+def test_template_pixels_go_to_the_ideal_image_by_the_lens_model():
+    cam = CameraModel()
+    centres = np.array([[12.3, 230.9], [160.0, 120.0], [300.5, 17.25]])
+    n, h, w = len(centres), 2 * HALF_H + 1, 2 * HALF_W + 1
+    ideal, box = np.empty((n * h, w, 2), np.float32), np.empty(4, np.int64)
+    kernels.template_sample_points(centres, HALF_W, HALF_H, *map(float, cam.centre),
+                                   cam.k1 / cam.focal ** 2, ideal, box)
+    dy, dx = np.mgrid[-HALF_H:HALF_H + 1, -HALF_W:HALF_W + 1]
+    pixels = (centres[:, None, None, :] + np.stack([dx, dy], axis=-1)[None]).reshape(-1, 2)
+    want = cam.undistort(pixels)
+    x0, y0, x1, y1 = box.tolist()
+    assert (x0, y0) == (int(np.floor(want[:, 0].min())) - 2, int(np.floor(want[:, 1].min())) - 2)
+    assert (x1, y1) == (int(np.ceil(want[:, 0].max())) + 3, int(np.ceil(want[:, 1].max())) + 3)
+    np.testing.assert_allclose(ideal.reshape(-1, 2) + (x0, y0), want, atol=2e-4)
+    with pytest.raises(ValueError, match="shapes disagree"):
+        kernels.template_sample_points(centres[:2], HALF_W, HALF_H, 160.0, 120.0, 0.0,
+                                       ideal, box)
+
+
+def test_flo_patch_geometry_is_the_homographies_product():
+    tracker = FloTracker(CameraModel())
+    x, y, heading, x0, y0 = 1.3, 0.2, 0.7, 100.0, 80.0
+    c, s = np.cos(heading), np.sin(heading)
+    flo = np.array([[c, -s, x], [s, c, y], [0.0, 0.0, 1.0]])
+    move = np.array([[1.0, 0.0, -x0], [0.0, 1.0, -y0], [0.0, 0.0, 1.0]])
+    ring, top = np.empty((16, 2), np.int32), np.empty((3, 3))
+    kernels.flo_patch_geometry(x, y, heading, x0, y0, tracker.plane.homography,
+                               tracker._floor, tracker._octagon, 16.0, ring, top)
+    want_top = move @ tracker.plane.homography @ flo
+    np.testing.assert_allclose(top, want_top, rtol=1e-12, atol=1e-9)
+    pts = np.column_stack([tracker._octagon, np.ones(8)])
+    rings = []
+    for m in (want_top, move @ tracker._floor @ flo):
+        q = pts @ m.T
+        rings.append(q[:, :2] / q[:, 2:])
+    np.testing.assert_array_equal(ring, np.rint(np.vstack(rings) * 16.0).astype(np.int32))

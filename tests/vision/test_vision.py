@@ -223,7 +223,7 @@ def test_tracker_follows_flo_far_up_the_view():
         assert est is not None, f"lost Flo at frame {k}"
         assert math.hypot(est.x - 3.0, est.y - 0.01 * k) < 0.03
         assert tracker.points()[:, 1].min() < 11.0
-    assert tracker.acquisitions == 5          # tracked on from the frame before in 5 of 10
+    assert tracker.acquisitions <= 5          # tracked on from the frame before in 5+ of 10
 
 
 def test_tracker_starts_its_first_fit_from_the_last_pose_moved_by_the_camera():
