@@ -1,7 +1,14 @@
 """The kernels' decorator: cached where numba can write a cache, compiled uncached
-where it cannot (rather than the module failing to import)."""
+where it cannot (rather than the module failing to import), for the baseline x86-64
+target unless the environment names one."""
 
 from __future__ import annotations
+
+import os
+import platform
+import subprocess
+import sys
+from pathlib import Path
 
 import numba
 import pytest
@@ -41,3 +48,16 @@ def test_other_compile_errors_are_not_swallowed(monkeypatch):
     monkeypatch.setattr(jit, "njit", njit)
     with pytest.raises(RuntimeError, match="something else"):
         jit.kernel(_twice)
+
+
+@pytest.mark.skipif(platform.machine().lower() not in {"x86_64", "amd64"},
+                    reason="the baseline target is chosen on x86-64 only")
+@pytest.mark.parametrize(("given", "want"), [(None, "generic"), ("haswell", "haswell")])
+def test_kernels_target_the_baseline_x86_unless_told(given, want):
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CPU_NAME"}
+    if given is not None:
+        env["NUMBA_CPU_NAME"] = given
+    out = subprocess.run([sys.executable, "-c", "import vision.jit, numba; "
+                          "print(numba.config.CPU_NAME)"], env=env, capture_output=True,
+                         text=True, check=True, cwd=Path(__file__).resolve().parents[2])
+    assert out.stdout.strip() == want
