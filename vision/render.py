@@ -107,7 +107,6 @@ class Renderer:
         cx, cy = camera.centre
         r2 = ((u - cx) ** 2 + (v - cy) ** 2) / (cx * cx + cy * cy)
         self._keep = (~self.mask).astype(np.float32)
-        self._keep_u8 = (~self.mask).astype(np.uint8)
         self.vignette = ((1.0 - vignetting * r2) * self._keep).astype(np.float32)
         h, w = camera.height_px, camera.width
         self._noise = (noise_std * rng.standard_normal((2 * h, 2 * w))).astype(np.float32)
@@ -145,12 +144,12 @@ class Renderer:
         h, w = image.shape
         oy, ox = self.rng.integers(0, h), self.rng.integers(0, w)
         # light * vignetting + noise, clipped to [0, 1], masked: cv2 calls, each one
-        # pass. The keep mask is in the vignette, so masked pixels are 0 after the first
-        # and the noise is added where the mask keeps only (clipping leaves 0 alone)
+        # pass (a masked add costs more than the final multiply by the keep mask)
         cv2.multiply(image, self.vignette, dst=image, scale=float(light))
-        cv2.add(image, self._noise[oy:oy + h, ox:ox + w], dst=image, mask=self._keep_u8)
+        cv2.add(image, self._noise[oy:oy + h, ox:ox + w], dst=image)
         cv2.threshold(image, 1.0, 1.0, cv2.THRESH_TRUNC, dst=image)
-        cv2.max(image, 0.0, dst=image)
+        cv2.threshold(image, 0.0, 0.0, cv2.THRESH_TOZERO, dst=image)
+        cv2.multiply(image, self._keep, dst=image)
         if labels is not None:
             labels = cv2.remap(labels, self.map_x, self.map_y, cv2.INTER_NEAREST)
             labels[self.mask] = 255
