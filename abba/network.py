@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from . import rules
+from . import kernels, rules
 from .correlations import CorrelationStore
 from .errors import NetworkError
 from .goals import NO_GOAL_ACTIONS, GoalIndex, goal_step
@@ -35,6 +35,7 @@ class Network:
     """An ABBA network built from a `NetworkSpec` (see `from_yaml`, `from_dict`)."""
 
     def __init__(self, spec: NetworkSpec) -> None:
+        kernels.warm_up()
         self.params: Params = spec.params
         self._conditions: list[str] = list(spec.conditions)
         self._cond_index = {c: i for i, c in enumerate(self._conditions)}
@@ -401,8 +402,8 @@ class Network:
             self._retired |= ~self._goal_permanent & lit_true[self._goal_lit]
         plan = self._plan(lit_true)
         ready = plan.ready
-        inputs = rules.apply_plan(plan, self._pre, self._current_links(), self._activation, lit_conf)
-        activation = np.maximum(self._activation + inputs.sum(axis=0), 0.0)
+        inputs, activation = rules.apply_plan(plan, self._pre, self._current_links(),
+                                              self._activation, lit_conf)
         activation = self._normalise(activation)
         self._explained = inputs
 

@@ -1,8 +1,11 @@
-"""The six spreading rules of one step (spec section 4), one function each.
+"""The six spreading rules of one step (spec section 4).
 
-Every function returns the input each competence module (CM) receives from its rule,
-computed from the activations at the start of the step; the caller adds them, clamps
-and normalises. Denominators D, E, S are computed once per step (`denominators`).
+Each rule's weights (per precondition entry or per link) and the goals' inputs depend
+on truths, readiness, the active CM, the goals and the links, not on activations: they
+are worked out once per `SpreadPlan` (one function each here), and reused while those
+stay. What runs every step, each weight times the activation or confidence it carries,
+summed per CM, is `apply_plan` (compiled: `kernels.spread`). Denominators D, E, S are
+computed once per plan (`union_count`).
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernels
 from .links import Links, PreconditionIndex
 
 
@@ -59,15 +63,6 @@ def situation_weights(pre: PreconditionIndex, entry_scale: np.ndarray,
     return entry_scale * (phi * literal_true[pre.pre_lit])
 
 
-def situation(pre: PreconditionIndex, weights: np.ndarray, literal_confidence: np.ndarray,
-              n_cms: int) -> np.ndarray:
-    """Rule 1, activation by the situation: for each true literal l and each CM s with l in
-    pre(s): s += C(l) * phi / n_l / |pre(s)|, n_l = number of CMs with l in their
-    preconditions (`weights` from `situation_weights`)."""
-    return np.bincount(pre.pre_cm, weights=literal_confidence[pre.pre_lit] * weights,
-                       minlength=n_cms)
-
-
 def goals(actions: GoalActions, d: np.ndarray, gamma: float, n_cms: int) -> np.ndarray:
     """Rule 2, activation by goals: while a goal's literal l is false, each CM m with
     corr(m, l) > R gets W * gamma / n_g / D(m)."""
@@ -91,27 +86,12 @@ def successor_weights(links: Links, literal_true: np.ndarray, ready: np.ndarray,
     return forward_coef * (phi_over_gamma * sends)
 
 
-def successors(links: Links, weights: np.ndarray, activation: np.ndarray, n_cms: int) -> np.ndarray:
-    """Rule 4, activation of successors: a ready or active CM p sends along each successor
-    link p -> s whose literal l is false: s += A(p) * (phi/gamma) * W / n_pl / S(s)."""
-    return np.bincount(links.succ_dst, weights=activation[links.succ_src] * weights,
-                       minlength=n_cms)
-
-
 def predecessor_weights(links: Links, literal_true: np.ndarray, active: int,
                         backward_coef: np.ndarray, d: np.ndarray) -> np.ndarray:
     """Rule 5's weight per predecessor link s -> p: W / n_sl / D(p) where s is not active
     and l is false, else 0 (`backward_coef` holds W / n_sl)."""
     sends = (links.succ_dst != active) & ~literal_true[links.succ_lit]
     return backward_coef * sends / d[links.succ_src]
-
-
-def predecessors(links: Links, weights: np.ndarray, activation: np.ndarray,
-                 n_cms: int) -> np.ndarray:
-    """Rule 5, activation of predecessors: a CM s that is not active sends along each
-    predecessor link s -> p whose literal l is false: p += A(s) * W / n_sl / D(p)."""
-    return np.bincount(links.succ_src, weights=activation[links.succ_dst] * weights,
-                       minlength=n_cms)
 
 
 def conflictor_weights(links: Links, literal_true: np.ndarray, conflict_coef: np.ndarray,
@@ -131,18 +111,6 @@ def conflictor_weights(links: Links, literal_true: np.ndarray, conflict_coef: np
     return weights, mutual
 
 
-def conflictors(links: Links, weights: np.ndarray, mutual: np.ndarray | None,
-                activation: np.ndarray, n_cms: int) -> np.ndarray:
-    """Rule 6, inhibition of conflictors: a CM x sends along each conflictor link x -> y
-    whose literal l is true: y -= A(x) * (delta/gamma) * W / n_xl / E(y), unless y also
-    has a conflictor link to x through a true literal and A(y) > A(x)."""
-    x, y = links.conf_src, links.conf_dst
-    a_x = activation[x]
-    if mutual is not None:
-        weights = weights * ~(mutual & (activation[y] > a_x))   # the stronger side wins
-    return -np.bincount(y, weights=a_x * weights, minlength=n_cms)
-
-
 @dataclass(frozen=True, slots=True)
 class SpreadPlan:
     """The part of a step's six rules that depends on truth, readiness, the active CM, the
@@ -160,14 +128,19 @@ class SpreadPlan:
 
 
 def apply_plan(plan: SpreadPlan, pre: PreconditionIndex, links: Links, activation: np.ndarray,
-               literal_confidence: np.ndarray) -> np.ndarray:
-    """The six rules' inputs (one row each) for these activations and confidences."""
+               literal_confidence: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The six rules' inputs (6, n: one row each) for these activations and confidences,
+    and the activations they lead to, max(A + their sum, 0), before normalisation
+    (`kernels.spread`, the rules' per-step arithmetic compiled)."""
     n = len(activation)
-    out = np.empty((6, n))
-    out[0] = situation(pre, plan.situation, literal_confidence, n)
-    out[1] = plan.goals
-    out[2] = plan.protection
-    out[3] = successors(links, plan.successors, activation, n)
-    out[4] = predecessors(links, plan.predecessors, activation, n)
-    out[5] = conflictors(links, plan.conflictors, plan.mutual, activation, n)
-    return out
+    inputs = np.empty((6, n))
+    mutual = _NO_MUTUAL if plan.mutual is None else plan.mutual
+    raised = kernels.spread(pre.pre_cm, pre.pre_lit, plan.situation, literal_confidence,
+                            plan.goals, plan.protection, links.succ_src, links.succ_dst,
+                            plan.successors, plan.predecessors, links.conf_src,
+                            links.conf_dst, plan.conflictors, mutual, plan.mutual is not None,
+                            activation, inputs)
+    return inputs, raised
+
+
+_NO_MUTUAL = np.zeros(0, dtype=bool)

@@ -1,6 +1,6 @@
-"""The kernels' decorator: cached where numba can write a cache, compiled uncached
-where it cannot (rather than the module failing to import), for the baseline x86-64
-target unless the environment names one."""
+"""The kernels' decorators (`vision.jit`, `abba.jit`): cached where numba can write a
+cache, compiled uncached where it cannot (rather than the module failing to import),
+for the baseline x86-64 target unless the environment names one."""
 
 from __future__ import annotations
 
@@ -13,14 +13,18 @@ from pathlib import Path
 import numba
 import pytest
 
-from vision import jit
+import abba.jit
+import vision.jit
+
+MODULES = [vision.jit, abba.jit]
 
 
 def _twice(x: float) -> float:
     return 2.0 * x
 
 
-def test_a_kernel_is_compiled_uncached_when_numba_cannot_cache(monkeypatch):
+@pytest.mark.parametrize("jit", MODULES)
+def test_a_kernel_is_compiled_uncached_when_numba_cannot_cache(monkeypatch, jit):
     calls = []
 
     def njit(*args, **kwargs):
@@ -39,7 +43,8 @@ def test_a_kernel_is_compiled_uncached_when_numba_cannot_cache(monkeypatch):
     assert isinstance(compiled, numba.core.registry.CPUDispatcher)
 
 
-def test_other_compile_errors_are_not_swallowed(monkeypatch):
+@pytest.mark.parametrize("jit", MODULES)
+def test_other_compile_errors_are_not_swallowed(monkeypatch, jit):
     def njit(*args, **kwargs):
         def fail(fn):
             raise RuntimeError("something else")
@@ -52,12 +57,13 @@ def test_other_compile_errors_are_not_swallowed(monkeypatch):
 
 @pytest.mark.skipif(platform.machine().lower() not in {"x86_64", "amd64"},
                     reason="the baseline target is chosen on x86-64 only")
+@pytest.mark.parametrize("module", ["vision.jit", "abba.jit"])
 @pytest.mark.parametrize(("given", "want"), [(None, "generic"), ("haswell", "haswell")])
-def test_kernels_target_the_baseline_x86_unless_told(given, want):
+def test_kernels_target_the_baseline_x86_unless_told(given, want, module):
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CPU_NAME"}
     if given is not None:
         env["NUMBA_CPU_NAME"] = given
-    out = subprocess.run([sys.executable, "-c", "import vision.jit, numba; "
+    out = subprocess.run([sys.executable, "-c", f"import {module}, numba; "
                           "print(numba.config.CPU_NAME)"], env=env, capture_output=True,
                          text=True, check=True, cwd=Path(__file__).resolve().parents[2])
     assert out.stdout.strip() == want

@@ -1,0 +1,79 @@
+"""Compiled arithmetic of one spreading step (numba): the part of spec section 4 that
+runs every step once the step's plan (`rules.SpreadPlan`) is known.
+
+A robot's network has a few dozen links, so numpy's per-call cost, not the arithmetic,
+made up most of a step; this kernel does the same sums, link by link in link order, as
+`np.bincount` did, so the results are the same to the bit (tests/abba check it against
+the numpy forms). `NUMBA_DISABLE_JIT=1` runs it as Python.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .jit import kernel
+
+
+@kernel
+def spread(pre_cm: np.ndarray, pre_lit: np.ndarray, situation_w: np.ndarray,
+           literal_conf: np.ndarray, goals: np.ndarray, protection: np.ndarray,
+           succ_src: np.ndarray, succ_dst: np.ndarray, successor_w: np.ndarray,
+           predecessor_w: np.ndarray, conf_src: np.ndarray, conf_dst: np.ndarray,
+           conflictor_w: np.ndarray, mutual: np.ndarray, has_mutual: bool,
+           activation: np.ndarray, inputs: np.ndarray) -> np.ndarray:
+    """The six rules' inputs into `inputs` (6, n: one row per rule) from the activations
+    A at the start of the step, and the new activations max(A + their sum, 0) (before
+    normalisation). The plan's weights hold everything but A and the confidences C:
+
+    1. situation: each precondition entry (literal l in pre(s)): s += C(l) * w;
+    2, 3. goals and protection: the plan's inputs as they are;
+    4. successors: each link p -> s: s += A(p) * w;
+    5. predecessors: each link s -> p (the successor links reversed): p += A(s) * w;
+    6. conflictors: each link x -> y: y -= A(x) * w, but not where the link is in a
+       mutual conflict (`mutual`) and A(y) > A(x): the stronger side wins."""
+    n = activation.shape[0]
+    n_pre, n_succ, n_conf = pre_cm.shape[0], succ_src.shape[0], conf_src.shape[0]
+    if (inputs.shape[0] != 6 or inputs.shape[1] != n or goals.shape[0] != n
+            or protection.shape[0] != n or pre_lit.shape[0] != n_pre
+            or situation_w.shape[0] != n_pre or succ_dst.shape[0] != n_succ
+            or successor_w.shape[0] != n_succ or predecessor_w.shape[0] != n_succ
+            or conf_dst.shape[0] != n_conf or conflictor_w.shape[0] != n_conf
+            or (has_mutual and mutual.shape[0] != n_conf)):
+        raise ValueError("spread: the arrays' shapes disagree")
+    inputs[:, :] = 0.0
+    for k in range(pre_cm.shape[0]):
+        inputs[0, pre_cm[k]] += literal_conf[pre_lit[k]] * situation_w[k]
+    inputs[1, :] = goals
+    inputs[2, :] = protection
+    for j in range(succ_src.shape[0]):
+        inputs[3, succ_dst[j]] += activation[succ_src[j]] * successor_w[j]
+    for j in range(succ_src.shape[0]):
+        inputs[4, succ_src[j]] += activation[succ_dst[j]] * predecessor_w[j]
+    for j in range(conf_src.shape[0]):
+        a_x = activation[conf_src[j]]
+        w = conflictor_w[j]
+        if has_mutual and mutual[j] and activation[conf_dst[j]] > a_x:
+            w = w * 0.0
+        inputs[5, conf_dst[j]] += a_x * w
+    out = np.empty(n)
+    for i in range(n):
+        inputs[5, i] = -inputs[5, i]
+        total = inputs[0, i] + inputs[1, i] + inputs[2, i] + inputs[3, i] + inputs[4, i] \
+            + inputs[5, i]
+        out[i] = max(activation[i] + total, 0.0)
+    return out
+
+
+_WARM = False
+
+
+def warm_up() -> None:
+    """Load (or compile) `spread` for the argument types the engine passes, once per
+    process: called when a network is built, so its first step does not pay for it."""
+    global _WARM
+    if _WARM:
+        return
+    index, weights, n = np.zeros(1, dtype=np.int64), np.zeros(1), np.zeros(2)
+    spread(index, index, weights, n, n, n, index, index, weights, weights, index, index,
+           weights, np.zeros(1, dtype=np.bool_), True, n, np.empty((6, 2)))
+    _WARM = True

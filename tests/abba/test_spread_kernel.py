@@ -1,0 +1,77 @@
+"""The compiled per-step arithmetic (`abba.kernels.spread`) against the rules' numpy
+forms (`np.bincount` per rule, as the engine computed them before), to the bit, on the
+plans of random networks stepped with random confidences."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from abba import Network, kernels
+from abba.rules import apply_plan
+
+from .random_networks import random_confidences, random_network_spec
+
+
+def _numpy_forms(plan, pre, links, activation, literal_conf):
+    """Rules 1-6 as numpy expressions, and max(A + their sum, 0)."""
+    n = len(activation)
+    out = np.empty((6, n))
+    out[0] = np.bincount(pre.pre_cm, weights=literal_conf[pre.pre_lit] * plan.situation,
+                         minlength=n)
+    out[1], out[2] = plan.goals, plan.protection
+    out[3] = np.bincount(links.succ_dst, weights=activation[links.succ_src] * plan.successors,
+                         minlength=n)
+    out[4] = np.bincount(links.succ_src,
+                         weights=activation[links.succ_dst] * plan.predecessors, minlength=n)
+    x, y = links.conf_src, links.conf_dst
+    weights = plan.conflictors
+    if plan.mutual is not None:
+        weights = weights * ~(plan.mutual & (activation[y] > activation[x]))
+    out[5] = -np.bincount(y, weights=activation[x] * weights, minlength=n)
+    return out, np.maximum(activation + out.sum(axis=0), 0.0)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_spread_equals_the_numpy_forms_to_the_bit(seed):
+    rng = np.random.default_rng(seed)
+    spec = random_network_spec(rng)
+    net = Network.from_dict(spec)
+    state: dict = {}
+    checked = 0
+    for _ in range(60):
+        net.step(random_confidences(rng, spec["conditions"], state))
+        _, lit_true, lit_conf = net._literal_state()
+        plan = net._plan(lit_true)          # for the links as they are now
+        # activations of every size, ties included (the mutual-conflict comparison)
+        activation = rng.choice([0.0, 0.5, 1.0, 3.0, 17.25], size=len(net.modules)) \
+            * rng.random(len(net.modules)) ** rng.integers(0, 2)
+        links = net._current_links()
+        want_inputs, want = _numpy_forms(plan, net._pre, links, activation, lit_conf)
+        inputs, got = apply_plan(plan, net._pre, links, activation, lit_conf)
+        np.testing.assert_array_equal(inputs, want_inputs)
+        np.testing.assert_array_equal(got, want)
+        checked += 1
+    assert checked == 60
+
+
+def test_some_random_plans_have_mutual_conflicts():
+    """The comparison above covers the mutual-conflict branch."""
+    seen = 0
+    for seed in range(30):
+        rng = np.random.default_rng(seed)
+        spec = random_network_spec(rng)
+        net = Network.from_dict(spec)
+        state: dict = {}
+        for _ in range(60):
+            net.step(random_confidences(rng, spec["conditions"], state))
+            seen += net._plan_cache.mutual is not None
+    assert seen > 0
+
+
+def test_spread_refuses_mismatched_shapes():
+    z = np.zeros(0, dtype=np.int64)
+    zf = np.zeros(0)
+    with pytest.raises(ValueError, match="shapes disagree"):
+        kernels.spread(z, z, zf, zf, np.zeros(3), np.zeros(3), z, z, zf, zf, z, z, zf,
+                       np.zeros(0, dtype=bool), False, np.zeros(3), np.empty((6, 2)))
