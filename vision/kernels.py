@@ -1,17 +1,22 @@
 """Compiled arithmetic of Flo's tracker (numba): the per-frame work on ten points that
-numpy's small-array calls and Python's loops make slow.
+numpy's small-array calls and Python's loops make slow, and the ten template
+correlations over their small search windows.
 
-Each kernel works on small arrays in place or returns new ones, with the operations in
-the order of the plain-float or numpy code they replaced: the projection and pose fit,
-the match gating, the consistency test and the band tangents give the same results to
-the bit; the Kalman bank and leave-one-out sum their small matrix products in another
-order than numpy's batched products did, and agree with them to about 1e-13.
+Each kernel works on small arrays in place or returns new ones. Those that replaced
+plain-float or numpy code keep its operations in their order: the projection and pose
+fit, the match gating, the consistency test and the band tangents give the same results
+to the bit; the Kalman bank and leave-one-out sum their small matrix products in another
+order than numpy's batched products did, and agree with them to about 1e-13. The
+template correlation (`match_templates`) agrees with `cv2.matchTemplate` to about 1e-5
+(OpenCV correlates through the Fourier transform), the template geometry with the lens
+model's closed form and the homographies' products.
 `NUMBA_DISABLE_JIT=1` runs the kernels as Python, for debugging. The callers
 (`vision.pattern_fit`, `vision.kalman_bank`, `vision.flo_tracker`) keep the API, check
-the shapes (numba does not check bounds) and hold the explanations; tests/vision checks
-each kernel against filterpy, a numpy reference or values worked out by hand.
+the shapes where the kernels do not (numba does not check bounds) and hold the
+explanations; tests/vision checks each kernel against filterpy, OpenCV, a numpy
+reference or values worked out by hand.
 
-Compiled on first use (`vision.jit.kernel`: about 13 s for the vision's kernels in all)
+Compiled on first use (`vision.jit.kernel`: about 15 s for the vision's kernels in all)
 and cached where numba can write (this package's `__pycache__`, else the user's cache
 folder); `warm_up` loads them when a tracker is built, not mid-episode.
 """
