@@ -40,6 +40,7 @@ import cv2
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
+from vision import kernels
 from vision.camera import CameraModel
 
 WINDOW = 8
@@ -186,26 +187,20 @@ class FreeSpace:
         """Halve `image` and match the grid's windows against the templates."""
         h, w = image.shape
         half = cv2.resize(image, (w // 2, h // 2), interpolation=cv2.INTER_AREA)
-        blocks = _blocks(half)
-        r, c, q = blocks.shape
-        flat = blocks.reshape(-1, q)
+        r, c = half.shape[0] // BLOCK, half.shape[1] // BLOCK
+        flat = np.empty((r * c, BLOCK * BLOCK), np.float32)
+        kernels.image_blocks(half, BLOCK, flat)
         # blocks times the templates' quarters as (blocks, 4 k + 1): in this order the
         # product stays on one thread (the other has OpenBLAS spin its threads up for
-        # a few microseconds' work); then one plane per (quarter, template)
-        planes = cv2.transpose(flat @ self._tq.T).reshape(-1, r, c)
-        bsq = np.einsum("ij,ij->i", flat, flat).reshape(r, c)
+        # a few microseconds' work); then each window's four blocks summed (compiled)
+        planes = flat @ self._tq.T
+        bsq = np.einsum("ij,ij->i", flat, flat)
         k = len(self.templates)
-        dots = planes[:k, :-1, :-1] + planes[k:2 * k, :-1, 1:]
-        dots += planes[2 * k:3 * k, 1:, :-1]
-        dots += planes[3 * k:4 * k, 1:, 1:]
-        s = planes[4 * k]
-        sums = s[:-1, :-1] + s[:-1, 1:] + s[1:, :-1] + s[1:, 1:]
-        sq = (bsq[:-1, :-1] + bsq[:-1, 1:] + bsq[1:, :-1] + bsq[1:, 1:]).ravel()
-        n = WINDOW * WINDOW
-        means = sums.ravel() * (1.0 / n)
-        std = np.sqrt(np.maximum(sq * (1.0 / n) - means * means, 0.0))
-        ratio = std / np.maximum(means, 1e-6)
-        return Windows(half, means, sq, ratio, dots.reshape(k, -1))
+        cells = (r - 1) * (c - 1)
+        dots = np.empty((k, cells), np.float32)
+        means, sq, ratio = (np.empty(cells, np.float32) for _ in range(3))
+        kernels.window_stats(planes, bsq, r, c, k, WINDOW * WINDOW, dots, means, sq, ratio)
+        return Windows(half, means, sq, ratio, dots)
 
     def brightness(self, win: Windows) -> float:
         """The frame's average brightness: the median mean of the unmasked windows whose

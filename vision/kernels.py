@@ -578,6 +578,62 @@ def flo_patch_geometry(x: float, y: float, heading: float, x0: float, y0: float,
             ring[layer * k + i, 1] = np.int32(np.rint(v * scale))
 
 
+@kernel
+def image_blocks(half: np.ndarray, block: int, out: np.ndarray) -> None:
+    """The image `half` as its `block` x `block` blocks, one row each (rows * cols,
+    block * block: block by block along the rows of blocks, each row by row), for the
+    free-space matrix product; `out` is (rows * cols, block * block) with rows, cols
+    the whole blocks that fit."""
+    rows, cols = half.shape[0] // block, half.shape[1] // block
+    if out.shape[0] != rows * cols or out.shape[1] != block * block:
+        raise ValueError("image_blocks: the arrays' shapes disagree")
+    for br in range(rows):
+        for bc in range(cols):
+            o = out[br * cols + bc]
+            for y in range(block):
+                src = half[br * block + y, bc * block:(bc + 1) * block]
+                for x in range(block):
+                    o[y * block + x] = src[x]
+
+
+@kernel
+def window_stats(planes: np.ndarray, bsq: np.ndarray, rows: int, cols: int, k: int,
+                 n_pix: int, dots: np.ndarray, means: np.ndarray, sq: np.ndarray,
+                 ratio: np.ndarray) -> None:
+    """The free-space windows from their blocks: `planes` (rows * cols, 4 k + 1) is each
+    block's product with the templates' four quarters and a row of ones (its sum),
+    `bsq` (rows * cols) its squared norm. A window is the 2 x 2 blocks from (r, c):
+    `dots` (k, cells) its product with each template (quarter 0 from the top left
+    block, 1 top right, 2 bottom left, 3 bottom right), `sq` its squared norm, `means`
+    its mean and `ratio` its contrast std / mean, cells = (rows - 1) (cols - 1), all in
+    float32 and summed in the order numpy summed the shifted planes."""
+    cw = cols - 1
+    cells = (rows - 1) * cw
+    if (planes.shape[0] != rows * cols or planes.shape[1] != 4 * k + 1
+            or bsq.shape[0] != rows * cols or dots.shape[0] != k or dots.shape[1] != cells
+            or means.shape[0] != cells or sq.shape[0] != cells or ratio.shape[0] != cells):
+        raise ValueError("window_stats: the arrays' shapes disagree")
+    inv_n = np.float32(1.0 / n_pix)
+    tiny = np.float32(1e-6)
+    zero = np.float32(0.0)
+    for r in range(rows - 1):
+        for c in range(cw):
+            i = r * cw + c
+            tl, tr = r * cols + c, r * cols + c + 1
+            bl, br = tl + cols, tr + cols
+            for t in range(k):
+                dots[t, i] = ((planes[tl, t] + planes[tr, k + t]) + planes[bl, 2 * k + t]) \
+                    + planes[br, 3 * k + t]
+            s = 4 * k
+            total = ((planes[tl, s] + planes[tr, s]) + planes[bl, s]) + planes[br, s]
+            q = ((bsq[tl] + bsq[tr]) + bsq[bl]) + bsq[br]
+            m = total * inv_n
+            sq[i] = q
+            means[i] = m
+            std = np.sqrt(max(q * inv_n - m * m, zero))
+            ratio[i] = std / max(m, tiny)
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel for the argument types the vision
     passes, once per process: called when a tracker is built, so the first frame of an
@@ -609,4 +665,8 @@ def warm_up() -> None:
                            np.empty(4, np.int64))
     flo_patch_geometry(1.0, 0.0, 0.0, 0.0, 0.0, h, h, pix, 16.0,
                        np.empty((2 * n, 2), np.int32), np.empty((3, 3)))
+    f32 = np.float32
+    image_blocks(np.zeros((8, 8), f32), 4, np.empty((4, 16), f32))
+    window_stats(np.zeros((4, 9), f32), np.zeros(4, f32), 2, 2, 2, 64, np.empty((2, 1), f32),
+                 np.empty(1, f32), np.empty(1, f32), np.empty(1, f32))
     _WARM = True
