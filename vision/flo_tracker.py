@@ -11,9 +11,9 @@ which, every frame,
    pattern over plain carpet) at the predicted pose as the camera images them (so
    scale and orientation changes do not lose it, nor does the carpet round a far-off
    Flo), is correlated (normalised, so lighting does not matter; compiled,
-   `kernels.match_templates`) over a search window around the prediction (three
-   standard deviations of the filter's predicted position), cut to the frame; a weak peak
-   (occlusion) or one far outside the filter's uncertainty (a mismatch) is not used;
+   `kernels.match_templates`) over a search window around the prediction, cut to the
+   frame; a weak peak (occlusion) or one far outside the filter's uncertainty (a
+   mismatch) is not used;
 3. is updated by the position that the other nine predict: the pattern is rigid and lies
    in the plane of Flo's top (known height), so the other nine filtered points, taken to
    that plane, fix the pattern's pose by a weighted rigid fit, which places the tenth.
@@ -71,11 +71,10 @@ class TrackerParams:
     half_w: int = 7
     half_h: int = 5
     search: int = 10
-    """The largest search radius (px) about a template's prediction."""
-    search_sigmas: float = 3.0
-    """A template's search radius in standard deviations of its filter's predicted
-    position (`FloTracker._search_radii`)."""
-    min_search: int = 4
+    """The search radius (px) about a template's prediction. Wider than `gate_px`: a
+    best peak beyond the gate marks a mismatch, where a window cut to the gate would
+    take a weaker peak inside it (a 3-sigma window, 7 px, let one of 200 occluded
+    tracking seeds drift past 5 degrees)."""
     min_score: float = 0.6
     gate_px: float = 8.0
     own_std_px: float = 0.7
@@ -288,8 +287,8 @@ class FloTracker:
 
     def _match(self, image: np.ndarray, predicted: np.ndarray,
                pose: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
-        """Best match (10, 2) of each template near its prediction and its score
-        (`kernels.match_templates`), each searched `_search_radii` about it."""
+        """Best match (10, 2) of each template within `search` px of its prediction and
+        its score (`kernels.match_templates`)."""
         p = self.params
         templates = self._templates(pose, predicted)
         n = len(predicted)
@@ -297,22 +296,9 @@ class FloTracker:
         usable = (flat.max(axis=1) - flat.min(axis=1)) > 1e-3
         meas, scores = np.empty((n, 2)), np.empty(n)
         kernels.match_templates(image, templates, np.rint(predicted).astype(np.int64),
-                                usable, p.half_w, p.half_h, self._search_radii(), meas,
+                                usable, p.half_w, p.half_h, np.full(n, p.search), meas,
                                 scores)
         return meas, scores
-
-    def _search_radii(self) -> np.ndarray:
-        """Each template's search radius (px): `search_sigmas` standard deviations of
-        its filter's predicted position along the covariance's major axis, within
-        [`min_search`, `search`]. The filters' uncertainty after the prediction is
-        where the match can be (a validation gate); the correlation's cost grows with
-        the window's area."""
-        p, bank = self.params, self.bank
-        assert bank is not None
-        a, b, d = bank.P[:, 0, 0], bank.P[:, 0, 1], bank.P[:, 1, 1]
-        major = 0.5 * (a + d) + np.sqrt((0.5 * (a - d)) ** 2 + b * b)
-        radius = np.ceil(p.search_sigmas * np.sqrt(major))
-        return np.clip(radius, p.min_search, p.search).astype(np.int64)
 
     def _own_updates(self, meas: np.ndarray, scores: np.ndarray,
                      pose: tuple[float, float, float]) -> tuple[float, float, float]:

@@ -1,5 +1,5 @@
 """Flo's template matching (`kernels.match_templates`) against OpenCV's normalised
-correlation, the search radii the tracker gives it, and the templates' geometry kernels."""
+correlation, and the templates' geometry kernels."""
 
 from __future__ import annotations
 
@@ -10,7 +10,6 @@ import pytest
 from vision import kernels
 from vision.camera import CameraModel
 from vision.flo_tracker import FloTracker
-from vision.kalman_bank import KalmanBank
 
 HALF_W, HALF_H = 7, 5
 
@@ -110,16 +109,6 @@ def test_a_perfect_match_scores_one_at_its_place():
                                    np.array([6]))
     assert scores[0] == pytest.approx(1.0, abs=1e-5)
     np.testing.assert_allclose(meas[0], (u, v), atol=0.05)
-
-
-def test_search_radii_are_three_sigmas_of_the_major_axis_clipped():
-    tracker = FloTracker(CameraModel())
-    tracker.bank = KalmanBank(np.zeros((4, 2)), 0.1, 150.0)
-    tracker.bank.P[:, :2, :2] = [[[4.0, 0.0], [0.0, 1.0]],      # sigma 2: radius 6
-                                 [[5.0, 2.0], [2.0, 2.0]],      # eigenvalues 6, 1: 7.35 -> 8
-                                 [[0.5, 0.0], [0.0, 0.5]],      # 2.1 -> the least, 4
-                                 [[30.0, 0.0], [0.0, 30.0]]]    # 16.4 -> the most, 10
-    assert tracker._search_radii().tolist() == [6, 8, 4, 10]
 
 
 def test_template_pixels_go_to_the_ideal_image_by_the_lens_model():
