@@ -40,7 +40,8 @@ def test_a_kernel_is_compiled_uncached_when_numba_cannot_cache(monkeypatch, jit)
     compiled = jit.kernel(_twice)
     assert calls == [True, False]
     assert compiled(1.5) == 3.0
-    assert isinstance(compiled, numba.core.registry.CPUDispatcher)
+    if not numba.config.DISABLE_JIT:       # NUMBA_DISABLE_JIT=1 gives the function back
+        assert isinstance(compiled, numba.core.registry.CPUDispatcher)
 
 
 @pytest.mark.parametrize("jit", MODULES)

@@ -107,7 +107,7 @@ def test_a_perfect_match_scores_one_at_its_place():
     template = image[v - HALF_H:v + HALF_H + 1, u - HALF_W:u + HALF_W + 1].copy()
     meas, scores = _kernel_matches(image, template[None], np.array([[u + 4, v - 2]]),
                                    np.array([6]))
-    assert scores[0] == pytest.approx(1.0, abs=1e-5)
+    assert scores[0] == pytest.approx(1.0, abs=1e-4)      # float32 sums of 165 products
     np.testing.assert_allclose(meas[0], (u, v), atol=0.05)
 
 
