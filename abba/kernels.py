@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .jit import kernel
+from .selection import select
 
 
 @kernel
@@ -68,12 +69,16 @@ _WARM = False
 
 
 def warm_up() -> None:
-    """Load (or compile) `spread` for the argument types the engine passes, once per
-    process: called when a network is built, so its first step does not pay for it."""
+    """Load (or compile) `spread` and `selection.select` for the argument types the
+    engine passes, once per process: called when a network is built, so its first step
+    does not pay for it."""
     global _WARM
     if _WARM:
         return
     index, weights, n = np.zeros(1, dtype=np.int64), np.zeros(1), np.zeros(2)
     spread(index, index, weights, n, n, n, index, index, weights, weights, index, index,
            weights, np.zeros(1, dtype=np.bool_), True, n, np.empty((6, 2)))
+    flags = np.zeros(2, dtype=np.bool_)
+    select(n, flags, np.zeros(2, dtype=np.int64), 1, np.full(2, -1, dtype=np.int64), flags,
+           0.5, 0.5, -1)
     _WARM = True

@@ -147,7 +147,6 @@ class Network:
         self._entry_scale = 1.0 / n_l[self._pre.pre_lit] / self._n_pre[self._pre.pre_cm]
         self._reflex_lit = np.array([self._lit(mod.reflex) if mod.reflex else -1
                                      for mod in self._modules], dtype=np.int64)
-        self._has_reflex = bool((self._reflex_lit >= 0).any())
         self._pre_latched = np.array([lit in mod.latched for mod in self._modules
                                       for lit in mod.preconditions], dtype=bool)
         self._any_latched = bool(self._pre_latched.any())
@@ -407,21 +406,17 @@ class Network:
         activation = self._normalise(activation)
         self._explained = inputs
 
-        selectable = self._refractory_until < self._steps
-        reflex_fires = None
-        if self._has_reflex:
-            reflex_fires = ready & lit_true[self._reflex_lit] & (self._reflex_lit >= 0)
-        choice = select(activation, ready, selectable, reflex_fires, self.threshold, p.theta,
-                        self._active)
-        self.threshold = choice.threshold
-        if choice.selected and p.reset_on_select:
-            activation[choice.active] = 0.0
+        chosen, self.threshold, selected, _ = select(
+            activation, ready, self._refractory_until, self._steps, self._reflex_lit,
+            lit_true, self.threshold, p.theta, self._active)
+        if selected and p.reset_on_select:
+            activation[chosen] = 0.0
         self._activation = activation
-        if choice.active != self._active:
-            self._switch_to(choice.active, truth)
+        if chosen != self._active:
+            self._switch_to(chosen, truth)
         name = self._modules[self._active].name if self._active >= 0 else None
         return StepResult(name, Activations(self._cm_index, activation), self.threshold,
-                          self._steps, choice.selected)
+                          self._steps, selected)
 
     def finish(self, module: str, success: bool = True) -> None:
         """A behaviour reports that it finished (success or failure): it is deactivated and
