@@ -65,11 +65,36 @@ def spread(pre_cm: np.ndarray, pre_lit: np.ndarray, situation_w: np.ndarray,
     return out
 
 
+@kernel
+def literal_state(confidence: np.ndarray, threshold: float, goal_lit: np.ndarray,
+                  goal_permanent: np.ndarray, retired: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The conditions' truth (C > threshold), and per literal (condition c is literal
+    2c, its negation 2c + 1) the truth and the confidence (C, 1 - C); and, in place,
+    once-only goals (not `goal_permanent`) whose literal is true are `retired`."""
+    n = confidence.shape[0]
+    if goal_permanent.shape[0] != goal_lit.shape[0] or retired.shape[0] != goal_lit.shape[0]:
+        raise ValueError("literal_state: the arrays' shapes disagree")
+    truth = np.empty(n, dtype=np.bool_)
+    lit_true = np.empty(2 * n, dtype=np.bool_)
+    lit_conf = np.empty(2 * n)
+    for c in range(n):
+        v = confidence[c]
+        t = v > threshold
+        truth[c] = t
+        lit_true[2 * c], lit_true[2 * c + 1] = t, not t
+        lit_conf[2 * c], lit_conf[2 * c + 1] = v, 1.0 - v
+    for g in range(goal_lit.shape[0]):
+        if not goal_permanent[g] and lit_true[goal_lit[g]]:
+            retired[g] = True
+    return truth, lit_true, lit_conf
+
+
 _WARM = False
 
 
 def warm_up() -> None:
-    """Load (or compile) `spread` and `selection.select` for the argument types the
+    """Load (or compile) the kernels and `selection.select` for the argument types the
     engine passes, once per process: called when a network is built, so its first step
     does not pay for it."""
     global _WARM
@@ -79,6 +104,8 @@ def warm_up() -> None:
     spread(index, index, weights, n, n, n, index, index, weights, weights, index, index,
            weights, np.zeros(1, dtype=np.bool_), True, n, np.empty((6, 2)))
     flags = np.zeros(2, dtype=np.bool_)
+    literal_state(n, 0.5, np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.bool_),
+                  np.zeros(1, dtype=np.bool_))
     select(n, flags, np.zeros(2, dtype=np.int64), 1, np.full(2, -1, dtype=np.int64), flags,
            0.5, 0.5, -1)
     _WARM = True

@@ -31,6 +31,10 @@ from .spec import GoalKind, GoalSpec, ModuleSpec, NetworkSpec, Params
 RULE_NAMES = ("situation", "goals", "protection", "successors", "predecessors", "conflictors")
 
 
+_NO_GOALS = np.zeros(0, dtype=np.int64)
+_NO_FLAGS = np.zeros(0, dtype=bool)
+
+
 class Network:
     """An ABBA network built from a `NetworkSpec` (see `from_yaml`, `from_dict`)."""
 
@@ -395,10 +399,10 @@ class Network:
             self._pending = None
         if p.reset_on_select and self._active >= 0:
             self._switch_to(-1, None)   # Maes' discrete actions last one step
-        truth, lit_true, lit_conf = self._literal_state()
-        if len(self._goals):
-            # once-only goals retire when their literal is true
-            self._retired |= ~self._goal_permanent & lit_true[self._goal_lit]
+        # once-only goals retire when their literal is true
+        truth, lit_true, lit_conf = kernels.literal_state(
+            self._confidence, self.params.confidence_threshold, self._goal_lit,
+            self._goal_permanent, self._retired)
         plan = self._plan(lit_true)
         ready = plan.ready
         inputs, activation = rules.apply_plan(plan, self._pre, self._current_links(),
@@ -430,13 +434,10 @@ class Network:
         self._refractory_until[i] = self._steps + self.params.refractory_steps
 
     def _literal_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        conf = self._confidence
-        truth = conf > self.params.confidence_threshold
-        lit_true = np.empty(2 * len(conf), dtype=bool)
-        lit_true[0::2], lit_true[1::2] = truth, ~truth
-        lit_conf = np.empty(2 * len(conf))
-        lit_conf[0::2], lit_conf[1::2] = conf, 1.0 - conf
-        return truth, lit_true, lit_conf
+        """Truth per condition, truth and confidence per literal (2c: c, 2c + 1: not c);
+        no goal retires (`step` passes the goals)."""
+        return kernels.literal_state(self._confidence, self.params.confidence_threshold,
+                                     _NO_GOALS, _NO_FLAGS, _NO_FLAGS.copy())
 
     def _literal_truth(self) -> np.ndarray:
         return self._literal_state()[1]

@@ -75,3 +75,23 @@ def test_spread_refuses_mismatched_shapes():
     with pytest.raises(ValueError, match="shapes disagree"):
         kernels.spread(z, z, zf, zf, np.zeros(3), np.zeros(3), z, z, zf, zf, z, z, zf,
                        np.zeros(0, dtype=bool), False, np.zeros(3), np.empty((6, 2)))
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_literal_state_and_goal_retirement(seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 12))
+    conf = rng.choice([0.0, 0.3, 0.5, 0.5000001, 0.9, 1.0], size=n)
+    threshold = 0.5
+    goal_lit = rng.integers(0, 2 * n, size=5)
+    permanent = rng.random(5) < 0.4
+    retired = rng.random(5) < 0.2
+    before = retired.copy()
+    truth, lit_true, lit_conf = kernels.literal_state(conf, threshold, goal_lit, permanent,
+                                                      retired)
+    np.testing.assert_array_equal(truth, conf > threshold)
+    np.testing.assert_array_equal(lit_true[0::2], conf > threshold)
+    np.testing.assert_array_equal(lit_true[1::2], ~(conf > threshold))
+    np.testing.assert_array_equal(lit_conf[0::2], conf)
+    np.testing.assert_array_equal(lit_conf[1::2], 1.0 - conf)
+    np.testing.assert_array_equal(retired, before | (~permanent & lit_true[goal_lit]))
