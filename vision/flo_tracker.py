@@ -55,17 +55,6 @@ _FILL_SHIFT = 4
 _TANGENTS = np.ascontiguousarray(marker.TEMPLATE_TANGENTS, dtype=float)
 
 
-def _inv2(m: np.ndarray) -> np.ndarray:
-    """Inverses of 2 x 2 matrices (n, 2, 2) in closed form (the filters' position
-    covariances: never singular)."""
-    a, b, c, d = m[:, 0, 0], m[:, 0, 1], m[:, 1, 0], m[:, 1, 1]
-    det = a * d - b * c
-    out = np.empty_like(m)
-    out[:, 0, 0], out[:, 0, 1] = d / det, -b / det
-    out[:, 1, 0], out[:, 1, 1] = -c / det, a / det
-    return out
-
-
 @dataclass(frozen=True)
 class TrackerParams:
     half_w: int = 7
@@ -169,7 +158,8 @@ class FloTracker:
             return
         c, s = math.cos(dtheta), math.sin(dtheta)
         ex, ey = plane[:, 0] - dx, plane[:, 1] - dy
-        moved = np.column_stack([c * ex + s * ey, -s * ex + c * ey])
+        moved = np.empty_like(plane)
+        moved[:, 0], moved[:, 1] = c * ex + s * ey, -s * ex + c * ey
         px, _, behind = self.projector.posed(moved, 0.0, 0.0, 0.0, jacobian=False)
         if behind:
             self.reset()
@@ -226,7 +216,7 @@ class FloTracker:
                      ) -> ImageFit | None:
         """The pose fitted to the filters' positions, each weighted by its covariance."""
         assert self.bank is not None
-        info = _inv2(self.bank.P[:, :2, :2])
+        info = kernels.position_information(self.bank.P)
         return fit_in_image(self.projector, self.model, pose, self.bank.positions, info,
                             iterations)
 

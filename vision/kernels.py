@@ -634,6 +634,22 @@ def window_stats(planes: np.ndarray, bsq: np.ndarray, rows: int, cols: int, k: i
             ratio[i] = std / max(m, tiny)
 
 
+@kernel
+def position_information(p: np.ndarray) -> np.ndarray:
+    """The inverses (n, 2, 2) of the filters' position covariances, the top left 2 x 2
+    of each covariance `p` (n, 4, 4), in closed form (never singular)."""
+    n = p.shape[0]
+    if p.shape[1] < 2 or p.shape[2] < 2:
+        raise ValueError("position_information: the arrays' shapes disagree")
+    out = np.empty((n, 2, 2))
+    for i in range(n):
+        a, b, c, d = p[i, 0, 0], p[i, 0, 1], p[i, 1, 0], p[i, 1, 1]
+        det = a * d - b * c
+        out[i, 0, 0], out[i, 0, 1] = d / det, -b / det
+        out[i, 1, 0], out[i, 1, 1] = -c / det, a / det
+    return out
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel for the argument types the vision
     passes, once per process: called when a tracker is built, so the first frame of an
@@ -652,6 +668,7 @@ def warm_up() -> None:
     leave_one_out(rows.reshape(n, 2, 3), info, np.zeros((n, 2)), pix, np.eye(3), 0.0)
     x, p = np.zeros((n, 4)), np.tile(np.eye(4), (n, 1, 1))
     kalman_predict(x, p, np.eye(4), np.eye(4))
+    position_information(p)
     kalman_update(x, p, np.zeros((n, 2)), info, np.ones(n, dtype=np.bool_))
     t = image_tangents(model, rows.reshape(n, 2, 3), 0.0)
     _, _, candidate = gate_matches(pix, pix, t, np.ones(n), 0.5, 8.0, 0.5, 400.0)

@@ -292,3 +292,18 @@ def test_wrong_shapes_are_refused_not_read_out_of_bounds():
         fit_in_image(tracker.projector, tracker.model, (1.5, 0.0, 0.0), np.zeros((9, 2)), info)
     with pytest.raises(ValueError, match="not \\(n, 2\\)"):
         tracker.projector.posed(np.zeros((4, 1)), 1.0, 0.0, 0.0)
+
+
+def test_position_information_inverts_the_position_covariances():
+    rng = np.random.default_rng(4)
+    a = rng.normal(size=(10, 4, 4))
+    p = a @ a.transpose(0, 2, 1) + 0.5 * np.eye(4)      # covariances (n, 4, 4)
+    info = kernels.position_information(p)
+    np.testing.assert_allclose(info, np.linalg.inv(p[:, :2, :2]), rtol=1e-12)
+    # the closed form, as numpy elementwise expressions, to the bit
+    q = p[:, :2, :2]
+    det = q[:, 0, 0] * q[:, 1, 1] - q[:, 0, 1] * q[:, 1, 0]
+    np.testing.assert_array_equal(info[:, 0, 0], q[:, 1, 1] / det)
+    np.testing.assert_array_equal(info[:, 0, 1], -q[:, 0, 1] / det)
+    np.testing.assert_array_equal(info[:, 1, 0], -q[:, 1, 0] / det)
+    np.testing.assert_array_equal(info[:, 1, 1], q[:, 0, 0] / det)
