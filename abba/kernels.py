@@ -1,10 +1,13 @@
-"""Compiled arithmetic of one spreading step (numba): the part of spec section 4 that
-runs every step once the step's plan (`rules.SpreadPlan`) is known.
+"""Compiled arithmetic of one spreading step (numba): the literals' truths and
+confidences (and the goals' retirement) the step starts from, and the part of spec
+section 4 that runs every step once the step's plan (`rules.SpreadPlan`) is known.
 
 A robot's network has a few dozen links, so numpy's per-call cost, not the arithmetic,
-made up most of a step; this kernel does the same sums, link by link in link order, as
-`np.bincount` did, so the results are the same to the bit (tests/abba check it against
-the numpy forms). `NUMBA_DISABLE_JIT=1` runs it as Python.
+made up most of a step. These kernels do the same operations as the numpy expressions
+they replaced, and `spread` the same sums, link by link in link order, as `np.bincount`
+did, so the results are the same to the bit (tests/abba check them against the numpy
+forms). `NUMBA_DISABLE_JIT=1` runs them as Python. The selection is compiled beside its
+rule, in `selection`.
 """
 
 from __future__ import annotations
