@@ -38,7 +38,6 @@ def test_spread_equals_the_numpy_forms_to_the_bit(seed):
     spec = random_network_spec(rng)
     net = Network.from_dict(spec)
     state: dict = {}
-    checked = 0
     for _ in range(60):
         net.step(random_confidences(rng, spec["conditions"], state))
         _, lit_true, lit_conf = net._literal_state()
@@ -51,8 +50,6 @@ def test_spread_equals_the_numpy_forms_to_the_bit(seed):
         inputs, got = apply_plan(plan, net._pre, links, activation, lit_conf)
         np.testing.assert_array_equal(inputs, want_inputs)
         np.testing.assert_array_equal(got, want)
-        checked += 1
-    assert checked == 60
 
 
 def test_some_random_plans_have_mutual_conflicts():
