@@ -203,12 +203,17 @@ class FloTracker:
         meas, scores = self._match(image, predicted, pose)
         pose = self._own_updates(meas, scores, pose)
         fit = self._network_updates(pose)
-        if fit is None or self.matched.sum() < p.min_points:
+        matched = self.matched.tolist()
+        n_matched = sum(matched)
+        if fit is None or n_matched < p.min_points:
             self.reset()
             return None
-        d = (bank.positions - fit.pixels)[self.matched]
-        resid = float(np.sqrt(np.mean(np.sum(d * d, axis=1))))
-        self.estimate = FloEstimate(*fit.pose, int(self.matched.sum()), resid)
+        # ten points: plain floats cost a fifth of numpy's small-array calls
+        squares = [(a - c) ** 2 + (b - d) ** 2 for (a, b), (c, d), m in
+                   zip(bank.x[:, :2].tolist(), fit.pixels.tolist(), matched, strict=True)
+                   if m]
+        resid = math.sqrt(sum(squares) / n_matched)
+        self.estimate = FloEstimate(*fit.pose, n_matched, resid)
         self._guess = fit.pose
         return self.estimate
 

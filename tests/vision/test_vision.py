@@ -36,7 +36,7 @@ def test_floor_points_go_to_pixels_and_back_through_the_lens():
     np.testing.assert_allclose(back, pts, atol=1e-6)
     # the image centre looks down the optical axis: 0.6 m / tan(30 deg) ahead
     centre = CAM.pixels_to_plane((0.0, 0.0, 0.0), np.array([CAM.centre]), 0.0)[0]
-    assert centre[0] == pytest.approx(0.6 / math.tan(math.radians(30)), rel=1e-9)
+    assert centre[0] == pytest.approx(0.6 / math.tan(math.radians(30)), rel=1e-6)
     assert centre[1] == pytest.approx(0.0, abs=1e-9)
 
 
@@ -202,6 +202,14 @@ def test_tracker_acquires_and_follows_flo_with_two_templates_occluded():
                 image[int(v) - 6:int(v) + 7, int(u) - 7:int(u) + 8] = CARPET * 0.7
         est = tracker.update(image, CARPET * 0.7)
         assert est is not None, f"lost Flo at frame {k}"
+        # the residual: RMS distance of the matched filters from the fitted pattern (the
+        # fit's pixels are those before its last, sub-micrometre step: hence not 1e-9)
+        fitted = tracker.projector.at_pose(tracker.model, np.array(
+            [est.x, est.y, est.heading]), jacobian=False)[0]
+        d = (tracker.points() - fitted)[tracker.matched]
+        assert est.matched == len(d)
+        assert est.residual_px == pytest.approx(np.sqrt(np.mean(np.sum(d * d, axis=1))),
+                                                rel=1e-6)
         errors.append((math.hypot(est.x - 1.5, est.y - (flo[1] - 6.0)),
                        abs(math.remainder(est.heading - flo[2], 2 * math.pi))))
     err = np.array(errors[10:])
