@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from vision import marker
+from vision import kernels, marker
 from vision.camera import CameraModel, PlaneMap
 
 _TEXTURE = marker.texture()
@@ -53,6 +53,8 @@ _CODES[_PAD:-_PAD, _PAD:-_PAD] = np.where(_TEXTURE < 0.5, 2, 1)
 _CODES = _CODES.ravel()
 """0 off the board, 1 white, 2 black."""
 _BOARD_AREA = marker.SIZE[0] * marker.SIZE[1]
+_MIN_BOARD_PIXELS = 30
+"""A candidate pose whose board covers fewer of the frame's pixels is not scored."""
 _CLOSE = np.ones((3, 3), np.uint8)
 
 
@@ -253,44 +255,20 @@ class PatternFinder:
     def _scores(self, roi: np.ndarray, values: np.ndarray, mids: np.ndarray,
                 heads: np.ndarray) -> np.ndarray:
         """Pearson correlation of the frame with the pattern model at each candidate pose
-        (c,), over the pixels the model's board covers (at least 30 of them). The model
-        is black or white, so the correlation needs only the sums of the frame's grey
-        levels (and squares) over the board and over its black part.
+        (c,), over the pixels the model's board covers (at least 30 of them; -1 where
+        fewer). The model is black or white, so the correlation needs only the sums of
+        the frame's grey levels (and squares) over the board and over its black part
+        (`kernels.pattern_scores`, compiled: every pixel's texel under every candidate is
+        one lookup in the pattern's table).
 
-        `roi` and `values` are `_roi`'s (x, y, 1) and (v, v^2, 1) rows: every pixel's
-        texel column and row under every candidate is one product with the candidates'
-        affine maps, a texel's code (off, white, black) one lookup, and the sums (with
-        the counts) two more products."""
-        c, s = np.cos(heads), np.sin(heads)
-        mx, my = mids[:, 0], mids[:, 1]
-        inv = 1.0 / marker.RES
-        n = len(heads)
-        maps = np.empty((3, 2 * n), np.float32)
-        # texel column: (c (x - mx) + s (y - my)) / RES + cols / 2; row: rows / 2 -
-        # (c (y - my) - s (x - mx)) / RES; both shifted by the table's rim
-        maps[0, :n], maps[1, :n] = c * inv, s * inv
-        maps[2, :n] = _COLS / 2 + _PAD - (c * mx + s * my) * inv
-        maps[0, n:], maps[1, n:] = s * inv, -c * inv
-        maps[2, n:] = _ROWS / 2 + _PAD + (c * my - s * mx) * inv
-        texel = roi @ maps                                     # (m, 2c)
-        # onto the table (np.minimum and np.maximum: np.clip's wrapper costs more)
-        top = np.empty(2 * n, np.float32)
-        top[:n], top[n:] = _TABLE_W - 1, _TABLE_H - 1
-        np.maximum(np.minimum(texel, top, out=texel), 0.0, out=texel)
-        ti = texel.astype(np.int32)                            # >= 0: truncation floors
-        code = np.take(_CODES, ti[:, n:] * _TABLE_W + ti[:, :n])
-        on = values.T @ (code > 0).astype(np.float32)           # (3, c): v, v^2, count
-        black = values.T @ (code == 2).astype(np.float32)
-        si, sii, cnt = on[0].astype(float), on[1].astype(float), on[2].astype(float)
-        sb, nb = black[0].astype(float), black[2].astype(float)
-        safe = np.maximum(cnt, 1.0)
-        # model: 1 on black, 0 on white (the correlation is the same for any two levels)
-        cov = sb - nb * si / safe
-        vm = nb - nb * nb / safe
-        vi = sii - si * si / safe
-        r = -cov / np.sqrt(np.maximum(vm * vi, 1e-12))     # black is dark: sign flipped
-        return np.where(cnt >= 30, r, -1.0)
-
+        `roi` and `values` are `_roi`'s (x, y, 1) and (v, v^2, 1) rows (float32)."""
+        out = np.empty(len(heads))
+        contiguous = np.ascontiguousarray
+        kernels.pattern_scores(contiguous(roi), contiguous(values), contiguous(mids, dtype=float),
+                               contiguous(heads, dtype=float), _CODES, _TABLE_W, _TABLE_H,
+                               _COLS / 2 + _PAD, _ROWS / 2 + _PAD, 1.0 / marker.RES,
+                               _MIN_BOARD_PIXELS, out)
+        return out
 
 def _board_centres(pts: np.ndarray, centre: np.ndarray, heads: np.ndarray) -> np.ndarray:
     """For each heading, where the board's centre can lie with the region's points on

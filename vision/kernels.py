@@ -535,6 +535,64 @@ def _correlate(win: np.ndarray, zero: np.ndarray, ww: int, n_acc: int, out: np.n
 
 
 @kernel
+def pattern_scores(roi: np.ndarray, values: np.ndarray, mids: np.ndarray,
+                   heads: np.ndarray, codes: np.ndarray, table_w: int, table_h: int,
+                   centre_col: float, centre_row: float, inv_res: float, min_pixels: int,
+                   out: np.ndarray) -> None:
+    """Flo's acquisition (`flo_acquire.PatternFinder._scores`): for each candidate pose j
+    (board centre `mids[j]`, heading `heads[j]`), the Pearson correlation of the frame
+    with the black-and-white pattern model over the frame's pixels the board covers,
+    sign flipped (black is dark), or -1 where fewer than `min_pixels` are on it.
+
+    `roi` holds each pixel's plane point as (x, y, 1) rows, `values` its grey level as
+    (v, v^2, 1) rows (float32); `codes` is the pattern's texel table (`table_w` x
+    `table_h`, 0 off the board, 1 white, 2 black) with the board's centre at texel
+    (`centre_col`, `centre_row`), `inv_res` texels per metre. A pixel's texel comes from
+    the candidate's affine map in float32, truncated after clipping onto the table, as
+    numpy's products did; the sums are in float64 (numpy's float32 products rounded
+    them, to about 1e-6)."""
+    m, n = roi.shape[0], heads.shape[0]
+    if (values.shape[0] != m or roi.shape[1] < 2 or values.shape[1] < 2
+            or mids.shape[0] != n or out.shape[0] != n
+            or codes.shape[0] != table_w * table_h):
+        raise ValueError("pattern_scores: the arrays' shapes disagree")
+    top_col, top_row = np.float32(table_w - 1), np.float32(table_h - 1)
+    zero = np.float32(0.0)
+    for j in range(n):
+        c, s = math.cos(heads[j]), math.sin(heads[j])
+        mx, my = mids[j, 0], mids[j, 1]
+        # texel column (c (x - mx) + s (y - my)) / res + centre; row centre - (c (y - my)
+        # - s (x - mx)) / res
+        a0, a1 = np.float32(c * inv_res), np.float32(s * inv_res)
+        a2 = np.float32(centre_col - (c * mx + s * my) * inv_res)
+        b0, b1 = np.float32(s * inv_res), np.float32(-c * inv_res)
+        b2 = np.float32(centre_row + (c * my - s * mx) * inv_res)
+        si = sii = cnt = sb = nb = 0.0
+        for i in range(m):
+            x, y = roi[i, 0], roi[i, 1]
+            col = min(max(x * a0 + y * a1 + a2, zero), top_col)
+            row = min(max(x * b0 + y * b1 + b2, zero), top_row)
+            code = codes[int(row) * table_w + int(col)]
+            if code == 0:
+                continue
+            v = np.float64(values[i, 0])
+            si += v
+            sii += np.float64(values[i, 1])
+            cnt += 1.0
+            if code == 2:
+                sb += v
+                nb += 1.0
+        if cnt < min_pixels:
+            out[j] = -1.0
+            continue
+        # model: 1 on black, 0 on white (the correlation is the same for any two levels)
+        cov = sb - nb * si / cnt
+        vm = nb - nb * nb / cnt
+        vi = sii - si * si / cnt
+        out[j] = -cov / math.sqrt(max(vm * vi, 1e-12))
+
+
+@kernel
 def template_sample_points(centres: np.ndarray, half_w: int, half_h: int, cx: float,
                            cy: float, k_over_f2: float, ideal: np.ndarray, box: np.ndarray
                            ) -> None:
@@ -710,6 +768,8 @@ def warm_up() -> None:
     flo_patch_geometry(1.0, 0.0, 0.0, 0.0, 0.0, h, h, pix, 16.0,
                        np.empty((2 * n, 2), np.int32), np.empty((3, 3)))
     f32 = np.float32
+    pattern_scores(np.ones((4, 3), f32), np.ones((4, 3), f32), np.zeros((2, 2)), np.zeros(2),
+                   np.zeros(9, np.uint8), 3, 3, 1.5, 1.5, 10.0, 30, np.empty(2))
     image_blocks(np.zeros((8, 8), f32), 4, np.empty((4, 16), f32))
     window_stats(np.zeros((4, 9), f32), np.zeros(4, f32), 2, 2, 2, 64, np.empty((2, 1), f32),
                  np.empty(1, f32), np.empty(1, f32), np.empty(1, f32))
