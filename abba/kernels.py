@@ -5,9 +5,9 @@ section 4 that runs every step once the step's plan (`rules.SpreadPlan`) is know
 A robot's network has a few dozen links, so numpy's per-call cost, not the arithmetic,
 made up most of a step. These kernels do the same operations as the numpy expressions
 they replaced, and `spread` the same sums, link by link in link order, as `np.bincount`
-did, so the results are the same to the bit (tests/abba check them against the numpy
-forms). `NUMBA_DISABLE_JIT=1` runs them as Python. The selection is compiled beside its
-rule, in `selection`.
+did, and `normalise` numpy's pairwise sum, so the results are the same to the bit
+(tests/abba check them against the numpy forms). `NUMBA_DISABLE_JIT=1` runs them as
+Python. The selection is compiled beside its rule, in `selection`.
 """
 
 from __future__ import annotations
@@ -96,6 +96,85 @@ def literal_state(confidence: np.ndarray, threshold: float, goal_lit: np.ndarray
 _WARM = False
 
 
+@kernel
+def _block_sum(a: np.ndarray, lo: int, n: int) -> float:
+    """numpy's sum of a block of at most 128 values: sequential below 8, else eight
+    running sums combined in pairs and the rest added after."""
+    if n < 8:
+        total = 0.0
+        for i in range(lo, lo + n):
+            total += a[i]
+        return total
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = 8
+    whole = n - n % 8
+    while i < whole:
+        j = lo + i
+        r0 += a[j]
+        r1 += a[j + 1]
+        r2 += a[j + 2]
+        r3 += a[j + 3]
+        r4 += a[j + 4]
+        r5 += a[j + 5]
+        r6 += a[j + 6]
+        r7 += a[j + 7]
+        i += 8
+    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        total += a[lo + i]
+        i += 1
+    return total
+
+
+@kernel
+def pairwise_sum(a: np.ndarray, lo: int, n: int) -> float:
+    """The sum of a[lo:lo + n] in numpy's order (its pairwise summation: blocks of up to
+    128 values, `_block_sum`, and above that the sum of the two halves, the first a
+    multiple of 8 long), so it equals `a.sum()` to the bit. The halving runs on an
+    explicit stack (numba's cached recursion crashes)."""
+    if n <= 128:
+        return _block_sum(a, lo, n)
+    los, ns = np.empty(64, np.int64), np.empty(64, np.int64)
+    state = np.zeros(64, np.int64)          # 0: new, 1: first half summed, 2: both
+    values = np.empty(64)
+    los[0], ns[0] = lo, n
+    top, held = 0, 0
+    while top >= 0:
+        start, m = los[top], ns[top]
+        if m <= 128:
+            values[held] = _block_sum(a, start, m)
+            held += 1
+            top -= 1
+            continue
+        half = m // 2
+        half -= half % 8
+        if state[top] == 2:                 # both halves summed: combine them
+            held -= 1
+            values[held - 1] = values[held - 1] + values[held]
+            top -= 1
+            continue
+        state[top] += 1
+        first = state[top] == 1
+        top += 1
+        los[top] = start if first else start + half
+        ns[top] = half if first else m - half
+        state[top] = 0
+    return values[0]
+
+
+@kernel
+def normalise(activation: np.ndarray, target: float, above_only: bool) -> np.ndarray:
+    """Activations scaled so they sum to `target` (spec section 4, normalisation), or
+    with `above_only` only scaled down to it; unchanged (the same array) when they sum
+    to 0 or less. The sum is numpy's (`pairwise_sum`), so this equals the numpy form to
+    the bit."""
+    total = pairwise_sum(activation, 0, len(activation))
+    if total <= 0.0 or (above_only and total <= target):
+        return activation
+    return activation * (target / total)
+
+
 def warm_up() -> None:
     """Load (or compile) the kernels and `selection.select` for the argument types the
     engine passes, once per process: called when a network is built, so its first step
@@ -109,6 +188,7 @@ def warm_up() -> None:
     flags = np.zeros(2, dtype=np.bool_)
     literal_state(n, 0.5, np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.bool_),
                   np.zeros(1, dtype=np.bool_))
+    normalise(n, 1.0, False)
     select(n, flags, np.zeros(2, dtype=np.int64), 1, np.full(2, -1, dtype=np.int64), flags,
            0.5, 0.5, -1)
     _WARM = True

@@ -520,13 +520,8 @@ class Network:
 
     def _normalise(self, activation: np.ndarray) -> np.ndarray:
         """Scale so the mean is pi ("always"), or only scale down above pi ("above")."""
-        total = activation.sum()
-        if total <= 0:
-            return activation
-        target = self.params.pi * len(activation)
-        if self.params.normalise == "above" and total <= target:
-            return activation
-        return activation * (target / total)
+        p = self.params
+        return kernels.normalise(activation, p.pi * len(activation), p.normalise == "above")
 
     def _switch_to(self, new: int, truth: np.ndarray | None) -> None:
         """Change the active CM: a correlation sample for the old one, a record for the new."""

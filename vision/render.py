@@ -94,8 +94,9 @@ class Renderer:
         self.carpet = carpet_texture(room_size, rng)
         self._floor = self.carpet.copy()
         self._painted: np.ndarray = np.zeros(0, dtype=np.intp)
-        self._litter: np.ndarray | None = None
-        """The particles painted in `_floor` now (None: none yet)."""
+        self._litter: bytes | None = None
+        """The positions of the particles painted in `_floor` now, as bytes (one compare
+        a frame; None: none painted yet)."""
         self._label_floor = np.zeros(self.carpet.shape, dtype=np.uint8)
         self.canvas_size = (camera.width + 2 * MARGIN, camera.height_px + 2 * MARGIN)
         self.map_x, self.map_y = camera.distortion_maps(MARGIN)
@@ -160,9 +161,11 @@ class Renderer:
     def _paint_litter(self, litter: np.ndarray) -> np.ndarray:
         """Paint the particles into the floor texture (a disc of texels each), restoring
         what was painted last frame; returns the painted texel indices."""
-        if self._litter is not None and np.array_equal(litter, self._litter):
+        litter = np.asarray(litter, dtype=float)
+        key = litter.tobytes()
+        if key == self._litter:
             return self._painted          # nothing moved since the last frame
-        self._litter = np.array(litter, copy=True)
+        self._litter = key
         flat = self._floor.reshape(-1)
         if len(self._painted):
             flat[self._painted] = self.carpet.reshape(-1)[self._painted]
@@ -170,7 +173,7 @@ class Renderer:
             self._painted = np.zeros(0, dtype=np.intp)
             return self._painted
         # world -> texel is a scale and a shift
-        t = np.rint(np.asarray(litter, dtype=float) * (1.0 / TEXEL)
+        t = np.rint(litter * (1.0 / TEXEL)
                     + (TEXTURE_PAD / TEXEL - 0.5)).astype(np.intp)
         cx = t[:, 0:1] + _DISC_DX
         cy = t[:, 1:2] + _DISC_DY

@@ -186,7 +186,8 @@ class LitterBodies:
         self._sorted_body_ids, self._sorted_litter_ids = body_ids[order], order
         self.alive = np.ones(n, dtype=bool)
         self._alive_ids = np.arange(n)
-        self._rows_key: np.ndarray | None = None
+        self._rows_key: bytes | None = None
+        """The id column the rows were worked out for, as bytes (one compare, no numpy)."""
         self._rows = np.zeros(0, dtype=np.intp)
         self._buffer = batch.Buffer()
         self._cache: tuple[np.ndarray, np.ndarray] | None = None
@@ -217,9 +218,10 @@ class LitterBodies:
         pos = np.frombuffer(buf.float_buf(), dtype=np.float64).reshape(-1, 2)
         # pymunk's body order only changes when bodies sleep, wake, come or go, so the
         # row of each particle is worked out again only when the id column changed.
-        if self._rows_key is None or not np.array_equal(body_ids, self._rows_key):
+        key = body_ids.tobytes()
+        if key != self._rows_key:
             self._rows = self._rows_for(body_ids)
-            self._rows_key = body_ids.copy()
+            self._rows_key = key
         ids = self._alive_ids
         out = np.take(pos, self._rows, axis=0)  # (take is several times faster here)
         ids.flags.writeable = out.flags.writeable = False

@@ -92,3 +92,45 @@ def test_literal_state_and_goal_retirement(seed):
     np.testing.assert_array_equal(lit_conf[0::2], conf)
     np.testing.assert_array_equal(lit_conf[1::2], 1.0 - conf)
     np.testing.assert_array_equal(retired, before | (~permanent & lit_true[goal_lit]))
+
+
+def _numpy_normalise(activation: np.ndarray, target: float, above_only: bool) -> np.ndarray:
+    """The numpy form the engine used before `kernels.normalise`."""
+    total = activation.sum()
+    if total <= 0 or (above_only and total <= target):
+        return activation
+    return activation * (target / total)
+
+
+@pytest.mark.parametrize("n", [0, 1, 7, 8, 9, 15, 16, 17, 127, 128, 129, 136, 255, 256, 1000,
+                               1037, 10_000])
+def test_pairwise_sum_is_numpy_sum_to_the_bit(n):
+    """Values of widely different sizes, so that another order of the additions rounds
+    otherwise (a sequential sum differs from numpy's for most of these sizes)."""
+    rng = np.random.default_rng(n)
+    a = rng.uniform(-1.0, 1.0, n) * 10.0 ** rng.integers(-3, 4, n)
+    assert kernels.pairwise_sum(a, 0, n) == a.sum()
+    if n > 20:
+        sequential = 0.0
+        for v in a.tolist():
+            sequential += v
+        assert sequential != a.sum()      # the data tell the orders apart
+        assert kernels.pairwise_sum(a, 5, n - 9) == a[5:n - 4].sum()
+
+
+@pytest.mark.parametrize("above_only", [False, True])
+def test_normalise_equals_the_numpy_form(above_only):
+    rng = np.random.default_rng(3)
+    for n in (3, 12, 40, 200):
+        for scale in (0.1, 1.0, 30.0):
+            a = rng.uniform(0.0, 2.0, n) * scale
+            target = 1.0 * n
+            got = kernels.normalise(a, target, above_only)
+            want = _numpy_normalise(a, target, above_only)
+            assert np.array_equal(got, want)
+            if not above_only or a.sum() > target:
+                assert got.sum() == pytest.approx(target, rel=1e-12)
+            else:
+                assert got is a                 # below the target: left as it is
+    zero = np.zeros(4)
+    assert kernels.normalise(zero, 4.0, above_only) is zero
