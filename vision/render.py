@@ -11,9 +11,10 @@ One frame, in order:
    convex prism, whose image is the convex hull of its projected corners (after cutting
    its edges at the near plane), filled with its albedo; Flo's marker pattern is warped
    onto its top by the homography of the plane z = `FLO_HEIGHT`;
-3. radial lens distortion (one `cv2.remap` with maps fixed per camera), vignetting and
-   the lighting level, sensor noise (a crop of a pre-drawn noise bank at a random offset,
-   so a frame costs no fresh normal draws), clipping to [0, 1];
+3. radial lens distortion (one `cv2.remap` with maps fixed per camera), then in one
+   compiled pass (`_expose`) the lighting level and vignetting, sensor noise (a crop of
+   a pre-drawn noise bank at a random offset, so a frame costs no fresh normal draws),
+   clipping to [0, 1];
 4. the horizon mask: pixels whose ray misses the floor or meets it beyond the camera's
    `max_range` are set to 0 and flagged in `Renderer.mask` (they hold no carpet to match).
 
@@ -107,8 +108,7 @@ class Renderer:
         v, u = np.mgrid[0:camera.height_px, 0:camera.width].astype(np.float32)
         cx, cy = camera.centre
         r2 = ((u - cx) ** 2 + (v - cy) ** 2) / (cx * cx + cy * cy)
-        self._keep = (~self.mask).astype(np.float32)
-        self.vignette = ((1.0 - vignetting * r2) * self._keep).astype(np.float32)
+        self.vignette = ((1.0 - vignetting * r2) * ~self.mask).astype(np.float32)
         h, w = camera.height_px, camera.width
         self._noise = (noise_std * rng.standard_normal((2 * h, 2 * w))).astype(np.float32)
         self._pattern = marker.texture()
@@ -124,6 +124,8 @@ class Renderer:
         self._layout_cache: tuple[np.ndarray, ...] = (np.zeros(0, np.int64),) * 4
         self._outlines([Prism(np.array([[1.0, -0.1], [1.2, -0.1], [1.2, 0.1]]), 0.2, 0.3)],
                        (0.0, 0.0, 0.0))      # compiled (or loaded) now, not mid-episode
+        _expose(np.zeros((2, 2), np.float32), np.ones((2, 2), np.float32), 1.0,
+                np.zeros((4, 4), np.float32), 0, 0, np.zeros((2, 2), np.bool_))
 
     # -- public ----------------------------------------------------------------------
 
@@ -144,13 +146,7 @@ class Renderer:
         image = cv2.remap(canvas_h, self.map_x, self.map_y, cv2.INTER_LINEAR)
         h, w = image.shape
         oy, ox = self.rng.integers(0, h), self.rng.integers(0, w)
-        # light * vignetting + noise, clipped to [0, 1], masked: cv2 calls, each one
-        # pass (a masked add costs more than the final multiply by the keep mask)
-        cv2.multiply(image, self.vignette, dst=image, scale=float(light))
-        cv2.add(image, self._noise[oy:oy + h, ox:ox + w], dst=image)
-        cv2.threshold(image, 1.0, 1.0, cv2.THRESH_TRUNC, dst=image)
-        cv2.threshold(image, 0.0, 0.0, cv2.THRESH_TOZERO, dst=image)
-        cv2.multiply(image, self._keep, dst=image)
+        _expose(image, self.vignette, float(light), self._noise, int(oy), int(ox), self.mask)
         if labels is not None:
             labels = cv2.remap(labels, self.map_x, self.map_y, cv2.INTER_NEAREST)
             labels[self.mask] = 255
@@ -280,6 +276,28 @@ class Renderer:
                             (x1 - x0, y1 - y0), dst=roi, flags=cv2.INTER_LINEAR,
                             borderMode=cv2.BORDER_TRANSPARENT)
         canvas[y0:y1, x0:x1] = roi
+
+
+@kernel
+def _expose(image: np.ndarray, vignette: np.ndarray, light: float, noise: np.ndarray,
+            oy: int, ox: int, mask: np.ndarray) -> None:
+    """The sensor's response, in place and in one pass: (image * light) * vignette plus
+    the noise bank's crop at (`oy`, `ox`), clipped to [0, 1], 0 where `mask` is set. In
+    float32, in the order of the OpenCV calls it replaced (multiply with a scale, add,
+    two thresholds, multiply by the keep mask), so the frame is the same to the bit."""
+    h, w = image.shape
+    if (vignette.shape != image.shape or mask.shape != image.shape
+            or oy < 0 or ox < 0 or noise.shape[0] < oy + h or noise.shape[1] < ox + w):
+        raise ValueError("_expose: the arrays' shapes disagree")
+    lit = np.float32(light)
+    zero, one = np.float32(0.0), np.float32(1.0)
+    for y in range(h):
+        row, gain, grain, off = image[y], vignette[y], noise[oy + y, ox:ox + w], mask[y]
+        for x in range(w):
+            v = (row[x] * lit) * gain[x] + grain[x]
+            v = one if v > one else v          # THRESH_TRUNC at 1
+            v = v if v > zero else zero        # THRESH_TOZERO at 0
+            row[x] = zero if off[x] else v
 
 
 @kernel
