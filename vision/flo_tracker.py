@@ -42,9 +42,7 @@ from vision.kalman_bank import KalmanBank
 from vision.pattern_fit import (
     ImageFit,
     PlaneProjector,
-    finite_or_zero,
     fit_in_image,
-    leave_one_out,
     rigid_fit,
 )
 from vision.scene import CARPET, FLO_BODY, FLO_HEIGHT, FLO_RADIUS, disc
@@ -201,21 +199,50 @@ class FloTracker:
             return None
         pose, self._jac = fit.pose, fit.jacobian
         meas, scores = self._match(image, predicted, pose)
-        pose = self._own_updates(meas, scores, pose)
-        fit = self._network_updates(pose)
+        self.scores = scores
+        held, pose, pixels = self._updates(meas, scores, pose)
         matched = self.matched.tolist()
         n_matched = sum(matched)
-        if fit is None or n_matched < p.min_points:
+        if not held or n_matched < p.min_points:
             self.reset()
             return None
         # ten points: plain floats cost a fifth of numpy's small-array calls
         squares = [(a - c) ** 2 + (b - d) ** 2 for (a, b), (c, d), m in
-                   zip(bank.x[:, :2].tolist(), fit.pixels.tolist(), matched, strict=True)
+                   zip(bank.x[:, :2].tolist(), pixels.tolist(), matched, strict=True)
                    if m]
         resid = math.sqrt(sum(squares) / n_matched)
-        self.estimate = FloEstimate(*fit.pose, n_matched, resid)
-        self._guess = fit.pose
+        self.estimate = FloEstimate(*pose, n_matched, resid)
+        self._guess = pose
         return self.estimate
+
+    def _updates(self, meas: np.ndarray, scores: np.ndarray,
+                 pose: tuple[float, float, float]
+                 ) -> tuple[bool, tuple[float, float, float], np.ndarray]:
+        """Steps 2 and 3 of a frame (module docstring), in one compiled call
+        (`kernels.track_updates`; a call costs less than the numpy it replaces):
+
+        - own updates: each filter is updated by its own match if the match is strong,
+          near its prediction and consistent with the others (`_consistent`). A template
+          on a side of the band is placed across the band only: its measurement along
+          the band is replaced by the prediction, with a wide variance there
+          (`kernels.gate_matches`);
+        - network updates: each filter is updated by where the other nine place its
+          template: the pattern's pose fitted to their positions (weighted by their
+          covariances, from the consistent matches' pose), with the covariance of that
+          prediction (`pattern_fit.leave_one_out`).
+
+        Sets `matched`; returns whether the network's fit held, and its pose and
+        pixels: Flo's pose (the updates move each point towards it, so a fit afterwards
+        would find the same pose)."""
+        p, bank, proj = self.params, self.bank, self.projector
+        assert bank is not None and self._jac is not None
+        self.matched, held, x, pixels = kernels.track_updates(
+            bank.x, bank.P, meas, np.asarray(scores, dtype=float), self._jac.reshape(-1, 6),
+            np.asarray(pose, dtype=float), _TANGENTS, proj.h, proj.f, proj._cx, proj._cy,
+            proj.k, self.model, p.min_score, p.gate_px, p.own_std_px ** 2,
+            p.along_std_px ** 2, p.weak_score, self.iters[1], p.consistent_px, p.min_points,
+            self.iters[2], 1e-4, p.net_floor_px ** 2)
+        return held, (float(x[0]), float(x[1]), float(x[2])), pixels
 
     def _fit_filters(self, pose: tuple[float, float, float], iterations: int = 4
                      ) -> ImageFit | None:
@@ -295,24 +322,6 @@ class FloTracker:
                                 scores)
         return meas, scores
 
-    def _own_updates(self, meas: np.ndarray, scores: np.ndarray,
-                     pose: tuple[float, float, float]) -> tuple[float, float, float]:
-        """Each filter updated by its own match if the match is strong, near its
-        prediction and consistent with the others (`_consistent`). A template on a side
-        of the band is placed across the band only: its measurement along the band is
-        replaced by the prediction, with a wide variance there (`kernels.gate_matches`).
-        Returns the pose the consistent matches fit (or `pose`)."""
-        p, bank = self.params, self.bank
-        assert bank is not None and self._jac is not None
-        self.scores = scores
-        t = self._image_tangents(pose, self._jac)
-        z, r, candidate = kernels.gate_matches(meas, bank.x[:, :2].copy(), t, scores,
-                                               p.min_score, p.gate_px, p.own_std_px ** 2,
-                                               p.along_std_px ** 2)
-        self.matched, pose = self._consistent(finite_or_zero(meas), candidate, scores, t, pose)
-        bank.update(z, r, self.matched)
-        return pose
-
     def _consistent(self, meas: np.ndarray, candidate: np.ndarray, scores: np.ndarray,
                     t: np.ndarray,
                     pose: tuple[float, float, float]
@@ -344,21 +353,6 @@ class FloTracker:
         (zero for the corners): the model's band directions, turned by the heading and
         taken through each point's plane-to-pixel Jacobian (`jacobian[:, :, :2]`)."""
         return kernels.image_tangents(_TANGENTS, jacobian, float(pose[2]))
-
-    def _network_updates(self, pose: tuple[float, float, float]) -> ImageFit | None:
-        """Each filter updated by where the other nine place its template: the pattern's
-        pose fitted to their positions (weighted by their covariances), with the
-        covariance of that prediction (`pattern_fit.leave_one_out`). Returns that fit:
-        Flo's pose (the updates move each point towards it, so a fit afterwards would
-        find the same pose)."""
-        p, bank = self.params, self.bank
-        assert bank is not None
-        fit = self._fit_filters(pose, self.iters[2])
-        if fit is None:
-            return None
-        z, cov, ok = leave_one_out(fit, bank.positions, p.net_floor_px ** 2)
-        bank.update(z, cov, ok)
-        return fit
 
     def acquire(self, image: np.ndarray, brightness: float = 1.0
                 ) -> tuple[float, float, float] | None:

@@ -396,6 +396,49 @@ def consistent_matches(h: np.ndarray, f: float, cx: float, cy: float, k: float,
     return keep, pose
 
 
+@kernel
+def track_updates(x: np.ndarray, p: np.ndarray, meas: np.ndarray, scores: np.ndarray,
+                  chord: np.ndarray, pose: np.ndarray, tangents: np.ndarray, h: np.ndarray,
+                  f: float, cx: float, cy: float, k: float, model: np.ndarray,
+                  min_score: float, gate_px: float, own_var: float, along_var: float,
+                  weak: float, consistent_iterations: int, consistent_px: float,
+                  min_points: int, fit_iterations: int, tol: float, floor_px2: float
+                  ) -> tuple[np.ndarray, bool, np.ndarray, np.ndarray]:
+    """One frame's filter updates of Flo's tracker (`FloTracker._step` after the
+    matching), on the bank (x, P) in place, in one call: the band tangents at `pose`
+    (through the first fit's Jacobian rows `chord`), each match gated
+    (`gate_matches`), the consistent ones (`consistent_matches`) updating their own
+    filters, then the network's update: the pose fitted to all ten filters
+    (`gauss_newton`, from the consistent matches' pose, weighted by the filters'
+    `position_information`) and each filter updated by where the other nine put it
+    (`leave_one_out`). The same kernels in the same order as the tracker's methods
+    called them one by one, so the same results to the bit.
+
+    Returns the matches used (n,), whether the network's fit held, and that fit's pose
+    (3,) and pixels (n, 2)."""
+    n = x.shape[0]
+    t = image_tangents(tangents, chord.reshape(n, 2, 3), pose[2])
+    z, r, candidate = gate_matches(meas, x[:, :2].copy(), t, scores, min_score, gate_px,
+                                   own_var, along_var)
+    found = np.where(meas == meas, meas, 0.0)
+    matched, consistent = consistent_matches(h, f, cx, cy, k, model, pose, found, candidate,
+                                             scores, t, chord, weak, consistent_iterations,
+                                             consistent_px, min_points)
+    kalman_update(x, p, z, r, matched)
+    info = position_information(p)
+    positions = x[:, :2].copy()
+    ok, fit, pixels, rows, normal = gauss_newton(h, f, cx, cy, k, model, consistent.copy(),
+                                                 positions, info, fit_iterations, tol,
+                                                 np.zeros((0, 6)), False)
+    if not ok:
+        return matched, False, fit, pixels
+    residual = np.where(positions == positions, positions, 0.0) - pixels
+    z2, cov, fixed = leave_one_out(rows.reshape(n, 2, 3), info, residual, pixels,
+                                   normal.reshape(3, 3), floor_px2)
+    kalman_update(x, p, z2, cov, fixed)
+    return matched, True, fit, pixels
+
+
 _WARM = False
 
 
@@ -759,6 +802,9 @@ def warm_up() -> None:
     _, _, candidate = gate_matches(pix, pix, t, np.ones(n), 0.5, 8.0, 0.5, 400.0)
     consistent_matches(h, 300.0, 160.0, 120.0, 0.0, model, np.array([1.0, 0.0, 0.0]), pix,
                        candidate, np.ones(n), t, rows, 0.5, 1, 2.5, 4)
+    track_updates(x, p, pix.copy(), np.ones(n), rows, np.array([1.0, 0.0, 0.0]), model, h,
+                  300.0, 160.0, 120.0, 0.0, model, 0.5, 8.0, 0.5, 400.0, 0.5, 1, 2.5, 4, 1,
+                  1e-4, 0.0)
     match_templates(np.zeros((40, 40), np.float32), np.zeros((n, 11, 15), np.float32),
                     np.full((n, 2), 20, np.int64), np.ones(n, dtype=np.bool_), 7, 5,
                     np.full(n, 10, np.int64), pix,

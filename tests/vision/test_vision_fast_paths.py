@@ -307,3 +307,58 @@ def test_position_information_inverts_the_position_covariances():
     np.testing.assert_array_equal(info[:, 0, 1], -q[:, 0, 1] / det)
     np.testing.assert_array_equal(info[:, 1, 0], -q[:, 1, 0] / det)
     np.testing.assert_array_equal(info[:, 1, 1], q[:, 0, 0] / det)
+
+
+def _reference_updates(tracker: FloTracker, meas, scores, pose):
+    """`FloTracker._updates` as the tracker ran it before it was one compiled call: the
+    own updates, then the network's, method by method (the kernels one at a time)."""
+    p, bank = tracker.params, tracker.bank
+    t = tracker._image_tangents(pose, tracker._jac)
+    z, r, candidate = kernels.gate_matches(meas, bank.x[:, :2].copy(), t, scores,
+                                           p.min_score, p.gate_px, p.own_std_px ** 2,
+                                           p.along_std_px ** 2)
+    tracker.matched, pose = tracker._consistent(np.where(meas == meas, meas, 0.0),
+                                                candidate, scores, t, pose)
+    bank.update(z, r, tracker.matched)
+    info = kernels.position_information(bank.P)
+    fit = fit_in_image(tracker.projector, tracker.model, pose, bank.positions, info,
+                       tracker.iters[2])
+    if fit is None:
+        return False, pose, None
+    z, cov, ok = leave_one_out(fit, bank.positions, p.net_floor_px ** 2)
+    bank.update(z, cov, ok)
+    return True, fit.pose, fit.pixels
+
+
+def test_one_call_updates_equal_the_method_by_method_updates():
+    """Two trackers over the same frames of Flo moving about, two templates hidden in
+    some, one with the compiled updates and one with the reference: the same banks,
+    matches and poses to the bit, frame after frame."""
+    from vision.render import Renderer
+    from vision.scene import CARPET, Scene, flo_prism
+
+    renderer = Renderer(CAM, (12.0, 12.0), np.random.default_rng(21))
+    fast, slow = FloTracker(CAM), FloTracker(CAM)
+    slow._updates = lambda meas, scores, pose: _reference_updates(slow, meas, scores, pose)
+    cam = (6.0, 6.0, 0.0)
+    compared = 0
+    for k in range(25):
+        flo = (7.4 + 0.01 * k, 6.0 + 0.03 * k, 0.4 - 0.05 * k)
+        image = renderer.render(Scene(solids=[flo_prism(flo)], flo_pose=flo,
+                                      size=(12.0, 12.0)), cam).image
+        if k % 3 == 2:
+            pts = marker.to_world(flo, marker.TEMPLATE_POINTS[[2, 7]])
+            px, _ = CAM.world_to_pixels(cam, np.column_stack([pts, np.full(2, FLO_HEIGHT)]))
+            for u, v in px:
+                image[int(v) - 6:int(v) + 7, int(u) - 7:int(u) + 8] = CARPET
+        a, b = fast.update(image, CARPET), slow.update(image, CARPET)
+        assert (a is None) == (b is None)
+        if a is None:
+            continue
+        assert a == b
+        np.testing.assert_array_equal(fast.bank.x, slow.bank.x)
+        np.testing.assert_array_equal(fast.bank.P, slow.bank.P)
+        np.testing.assert_array_equal(fast.matched, slow.matched)
+        compared += 1
+    assert compared >= 20
+    assert fast.matched.sum() >= 8
