@@ -3,8 +3,8 @@
 One frame, in order:
 
 1. the floor: litter is painted into a copy of the carpet texture (1 cm texels; only the
-   texels painted last frame are restored first, and nothing is done when no particle
-   moved since), and the texture goes into an ideal
+   particles that moved since the last frame are repainted, a count of the discs over
+   each texel telling where carpet shows again), and the texture goes into an ideal
    (undistorted) canvas padded by `MARGIN` pixels with **one floor homography**
    (`cv2.warpPerspective`), so the carpet and the litter on it are in perspective;
 2. the solids, walls first, then the rest far to near (painter's order): each is a
@@ -94,7 +94,11 @@ class Renderer:
         self.rng = rng
         self.carpet = carpet_texture(room_size, rng)
         self._floor = self.carpet.copy()
-        self._painted: np.ndarray = np.zeros(0, dtype=np.intp)
+        self._cover = np.zeros(self.carpet.shape, dtype=np.int32)
+        """How many particles' discs cover each texel: a texel of `_floor` is litter
+        where this is above 0, carpet elsewhere."""
+        self._painted_xy = np.zeros((0, 2))
+        """The particle positions painted in `_floor` now."""
         self._litter: bytes | None = None
         """The positions of the particles painted in `_floor` now, as bytes (one compare
         a frame; None: none painted yet)."""
@@ -124,6 +128,9 @@ class Renderer:
         self._layout_cache: tuple[np.ndarray, ...] = (np.zeros(0, np.int64),) * 4
         self._outlines([Prism(np.array([[1.0, -0.1], [1.2, -0.1], [1.2, 0.1]]), 0.2, 0.3)],
                        (0.0, 0.0, 0.0))      # compiled (or loaded) now, not mid-episode
+        _repaint_discs(np.zeros((2, 2), np.float32), np.zeros((2, 2), np.float32),
+                       np.zeros((2, 2), np.int32), np.zeros((0, 2)), np.zeros((0, 2)),
+                       _DISC_DX, _DISC_DY, 1.0, 0.0, LITTER)
         _expose(np.zeros((2, 2), np.float32), np.ones((2, 2), np.float32), 1.0,
                 np.zeros((4, 4), np.float32), 0, 0, np.zeros((2, 2), np.bool_))
 
@@ -132,7 +139,8 @@ class Renderer:
     def render(self, scene: Scene, pose: tuple[float, float, float], light: float = 1.0,
                truth: bool = False) -> Frame:
         """The frame seen from camera `pose` (x, y, heading) under lighting `light`."""
-        canvas_h = self._canvas_floor(scene, pose, self._paint_litter(scene.litter))
+        self._paint_litter(scene.litter)
+        canvas_h = self._canvas_floor(pose)
         labels = self._label_canvas(scene, pose) if truth else None
         prisms = self._draw_order(scene, pose)
         for prism, hull in zip(prisms, self._outlines(prisms, pose), strict=True):
@@ -154,46 +162,32 @@ class Renderer:
 
     # -- the floor -------------------------------------------------------------------
 
-    def _paint_litter(self, litter: np.ndarray) -> np.ndarray:
-        """Paint the particles into the floor texture (a disc of texels each), restoring
-        what was painted last frame; returns the painted texel indices."""
-        litter = np.asarray(litter, dtype=float)
+    def _paint_litter(self, litter: np.ndarray) -> None:
+        """Bring the particles painted in the floor texture (a disc of texels each) up to
+        `litter`: only those that moved since the last frame are repainted
+        (`_repaint_discs`), so a frame touches a few texels, not every particle's."""
+        litter = np.asarray(litter, dtype=float).reshape(-1, 2)
         key = litter.tobytes()
         if key == self._litter:
-            return self._painted          # nothing moved since the last frame
+            return                        # nothing moved since the last frame
         self._litter = key
-        flat = self._floor.reshape(-1)
-        if len(self._painted):
-            flat[self._painted] = self.carpet.reshape(-1)[self._painted]
-        if len(litter) == 0:
-            self._painted = np.zeros(0, dtype=np.intp)
-            return self._painted
-        # world -> texel is a scale and a shift
-        t = np.rint(litter * (1.0 / TEXEL)
-                    + (TEXTURE_PAD / TEXEL - 0.5)).astype(np.intp)
-        cx = t[:, 0:1] + _DISC_DX
-        cy = t[:, 1:2] + _DISC_DY
-        h, w = self._floor.shape
-        ok = (cx >= 0) & (cx < w) & (cy >= 0) & (cy < h)
-        idx = (cy * w + cx)[ok]            # repeats are harmless: every one is litter
-        flat[idx] = LITTER
-        self._painted = idx
-        return idx
+        _repaint_discs(self._floor, self.carpet, self._cover, self._painted_xy, litter,
+                       _DISC_DX, _DISC_DY, 1.0 / TEXEL, TEXTURE_PAD / TEXEL - 0.5, LITTER)
+        self._painted_xy = litter.copy()
 
     def _floor_homography(self, pose: tuple[float, float, float]) -> np.ndarray:
         """Texel coordinates -> padded ideal canvas pixels."""
         return _SHIFT @ self.camera.plane_homography(pose, 0.0) @ self._texel_to_world
 
-    def _canvas_floor(self, scene: Scene, pose: tuple[float, float, float],
-                      painted: np.ndarray) -> np.ndarray:
+    def _canvas_floor(self, pose: tuple[float, float, float]) -> np.ndarray:
         return cv2.warpPerspective(self._floor, self._floor_homography(pose),
                                    self.canvas_size, flags=cv2.INTER_LINEAR,
                                    borderMode=cv2.BORDER_CONSTANT, borderValue=CARPET)
 
     def _label_canvas(self, scene: Scene, pose: tuple[float, float, float]) -> np.ndarray:
-        lab = self._label_floor.reshape(-1)
+        lab = self._label_floor
         lab[:] = LABELS["floor"]
-        lab[self._painted] = LABELS["litter"]
+        lab[self._cover > 0] = LABELS["litter"]
         return cv2.warpPerspective(self._label_floor, self._floor_homography(pose),
                                    self.canvas_size, flags=cv2.INTER_NEAREST,
                                    borderMode=cv2.BORDER_CONSTANT, borderValue=0)
@@ -276,6 +270,45 @@ class Renderer:
                             (x1 - x0, y1 - y0), dst=roi, flags=cv2.INTER_LINEAR,
                             borderMode=cv2.BORDER_TRANSPARENT)
         canvas[y0:y1, x0:x1] = roi
+
+
+@kernel
+def _repaint_discs(floor: np.ndarray, carpet: np.ndarray, cover: np.ndarray,
+                   old: np.ndarray, new: np.ndarray, disc_dx: np.ndarray,
+                   disc_dy: np.ndarray, scale: float, shift: float, value: float) -> None:
+    """Repaint, in place, the particles whose position differs between `old` (n0, 2, the
+    ones painted) and `new` (n1, 2; index by index, those beyond either end included):
+    each one's old disc of texels (offsets `disc_dx`, `disc_dy` about its texel,
+    rint(x * scale + shift), those inside the texture) is taken off the `cover` counts,
+    back to `carpet` where none is left, and its new disc counted and set to `value`.
+    `floor` is `value` exactly where `cover` is above 0 after each step, so the texture
+    comes out as painting every particle of `new` afresh on bare carpet."""
+    h, w = floor.shape
+    if (carpet.shape != floor.shape or cover.shape != floor.shape
+            or disc_dx.shape != disc_dy.shape or old.shape[1] != 2 or new.shape[1] != 2):
+        raise ValueError("_repaint_discs: the arrays' shapes disagree")
+    paint = np.float32(value)
+    n0, n1 = old.shape[0], new.shape[0]
+    for p in range(max(n0, n1)):
+        if p < n0 and p < n1 and old[p, 0] == new[p, 0] and old[p, 1] == new[p, 1]:
+            continue
+        if p < n0:
+            tx = int(np.rint(old[p, 0] * scale + shift))
+            ty = int(np.rint(old[p, 1] * scale + shift))
+            for k in range(disc_dx.shape[0]):
+                x, y = tx + disc_dx[k], ty + disc_dy[k]
+                if 0 <= x < w and 0 <= y < h:
+                    cover[y, x] -= 1
+                    if cover[y, x] == 0:
+                        floor[y, x] = carpet[y, x]
+        if p < n1:
+            tx = int(np.rint(new[p, 0] * scale + shift))
+            ty = int(np.rint(new[p, 1] * scale + shift))
+            for k in range(disc_dx.shape[0]):
+                x, y = tx + disc_dx[k], ty + disc_dy[k]
+                if 0 <= x < w and 0 <= y < h:
+                    cover[y, x] += 1
+                    floor[y, x] = paint
 
 
 @kernel
