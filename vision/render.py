@@ -171,9 +171,10 @@ class Renderer:
         if key == self._litter:
             return                        # nothing moved since the last frame
         self._litter = key
+        litter = litter.copy()            # writable, as the warm-up compiled it for
         _repaint_discs(self._floor, self.carpet, self._cover, self._painted_xy, litter,
                        _DISC_DX, _DISC_DY, 1.0 / TEXEL, TEXTURE_PAD / TEXEL - 0.5, LITTER)
-        self._painted_xy = litter.copy()
+        self._painted_xy = litter
 
     def _floor_homography(self, pose: tuple[float, float, float]) -> np.ndarray:
         """Texel coordinates -> padded ideal canvas pixels."""

@@ -61,6 +61,14 @@ def test_repainting_equals_painting_afresh_frame_after_frame(seed):
         covered = np.zeros(renderer.carpet.size, dtype=bool)
         covered[painted] = True
         np.testing.assert_array_equal(renderer._cover.reshape(-1) > 0, covered)
+        if frame % 4 == 1:                # the ground-truth labels: litter where painted
+            renderer._label_canvas(None, (1.5, 1.0, 0.3))
+            np.testing.assert_array_equal(renderer._label_floor.reshape(-1) == 1, covered)
+            assert set(np.unique(renderer._label_floor).tolist()) <= {0, 1}
+        if frame == 2:                    # the same litter again: nothing to do
+            before = renderer._cover.copy()
+            renderer._paint_litter(litter.copy())
+            np.testing.assert_array_equal(renderer._cover, before)
     assert renderer._cover.min() == 0
 
 

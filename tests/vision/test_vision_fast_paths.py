@@ -339,6 +339,7 @@ def test_one_call_updates_equal_the_method_by_method_updates():
 
     renderer = Renderer(CAM, (12.0, 12.0), np.random.default_rng(21))
     fast, slow = FloTracker(CAM), FloTracker(CAM)
+    fast.iters = slow.iters = (2, 3, 4)   # distinct, so swapped counts would show
     slow._updates = lambda meas, scores, pose: _reference_updates(slow, meas, scores, pose)
     cam = (6.0, 6.0, 0.0)
     compared = 0
