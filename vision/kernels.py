@@ -4,8 +4,11 @@ correlations over their small search windows.
 
 Each kernel works on small arrays in place or returns new ones. Those that replaced
 plain-float or numpy code keep its operations in their order: the projection and pose
-fit, the match gating, the consistency test and the band tangents give the same results
-to the bit; the Kalman bank and leave-one-out sum their small matrix products in another
+fit, the match gating, the consistency test, the band tangents and `track_updates` (a
+frame's own and network filter updates in one call, the same kernels in the same order
+as the tracker called them one by one) give the same results to the bit; the
+acquisition's candidate scores (`pattern_scores`) sum in float64 where numpy summed
+float32; the Kalman bank and leave-one-out sum their small matrix products in another
 order than numpy's batched products did, and agree with them to about 1e-13. The
 template correlation (`match_templates`) agrees with `cv2.matchTemplate` to about 1e-5
 (OpenCV correlates through the Fourier transform), the template geometry with the lens
