@@ -274,17 +274,35 @@ class Renderer:
 
 
 @kernel
+def _stamp_disc(floor: np.ndarray, carpet: np.ndarray, cover: np.ndarray, px: float,
+                py: float, disc_dx: np.ndarray, disc_dy: np.ndarray, scale: float,
+                shift: float, paint: np.float32, delta: int) -> None:
+    """Add `delta` (+1 or -1) to the `cover` count of each texel of the disc about the
+    particle at (px, py) (offsets `disc_dx`, `disc_dy` about texel rint(x * scale +
+    shift), those inside the texture): a texel counted is set to `paint`, one no disc
+    covers any more goes back to `carpet`."""
+    h, w = floor.shape
+    tx, ty = int(np.rint(px * scale + shift)), int(np.rint(py * scale + shift))
+    for k in range(disc_dx.shape[0]):
+        x, y = tx + disc_dx[k], ty + disc_dy[k]
+        if 0 <= x < w and 0 <= y < h:
+            cover[y, x] += delta
+            if delta > 0:
+                floor[y, x] = paint
+            elif cover[y, x] == 0:
+                floor[y, x] = carpet[y, x]
+
+
+@kernel
 def _repaint_discs(floor: np.ndarray, carpet: np.ndarray, cover: np.ndarray,
                    old: np.ndarray, new: np.ndarray, disc_dx: np.ndarray,
                    disc_dy: np.ndarray, scale: float, shift: float, value: float) -> None:
     """Repaint, in place, the particles whose position differs between `old` (n0, 2, the
     ones painted) and `new` (n1, 2; index by index, those beyond either end included):
-    each one's old disc of texels (offsets `disc_dx`, `disc_dy` about its texel,
-    rint(x * scale + shift), those inside the texture) is taken off the `cover` counts,
-    back to `carpet` where none is left, and its new disc counted and set to `value`.
+    each one's old disc of texels is taken off the `cover` counts, back to `carpet`
+    where none is left, and its new disc counted and set to `value` (`_stamp_disc`).
     `floor` is `value` exactly where `cover` is above 0 after each step, so the texture
     comes out as painting every particle of `new` afresh on bare carpet."""
-    h, w = floor.shape
     if (carpet.shape != floor.shape or cover.shape != floor.shape
             or disc_dx.shape != disc_dy.shape or old.shape[1] != 2 or new.shape[1] != 2):
         raise ValueError("_repaint_discs: the arrays' shapes disagree")
@@ -294,22 +312,11 @@ def _repaint_discs(floor: np.ndarray, carpet: np.ndarray, cover: np.ndarray,
         if p < n0 and p < n1 and old[p, 0] == new[p, 0] and old[p, 1] == new[p, 1]:
             continue
         if p < n0:
-            tx = int(np.rint(old[p, 0] * scale + shift))
-            ty = int(np.rint(old[p, 1] * scale + shift))
-            for k in range(disc_dx.shape[0]):
-                x, y = tx + disc_dx[k], ty + disc_dy[k]
-                if 0 <= x < w and 0 <= y < h:
-                    cover[y, x] -= 1
-                    if cover[y, x] == 0:
-                        floor[y, x] = carpet[y, x]
+            _stamp_disc(floor, carpet, cover, old[p, 0], old[p, 1], disc_dx, disc_dy,
+                        scale, shift, paint, -1)
         if p < n1:
-            tx = int(np.rint(new[p, 0] * scale + shift))
-            ty = int(np.rint(new[p, 1] * scale + shift))
-            for k in range(disc_dx.shape[0]):
-                x, y = tx + disc_dx[k], ty + disc_dy[k]
-                if 0 <= x < w and 0 <= y < h:
-                    cover[y, x] += 1
-                    floor[y, x] = paint
+            _stamp_disc(floor, carpet, cover, new[p, 0], new[p, 1], disc_dx, disc_dy,
+                        scale, shift, paint, 1)
 
 
 @kernel
