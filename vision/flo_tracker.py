@@ -150,10 +150,19 @@ class FloTracker:
         ten points go to the plane, through the motion and back."""
         if self.bank is None:
             return
-        c, s = math.cos(dtheta), math.sin(dtheta)
-        if self.projector.moved(self.plane(self.bank.x[:, :2]), dx, dy, c, s, self.bank.x):
-            self.reset()                  # a ray missed the plane, or a point went behind
+        plane = self.plane(self.bank.x[:, :2])
+        if np.isnan(plane).any():          # a ray missed the plane
+            self.reset()
             return
+        c, s = math.cos(dtheta), math.sin(dtheta)
+        ex, ey = plane[:, 0] - dx, plane[:, 1] - dy
+        moved = np.empty_like(plane)
+        moved[:, 0], moved[:, 1] = c * ex + s * ey, -s * ex + c * ey
+        px, _, behind = self.projector.posed(moved, 0.0, 0.0, 0.0, jacobian=False)
+        if behind:
+            self.reset()
+            return
+        self.bank.x[:, :2] = px
         if self._guess is not None:
             gx, gy = self._guess[0] - dx, self._guess[1] - dy
             self._guess = (c * gx + s * gy, -s * gx + c * gy, self._guess[2] - dtheta)

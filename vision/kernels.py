@@ -87,33 +87,6 @@ def project_posed(h: np.ndarray, f: float, cx: float, cy: float, k: float,
 
 
 @kernel
-def ego_moved_pixels(plane: np.ndarray, dx: float, dy: float, c: float, s: float,
-                     h: np.ndarray, f: float, cx: float, cy: float, k: float,
-                     x: np.ndarray) -> int:
-    """The tracker's ego motion past the plane step: the points `plane` (n, 2: the
-    filters' positions on the plane of Flo's top, in the last frame's camera axes)
-    moved into the camera's axes now (it moved by dx, dy in the old axes and turned by
-    an angle of cosine `c` and sine `s`), projected by `project_posed` and written into
-    the filters' states `x[:, :2]`. Returns 0; 1 if a point is NaN (its ray missed the
-    plane), 2 if a moved point is behind the camera, leaving `x` as it was."""
-    n = plane.shape[0]
-    for i in range(n):
-        if np.isnan(plane[i, 0]) or np.isnan(plane[i, 1]):
-            return 1
-    moved = np.empty((n, 2))
-    for i in range(n):
-        ex, ey = plane[i, 0] - dx, plane[i, 1] - dy
-        moved[i, 0] = c * ex + s * ey
-        moved[i, 1] = -s * ex + c * ey
-    pix = np.empty((n, 2))
-    if project_posed(h, f, cx, cy, k, moved, 0.0, 0.0, 0.0, pix, np.empty((0, 6)), False):
-        return 2
-    for i in range(n):
-        x[i, 0], x[i, 1] = pix[i, 0], pix[i, 1]
-    return 0
-
-
-@kernel
 def _normal(rows: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
     """out (9,) = sum_i J_i' W_i J_i, row by row, of Jacobian rows (n, 6) and
     information matrices w (n, 4: w00, w01, w10, w11)."""
@@ -819,7 +792,6 @@ def warm_up() -> None:
     h, pix, rows = np.eye(3), np.empty((n, 2)), np.empty((n, 6))
     model = np.column_stack([np.linspace(-0.1, 0.1, n), np.zeros(n)])
     project_posed(h, 300.0, 160.0, 120.0, 0.0, model, 1.0, 0.0, 0.0, pix, rows, True)
-    ego_moved_pixels(model, 0.0, 0.0, 1.0, 0.0, h, 300.0, 160.0, 120.0, 0.0, np.zeros((n, 4)))
     info = np.tile(np.eye(2), (n, 1, 1))
     for chord in (False, True):
         gauss_newton(h, 300.0, 160.0, 120.0, 0.0, model, np.array([1.0, 0.0, 0.0]), pix,

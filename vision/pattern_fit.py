@@ -148,15 +148,6 @@ class PlaneProjector:
                                        px, py, th, pix, jac, jacobian)
         return pix, jac, behind
 
-    def moved(self, plane: np.ndarray, dx: float, dy: float, c: float, s: float,
-              x: np.ndarray) -> int:
-        """Points `plane` (n, 2) of the last frame's camera axes moved into the axes now
-        (the camera moved by dx, dy and turned by the angle of cosine `c`, sine `s`),
-        projected, into `x[:, :2]` (`kernels.ego_moved_pixels`): 0, or 1 for a NaN
-        point, 2 for one behind the camera (`x` unchanged)."""
-        return kernels.ego_moved_pixels(plane, dx, dy, c, s, self.h, self.f, self._cx,
-                                        self._cy, self.k, x)
-
 
 def fit_in_image(project: PlaneProjector, model: np.ndarray,
                  pose: tuple[float, float, float], pixels: np.ndarray, info: np.ndarray,

@@ -100,46 +100,6 @@ def test_ego_motion_moves_the_filters_where_the_camera_model_puts_the_points():
     np.testing.assert_allclose(tracker.points(), want, atol=1e-6)
 
 
-
-def _reference_ego_motion(tracker: FloTracker, dx: float, dy: float, dtheta: float):
-    """The ego motion in numpy, as it was before `kernels.ego_moved_pixels`: the new
-    pixels, or None where the tracker resets."""
-    plane = tracker.plane(tracker.bank.x[:, :2])
-    if np.isnan(plane).any():
-        return None
-    c, s = math.cos(dtheta), math.sin(dtheta)
-    ex, ey = plane[:, 0] - dx, plane[:, 1] - dy
-    moved = np.empty_like(plane)
-    moved[:, 0], moved[:, 1] = c * ex + s * ey, -s * ex + c * ey
-    px, _, behind = tracker.projector.posed(moved, 0.0, 0.0, 0.0, jacobian=False)
-    return None if behind else px
-
-
-@pytest.mark.parametrize("seed", range(20))
-def test_compiled_ego_motion_equals_the_numpy_steps_to_the_bit(seed):
-    """Random poses of Flo and motions of the camera; in some a point's ray misses Flo's
-    plane or the camera drives past Flo (the tracker then resets)."""
-    rng = np.random.default_rng(seed)
-    tracker = FloTracker(CAM)
-    pose = (rng.uniform(0.6, 3.0), rng.uniform(-0.5, 0.5), rng.uniform(-math.pi, math.pi))
-    pixels = tracker._project(pose, tracker.model)
-    if seed % 5 == 4:
-        pixels[3] = (160.0, -150.0)       # above the horizon: the ray misses the plane
-    tracker.bank = KalmanBank(pixels, 0.1, 150.0)
-    motion = (float(rng.normal(0, 0.1)), float(rng.normal(0, 0.1)),
-              float(rng.normal(0, 0.3)))
-    if seed % 4 == 3:                     # the camera drives past Flo: behind it now
-        motion = (pose[0] + rng.uniform(0.5, 1.0), float(rng.normal(0, 0.1)), 0.0)
-    want = _reference_ego_motion(tracker, *motion)
-    tracker.ego_motion(*motion)
-    if want is None:
-        assert tracker.bank is None
-    else:
-        np.testing.assert_array_equal(tracker.points(), want)
-    if seed % 5 == 4 or seed % 4 == 3:
-        assert want is None
-
-
 def _reference_leave_one_out(fit, pixels, floor_px2):
     """For each point: the normal matrix and gradient without its own term, one
     Gauss-Newton step from the fit, with numpy's solve and inverse."""
