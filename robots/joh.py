@@ -28,6 +28,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+import cv2
 import numpy as np
 import pymunk
 
@@ -38,15 +39,13 @@ from robots.drive import DriveNoise
 from robots.joh_behaviours import joh_behaviours
 from robots.networks import NETWORK_FILES, load_network
 from robots.radio import Message, Radio
-from robots.way_ahead import index_rows, way_ahead
 from vision import CameraModel, Percept, Renderer, SceneBuilder, Vision
 from vision.camera import relative
 from world.lighting import light_level
 from world.physics import ALL_CATEGORIES, CAT_LITTER, CAT_ROBOT, shape_filter
 
 Pose3 = tuple[float, float, float]
-_NONE = np.zeros(0, dtype=bool)
-"""No cells (`way_ahead`'s empty mask)."""
+_OPEN = np.ones((2, 2), np.uint8)
 _CLEAR_HEADINGS = np.linspace(-1.5, 1.5, 31).tolist()
 """The headings (rad, from Joh's) `Joh.steer_clear` may choose from."""
 
@@ -278,14 +277,8 @@ class Joh:
         self.renderer = Renderer(self.camera, tuple(world.scenario.size), vision_rng)
         self.scenes = SceneBuilder(world)
         self._ahead = self._ahead_cells()
-        self._strip_starts, self._strip_cells = index_rows(np.array(self._ahead))
-        self._corridor_free = np.zeros(len(self._dirs), np.float32)
-        self._strip_free = np.zeros(len(self._ahead))
-        blank = self.vision.freespace.masked
-        way_ahead(blank, blank, _NONE, _NONE, self._cell_x, self._cell_y, False, 0.0, 0.0,
-                  0.0, self._corridor_starts, self._corridor_cells, self._corridor_sizes,
-                  self._strip_starts, self._strip_cells, self._corridor_free,
-                  self._strip_free)           # compiled (or loaded) now, not mid-episode
+        self._strips = np.array(self._ahead, dtype=float)
+        self._strip_cells = self._strips.sum(axis=1)
         self._ticks = 0
         self.last_image: np.ndarray | None = None
         self.network = load_network(network_file or NETWORK_FILES["joh"], network_params)
@@ -305,7 +298,6 @@ class Joh:
         strip = ok & (x >= c.ahead_near_m) & (x <= c.ahead_far_m) \
             & (np.abs(y) <= c.ahead_half_width_m) & ~self.vision.freespace.masked.ravel()
         self._cell_floor = np.column_stack([x, y])
-        self._cell_x, self._cell_y = x.copy(), y.copy()
         # corridors Joh's width wide along directions across the view, for steering
         usable = ok & ~self.vision.freespace.masked.ravel()
         self._dirs = np.linspace(-c.steer_max_rad, c.steer_max_rad, c.steer_directions)
@@ -314,8 +306,8 @@ class Joh:
         across = -x[None, :] * sn + y[None, :] * cs
         corridors = usable[None, :] & (along >= c.ahead_near_m) & (along <= c.ahead_far_m) \
             & (np.abs(across) <= c.ahead_half_width_m)
-        self._corridor_starts, self._corridor_cells = index_rows(corridors)
-        self._corridor_sizes = np.maximum(corridors.sum(axis=1), 1).astype(np.float32)
+        self._corridors = corridors.astype(np.float32)
+        self._corridor_cells = np.maximum(corridors.sum(axis=1), 1).astype(np.float32)
         return strip, strip & (y > 0), strip & (y <= 0)
 
     def steer(self, bearing: float) -> float | None:
@@ -468,26 +460,35 @@ class Joh:
         return s.near or math.hypot(s.target[0] - x, s.target[1] - y) <= self.config.look_within_m
 
     def _free_space(self, percept: Percept) -> None:
-        """The way ahead from the free-space grid (litter and Flo count as free): a lone
-        litter particle spoils a window or two, an obstacle many, so an opening of the
-        occupied cells keeps only the latter (`robots.way_ahead`, compiled)."""
-        seg, c, state = percept.segmentation, self.config, self.state
-        near_litter = near_contact = _NONE
-        small = [d.local for d in percept.litter if d.size_m < c.litter_small_m]
+        """The way ahead from the free-space grid (litter and Flo count as free)."""
+        seg = percept.segmentation
+        # a lone litter particle spoils a window or two; an obstacle many: an opening of
+        # the occupied cells keeps only the latter
+        occupied = (~seg.free & ~seg.masked).astype(np.uint8)
+        occupied = cv2.morphologyEx(occupied, cv2.MORPH_OPEN, _OPEN)
+        free = (occupied == 0).ravel()
+        small = [d.local for d in percept.litter if d.size_m < self.config.litter_small_m]
         if small:
-            near_litter = self._cell_distance2(np.array(small)) <= c.litter_ignore_m ** 2
-        if state.contacts:
+            pts = np.array(small)
+            d2 = self._cell_distance2(pts)
+            free |= d2 <= self.config.litter_ignore_m ** 2
+        if self.state.contacts:
             # what bumped Joh stays an obstacle, however litter-like it looks
-            local = relative(state.frame_pose, np.array(state.contacts))
-            near_contact = self._cell_distance2(local) <= c.contact_block_m ** 2
-        f = percept.flo
-        way_ahead(seg.free, seg.masked, near_litter, near_contact, self._cell_x,
-                  self._cell_y, f is not None, 0.0 if f is None else f.x,
-                  0.0 if f is None else f.y, c.flo_ignore_m ** 2, self._corridor_starts,
-                  self._corridor_cells, self._corridor_sizes, self._strip_starts,
-                  self._strip_cells, self._corridor_free, self._strip_free)
-        state.corridor_free = self._corridor_free.copy()
-        state.free_ahead, state.free_left, state.free_right = self._strip_free.tolist()
+            pose = self.state.frame_pose
+            local = relative(pose, np.array(self.state.contacts))
+            d2 = self._cell_distance2(local)
+            free &= d2 > self.config.contact_block_m ** 2
+        state = self.state
+        if percept.flo is not None:
+            f = percept.flo
+            cells = self._cell_floor
+            free |= (cells[:, 0] - f.x) ** 2 + (cells[:, 1] - f.y) ** 2 \
+                <= self.config.flo_ignore_m ** 2
+        state.corridor_free = (self._corridors @ free.astype(np.float32)) / self._corridor_cells
+        # the strip's free share and its halves' as one product (an empty one reads free)
+        shares = (self._strips @ free.astype(float)) / np.maximum(self._strip_cells, 1.0)
+        state.free_ahead, state.free_left, state.free_right = \
+            np.where(self._strip_cells > 0, shares, 1.0).tolist()
 
     def _cell_distance2(self, pts: np.ndarray) -> np.ndarray:
         """Squared distance (cells,) from each grid cell's floor point to the nearest of
