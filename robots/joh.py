@@ -50,6 +50,19 @@ _CLEAR_HEADINGS = np.linspace(-1.5, 1.5, 31).tolist()
 """The headings (rad, from Joh's) `Joh.steer_clear` may choose from."""
 
 
+def open_cells(occupied: np.ndarray) -> np.ndarray:
+    """The opening of a grid of occupied cells (uint8, 1 occupied) by a 2 x 2 square: the
+    cells of every 2 x 2 block of the grid that is all occupied, so lone cells and lines
+    one cell wide go and larger obstacles stay where they are. Each block's lower-right
+    corner is found by an erosion and grown back over its block by a dilation anchored
+    the other way: OpenCV's `morphologyEx(MORPH_OPEN)` with an even square does not
+    mirror the anchor for the dilation, which moves what it keeps a cell down and
+    right."""
+    corners = cv2.erode(occupied, _OPEN, anchor=(1, 1), borderType=cv2.BORDER_CONSTANT,
+                        borderValue=0)
+    return cv2.dilate(corners, _OPEN, anchor=(0, 0))
+
+
 @dataclass(frozen=True)
 class JohConfig:
     """Joh's camera, behaviour and FD settings (SI units)."""
@@ -464,8 +477,7 @@ class Joh:
         seg = percept.segmentation
         # a lone litter particle spoils a window or two; an obstacle many: an opening of
         # the occupied cells keeps only the latter
-        occupied = (~seg.free & ~seg.masked).astype(np.uint8)
-        occupied = cv2.morphologyEx(occupied, cv2.MORPH_OPEN, _OPEN)
+        occupied = open_cells((~seg.free & ~seg.masked).astype(np.uint8))
         free = (occupied == 0).ravel()
         small = [d.local for d in percept.litter if d.size_m < self.config.litter_small_m]
         if small:

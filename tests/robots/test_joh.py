@@ -9,7 +9,7 @@ import pytest
 
 from abba.trace import EventTrace
 from robots.drive import DriveNoise
-from robots.joh import Joh, pile_from_announcement
+from robots.joh import Joh, open_cells, pile_from_announcement
 from robots.networks import NETWORK_FILES, load_network
 from world import World, load_scenario_text
 
@@ -35,6 +35,34 @@ def test_network_file_loads() -> None:
     assert set(net.modules) == {"BackOff", "AvoidObstacle", "Wander", "TrackFlo", "GoToPile",
                                 "SearchLitter", "ServoLitter", "Vacuum"}
 
+
+
+def test_the_opening_drops_specks_and_keeps_a_block_where_it_is() -> None:
+    """Worked by hand on a 6 x 6 grid: a lone cell and a line one cell wide go; a 3 x 3
+    block at rows and columns 1-3 stays at rows and columns 1-3 (OpenCV's own opening
+    by a 2 x 2 square leaves it at 2-4)."""
+    occupied = np.zeros((6, 6), np.uint8)
+    occupied[0, 5] = 1                    # lone
+    occupied[5, 0:4] = 1                  # a line
+    occupied[1:4, 1:4] = 1                # a block
+    block = np.zeros((6, 6), np.uint8)
+    block[1:4, 1:4] = 1
+    np.testing.assert_array_equal(open_cells(occupied), block)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_the_opening_is_the_union_of_the_full_2x2_blocks(seed: int) -> None:
+    """Against the definition: a cell stays occupied when some 2 x 2 block of the grid
+    holding it is all occupied, on random grids."""
+    rng = np.random.default_rng(seed)
+    rows, cols = rng.integers(1, 12), rng.integers(1, 12)
+    occupied = (rng.random((rows, cols)) < rng.uniform(0.2, 0.9)).astype(np.uint8)
+    want = np.zeros((rows, cols), np.uint8)
+    for r in range(rows - 1):
+        for c in range(cols - 1):
+            if occupied[r:r + 2, c:c + 2].all():
+                want[r:r + 2, c:c + 2] = 1
+    np.testing.assert_array_equal(open_cells(occupied), want)
 
 def _small_world(pile_at: tuple[float, float], extra: str = "") -> World:
     grid = np.mgrid[-2:2, -2:2].reshape(2, -1).T * 0.03 + np.array(pile_at)
