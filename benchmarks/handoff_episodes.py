@@ -9,6 +9,7 @@ empty (no particle within 0.2 m at the announcement), announced in the last 15 s
 furniture (within 0.15 m of it: the vacuum needs 0.3 m), or other. Not a test.
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/handoff_episodes.py [--seeds 1-10] [--duration 600]
+        [--camera-hz HZ]
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from experiments.episode import Episode, EpisodeConfig  # noqa: E402
-from experiments.scenarios import resolve_scenario  # noqa: E402
+from experiments.scenarios import resolve_scenario, with_robot_config  # noqa: E402
 
 KEYS = ("piles_announced", "announced_while_seen", "piles_located", "piles_vacuumed",
         "empty_piles_while_seen", "seen_reachable", "vacuumed_reachable", "vacuumed_particles",
@@ -77,12 +78,17 @@ def main() -> None:
     ap.add_argument("--seeds", default="1-10")
     ap.add_argument("--duration", type=float, default=600.0)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--camera-hz", type=float, default=None,
+                    help="Joh's camera rate (default: the scenario's, 10 Hz)")
     args = ap.parse_args()
     cv2.setNumThreads(1)
+    scenario = resolve_scenario("handoff")
+    if args.camera_hz is not None:
+        scenario = with_robot_config(scenario, "joh", camera_hz=args.camera_hz)
     rows, totals = [], {k: 0.0 for k in (*KEYS, "collected", "initial")}
     missed = {k: 0 for k in WHY}
     for seed in seeds(args.seeds):
-        episode = Episode(resolve_scenario("handoff"), EpisodeConfig(seed=seed))
+        episode = Episode(scenario, EpisodeConfig(seed=seed))
         swept = SweptAway()
         episode.observers.append(swept)
         s = episode.run(args.duration)

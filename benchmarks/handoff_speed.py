@@ -3,7 +3,7 @@ with its camera and vision). Prints figures; not a test. Goal (issue 5): >= 50x 
 time on one core.
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/handoff_speed.py [--duration 120] [--seed 1]
-        [--breakdown]
+        [--breakdown] [--camera-hz HZ]
 
 With `--breakdown` it also prints where the time goes (Joh's render, free-space
 segmentation, interest operator and Flo tracking, Flo's tick, the physics, Joh's
@@ -25,7 +25,7 @@ import cv2
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from experiments.episode import Episode, EpisodeConfig  # noqa: E402
-from experiments.scenarios import resolve_scenario  # noqa: E402
+from experiments.scenarios import resolve_scenario, with_robot_config  # noqa: E402
 
 
 def _timed(obj: Any, name: str, key: str, totals: Counter) -> None:
@@ -62,9 +62,14 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=120.0)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--breakdown", action="store_true")
+    ap.add_argument("--camera-hz", type=float, default=None,
+                    help="Joh's camera rate (default: the scenario's, 10 Hz)")
     args = ap.parse_args()
     cv2.setNumThreads(1)
-    episode = Episode(resolve_scenario("handoff"), EpisodeConfig(seed=args.seed))
+    scenario = resolve_scenario("handoff")
+    if args.camera_hz is not None:
+        scenario = with_robot_config(scenario, "joh", camera_hz=args.camera_hz)
+    episode = Episode(scenario, EpisodeConfig(seed=args.seed))
     totals = _instrument(episode) if args.breakdown else None
     summary = episode.run(args.duration)
     joh = summary["robots"]["joh"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 from world import Scenario, load_scenario
@@ -25,6 +26,17 @@ def resolve_scenario(name_or_path: str) -> Scenario:
                                 f"scenario ({', '.join(builtin)})")
     return load_scenario(path)
 
+
+
+def with_robot_config(scenario: Scenario, robot: str, **config: float | bool) -> Scenario:
+    """`scenario` with `config` added to robot `robot`'s settings overrides (its
+    `config:` key), for a benchmark that varies one setting of a built-in scenario."""
+    spec = getattr(scenario.robots, robot)
+    if spec is None:
+        raise ValueError(f"{scenario.name}: no robot {robot!r}")
+    spec = dataclasses.replace(spec, config={**spec.config, **config})
+    return dataclasses.replace(scenario,
+                               robots=dataclasses.replace(scenario.robots, **{robot: spec}))
 
 def describe_scenario(path: Path) -> str:
     """The first sentence of a scenario file's opening comment, for `abba scenarios`

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from experiments.episode import Episode, EpisodeConfig
-from experiments.scenarios import resolve_scenario
+from experiments.scenarios import resolve_scenario, with_robot_config
 from robots.joh import Joh
 from world import ScenarioError, load_scenario_text, scenario_from_dict, scenario_to_dict
 
@@ -64,3 +64,17 @@ def test_handoff_flo_dumps_clear_and_announces_only_loads() -> None:
     flo = resolve_scenario("handoff").robots.flo
     assert flo.config == {"dump_clear": True, "announce_empty": False}
     assert resolve_scenario("lab").robots.flo.config == {}
+
+
+def test_a_benchmark_sets_joh_camera_rate_and_keeps_the_rest() -> None:
+    """`with_robot_config`, as `benchmarks/handoff_*.py --camera-hz 5` use it: Joh takes a
+    frame every 20 ticks (10 in the 2 s run: ticks 0, 20, ..., 180), Flo's settings stay."""
+    base = resolve_scenario("handoff")
+    slow = with_robot_config(base, "joh", camera_hz=5.0)
+    assert slow.robots.joh.config == {**base.robots.joh.config, "camera_hz": 5.0}
+    assert slow.robots.flo == base.robots.flo and base.robots.joh.config.get("camera_hz") is None
+    episode = Episode(slow, EpisodeConfig(seed=1))
+    assert episode.joh.frame_every == 20
+    assert episode.run(2.0)["robots"]["joh"]["frames"] == 10
+    with pytest.raises(ValueError, match="no robot 'joh'"):
+        with_robot_config(load_scenario_text("size: [4.0, 3.0]\n"), "joh", camera_hz=5.0)
