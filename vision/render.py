@@ -46,11 +46,14 @@ TEXTURE_PAD = 1.0
 NEAR = 0.05
 LABELS = {"floor": 0, "litter": 1, "obstacle": 2, "book": 3, "flo": 4}
 _FILL_SHIFT = 4
-_CLIP_LO, _CLIP_HI = -1424.0 + MARGIN, 1392.0 + MARGIN
-"""Projected vertices are clipped to these canvas pixels, ideal pixels -1424 to 1392:
-four widths either way of the canvas once padded by 16 px. A vertex beside the camera,
-just in front of the near plane, projects thousands of pixels out; the clip bends its
-edges (kept as it was: the frames stay the same)."""
+_CLIP_LO, _CLIP_HI = -float(1 << 20), float(1 << 20)
+"""Projected vertices are clipped to these canvas pixels only so that their fixed-point
+values (x 16) stay well inside int32; no vertex in a room reaches them. A vertex in
+front of the near plane lies at depth z > NEAR = 0.05 m and at most the room's diagonal
+d to the side, so it projects within focal * d / NEAR + 170 px of the canvas' origin:
+about 5,500 px per metre of diagonal, 1e6 px for a room 190 m across. (Clipped to a few
+canvas widths, as the renderer once did, a wall beside the camera, its near end just in
+front of the near plane, had its outline's edges bent over the floor in front of it.)"""
 _DISC_R = LITTER_RADIUS / TEXEL
 _DISC_K = int(np.ceil(_DISC_R))
 _DISC_DY, _DISC_DX = np.mgrid[-_DISC_K:_DISC_K + 1, -_DISC_K:_DISC_K + 1]
