@@ -68,7 +68,7 @@ class InterestOperator:
         """Negative Laplacian of Gaussian of the grid, values clipped at `clip` times the
         threshold so a large object's interior is a flat plateau."""
         g = np.minimum(seg.value, self.params.clip * threshold).astype(np.float32)
-        g[seg.masked] = 0.0
+        g[seg.masked] = 1.0        # as bare carpet reads: no step in the grid at the horizon
         smooth = cv2.GaussianBlur(g, (0, 0), self.params.sigma)
         return -cv2.Laplacian(smooth, cv2.CV_32F, ksize=3)
 
@@ -96,8 +96,10 @@ class InterestOperator:
         # screen every region at once by the cells around its centre: most are single
         # particles in free windows, or pieces of big objects, and need no closer look
         peak = cv2.dilate(np.where(occupied, resp, -np.inf).astype(np.float32), _SQUARE)
-        i = np.clip(np.rint((cents[1:, 1] - g.window / 2) / g.stride), 0, g.rows - 1)
-        j = np.clip(np.rint((cents[1:, 0] - g.window / 2) / g.stride), 0, g.cols - 1)
+        # the cell whose window centre (stride * i + window / 2, on the pixels' edges) is
+        # nearest the region's centroid (on the pixels' centres: half a pixel less)
+        i = np.clip(np.rint((cents[1:, 1] + 0.5 - g.window / 2) / g.stride), 0, g.rows - 1)
+        j = np.clip(np.rint((cents[1:, 0] + 0.5 - g.window / 2) / g.stride), 0, g.cols - 1)
         area = stats[1:, cv2.CC_STAT_AREA]
         box = stats[1:, cv2.CC_STAT_WIDTH] * stats[1:, cv2.CC_STAT_HEIGHT]
         keep = (peak[i.astype(int), j.astype(int)] >= p.min_response) \

@@ -77,6 +77,26 @@ def test_interest_operator_finds_a_pile_and_puts_it_on_the_floor(freespace):
     assert main.local[0] == pytest.approx(1.5, abs=0.06)
 
 
+
+def test_the_horizon_mask_makes_no_step_in_the_litter_response(freespace):
+    """On bare carpet the response (negative LoG of the normalised grid) beside the
+    horizon mask is as in the rest of the grid: the masked cells read as carpet (1).
+    Read as 0 they made a step there: a mean response of 1.1-1.4 beside the mask, and
+    17-29 of its 39 cells at a litter candidate's peak (`min_response`), here 0-2."""
+    renderer = Renderer(CAM, (6.0, 6.0), np.random.default_rng(6))
+    operator = InterestOperator(CAM, freespace.grid)
+    for pose in ((2.0, 3.0, 0.3), (1.0, 1.0, 0.8), (4.0, 2.0, 2.5)):
+        for light in (1.0, 0.5):
+            seg = freespace.segment(renderer.render(Scene(size=(6.0, 6.0)), pose,
+                                                    light=light).image)
+            resp = operator.response(seg, freespace.threshold)
+            beside = np.zeros_like(seg.masked)
+            beside[1:] |= seg.masked[:-1]
+            beside &= ~seg.masked
+            assert beside.sum() >= 20
+            assert resp[beside].mean() < 0.3
+            assert (resp[beside] >= operator.params.min_response).sum() <= 2
+
 def test_flo_pattern_is_not_taken_for_litter(freespace):
     renderer = Renderer(CAM, (6.0, 6.0), np.random.default_rng(4))
     flo = (3.6, 3.1, 0.4)
