@@ -57,9 +57,11 @@ front of the near plane, had its outline's edges bent over the floor in front of
 _DISC_R = LITTER_RADIUS / TEXEL
 _DISC_K = int(np.ceil(_DISC_R))
 _DISC_DY, _DISC_DX = np.mgrid[-_DISC_K:_DISC_K + 1, -_DISC_K:_DISC_K + 1]
-_DISC_IN = (_DISC_DX * _DISC_DX + _DISC_DY * _DISC_DY) <= (_DISC_R + 0.3) ** 2
+_DISC_IN = (_DISC_DX * _DISC_DX + _DISC_DY * _DISC_DY) <= _DISC_R ** 2
 _DISC_DX, _DISC_DY = _DISC_DX[_DISC_IN], _DISC_DY[_DISC_IN]
-"""The texels (offsets) of a litter particle's disc."""
+"""The texels (offsets) of a litter particle's disc: those whose centres it covers, 5
+texels (5 cm^2) for the 4.5 cm^2 disc. (A radius 0.3 texel larger, as once used, took
+in the diagonal texels too: 9 cm^2, twice the particle's area.)"""
 _SHIFT = np.array([[1.0, 0.0, MARGIN], [0.0, 1.0, MARGIN], [0.0, 0.0, 1.0]])
 """Ideal pixels -> the padded canvas."""
 

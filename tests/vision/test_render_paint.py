@@ -72,18 +72,18 @@ def test_repainting_equals_painting_afresh_frame_after_frame(seed):
     assert renderer._cover.min() == 0
 
 
-def test_one_particle_paints_the_three_by_three_texels_about_it():
+def test_one_particle_paints_the_five_texels_its_disc_covers():
     """A particle at (0.2, 0.3) m sits on texel rint(0.2 * 100 + 99.5) = 120 (ties to
-    even), row rint(129.5) = 130; the disc of radius 1.2 texels (+0.3) holds the 3 x 3
-    block (corners at distance 1.41 <= 1.5)."""
+    even), row rint(129.5) = 130; the disc of radius 1.2 texels covers the centres of
+    that texel and its four side neighbours (distance 1), not the diagonal ones (1.41):
+    5 texels, 5 cm^2 for the particle's 4.5 cm^2."""
     renderer = Renderer(CameraModel(), (3.0, 2.0), np.random.default_rng(0))
     renderer._paint_litter(np.array([[0.2, 0.3]]))
     painted = np.flatnonzero(renderer._cover)
     w = renderer.carpet.shape[1]
     rows, cols = np.divmod(painted, w)
-    assert sorted(set(rows.tolist())) == [129, 130, 131]
-    assert sorted(set(cols.tolist())) == [119, 120, 121]
-    assert len(painted) == 9
+    assert sorted(zip(rows.tolist(), cols.tolist(), strict=True)) == \
+        [(129, 120), (130, 119), (130, 120), (130, 121), (131, 120)]
     assert (renderer._floor.reshape(-1)[painted] == np.float32(LITTER)).all()
     untouched = np.ones(renderer.carpet.size, dtype=bool)
     untouched[painted] = False
