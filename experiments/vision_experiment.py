@@ -116,8 +116,8 @@ def _flo_near(world: World, pose, rng) -> tuple[float, float, float] | None:
         return None
     d, a = rng.uniform(1.0, 3.0), rng.uniform(-0.4, 0.4)
     x, y = pose[0] + d * math.cos(pose[2] + a), pose[1] + d * math.sin(pose[2] + a)
-    if world.distance_to_obstacles((x, y)) < 0.3:
-        return None
+    if world.distance_to_obstacles((x, y)) < 0.3 or _near_people(world, (x, y, 0.0)):
+        return None                       # Flo is not placed in furniture nor in a person
     return (x, y, float(rng.uniform(-math.pi, math.pi)))
 
 
@@ -132,7 +132,9 @@ def litter(world, builder, renderer, fs, camera, rng) -> tuple[float, float, int
         at = np.array([d.world for d in dets]).reshape(-1, 2)
         for c in piles:
             px, inside = camera.world_to_pixels(pose, np.array([[c[0], c[1], 0.0]]))
-            if not inside[0] or frame.labels[int(px[0, 1]), int(px[0, 0])] != LABELS["litter"]:
+            h, w = frame.labels.shape                      # the pixel whose centre is nearest
+            u, v = min(int(np.rint(px[0, 0])), w - 1), min(int(np.rint(px[0, 1])), h - 1)
+            if not inside[0] or frame.labels[v, u] != LABELS["litter"]:
                 continue
             hit = len(at) and np.min(np.hypot(*(at - c).T)) < MATCH_M
             found, missed = found + bool(hit), missed + (not hit)
