@@ -58,8 +58,8 @@ class InterestParams:
     candidate, as do the cells that are not free: a small pile 2-2.5 m off covers a
     seventh of a window and often leaves it free, though it stands out of the grid
     (its response peaks at 1.5-5). Over the vision experiment's seeds 1-10 the litter
-    recall is 83-100 % (mean 91 %) with candidates in cells that are not free alone,
-    90-100 % (mean 96 %) with this, at most 2.6 % false positives."""
+    recall is 79-98 % (mean 89 %) with candidates in cells that are not free alone,
+    89-100 % (mean 95 %) with this, at most 2.6 % false positives."""
 
 
 class InterestOperator:
