@@ -6,7 +6,8 @@ A pile of litter has no definite shape, so no template finds it; instead, a zero
 small isolated bumps of bad matching, and the blob each bump belongs to is bounded by
 the response's zero crossings. A blob is kept when:
 
-- it holds at least one window that is not free space and its response is a clear peak
+- it holds at least one window that is not free space, or that matches the carpet
+  nearly as badly (`candidate_level`), and its response is a clear peak
   (`min_response`): an isolated object, not the flank of a large one;
 - it is roughly litter-coloured: bright pixels (`litter_min` times the carpet's
   brightness) are among the windows it covers;
@@ -84,11 +85,12 @@ class InterestOperator:
         """Litter candidates of one frame seen from camera `pose`.
 
         Candidates are the connected litter-coloured regions of the half-resolution image
-        under windows that are not free space; a region is kept where the LoG response
-        of its windows peaks (`min_response`) and its floor extent is litter-sized."""
+        under windows that are not free space or nearly so; a region is kept where the
+        LoG response of its windows peaks (`min_response`) and its floor extent is
+        litter-sized."""
         p, g = self.params, self.grid
-        occupied = (~seg.free | (seg.value >= p.candidate_level * threshold)) & ~seg.masked
-        if not occupied.any():
+        candidate = (~seg.free | (seg.value >= p.candidate_level * threshold)) & ~seg.masked
+        if not candidate.any():
             return []
         resp = self.response(seg, threshold)
         bright = seg.half >= p.litter_min
@@ -102,7 +104,7 @@ class InterestOperator:
             return []
         # screen every region at once by the cells around its centre: most are single
         # particles in free windows, or pieces of big objects, and need no closer look
-        peak = cv2.dilate(np.where(occupied, resp, -np.inf).astype(np.float32), _SQUARE)
+        peak = cv2.dilate(np.where(candidate, resp, -np.inf).astype(np.float32), _SQUARE)
         # the cell whose window centre (stride * i + window / 2, on the pixels' edges) is
         # nearest the region's centroid (on the pixels' centres: half a pixel less)
         i = np.clip(np.rint((cents[1:, 1] + 0.5 - g.window / 2) / g.stride), 0, g.rows - 1)
