@@ -323,18 +323,27 @@ class Joh:
         self._corridor_cells = np.maximum(corridors.sum(axis=1), 1).astype(np.float32)
         return strip, strip & (y > 0), strip & (y <= 0)
 
+    def _turned(self) -> float:
+        """How far (rad) Joh has turned since the last frame."""
+        return math.remainder(self.odometry_pose()[2] - self.state.frame_pose[2], 2 * math.pi)
+
+    def in_view(self, bearing: float) -> bool:
+        """Whether a goal at `bearing` (rad, from Joh's heading) lies within the steering
+        corridors of the last frame."""
+        return abs(bearing + self._turned()) <= self.config.steer_max_rad
+
     def steer(self, bearing: float) -> float | None:
         """A heading to drive on towards a goal at `bearing` (rad, from Joh's heading):
-        the goal's own when it is out of view (turn to it first), else the open corridor
-        (`JohState.open_dirs`, from the last frame) nearest to it; None when none is."""
-        c, s = self.config, self.state
-        turned = math.remainder(self.odometry_pose()[2] - s.frame_pose[2], 2 * math.pi)
-        b = bearing + turned                 # the goal's bearing from the frame's heading
-        if abs(b) > c.steer_max_rad:
+        the goal's own when it is out of view (`in_view`: turn to it first), else the
+        open corridor (`JohState.open_dirs`, from the last frame) nearest to it; None
+        when none is."""
+        if not self.in_view(bearing):
             return bearing
-        if not s.open_dirs:
+        if not self.state.open_dirs:
             return None
-        return min(s.open_dirs, key=lambda d: abs(d - b)) - turned
+        turned = self._turned()
+        b = bearing + turned                 # the goal's bearing from the frame's heading
+        return min(self.state.open_dirs, key=lambda d: abs(d - b)) - turned
 
     def _open_corridors(self, pose: Pose3) -> None:
         """The corridors free in this frame and clear of what bumped Joh on the way (from

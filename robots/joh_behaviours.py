@@ -50,7 +50,9 @@ def drive_on(robot: Joh, bearing: float, speed: float, distance: float | None = 
     if heading is None:
         robot.body.drive.command_unicycle(0.0, 0.6 if s.free_left >= s.free_right else -0.6)
         return
-    v = speed * max(0.0, math.cos(heading)) if abs(heading) < 0.6 else 0.0
+    # a goal outside the corridors is turned to on the spot: no free space was read there
+    v = speed * max(0.0, math.cos(heading)) \
+        if abs(heading) < 0.6 and (s.near or robot.in_view(bearing)) else 0.0
     robot.body.drive.command_unicycle(v, clip(1.5 * heading, 0.8))
 
 

@@ -175,6 +175,30 @@ def test_steering_takes_the_free_corridor_nearest_the_goal() -> None:
     assert joh.steer(0.1) is None
 
 
+
+def test_a_goal_outside_the_corridors_is_turned_to_on_the_spot() -> None:
+    """A goal 0.5 rad to the left lies outside the corridors (+-0.45 rad), where the last
+    frame read no free space: Joh turns towards it without driving on (it drove on at
+    cos 0.5 = 88 % of its speed); at 0.3 rad, in an open corridor, it drives."""
+    from robots.joh_behaviours import drive_on
+    world = _small_world((3.3, 2.5))
+    joh, _ = _joh(world)
+    s = joh.state
+    s.frame_pose = pose = joh.camera_odometry_pose()
+    s.corridor_free = np.ones(len(joh._dirs))
+    joh._open_corridors(pose)
+    assert not joh.in_view(0.5) and joh.in_view(0.3)
+    drive = joh.body.drive
+
+    def unicycle() -> tuple[float, float]:
+        left, right = drive.commanded
+        return 0.5 * (left + right), (right - left) / drive.wheel_base
+
+    drive_on(joh, 0.5, 0.1)
+    assert unicycle() == pytest.approx((0.0, 0.75))
+    drive_on(joh, 0.3, 0.1)
+    assert unicycle() == pytest.approx((0.1 * math.cos(0.3), 0.45))
+
 def test_flo_is_expected_ahead_of_where_it_was_last_seen() -> None:
     world = _small_world((3.3, 2.5))
     joh, _ = _joh(world)
