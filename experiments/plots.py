@@ -1,5 +1,6 @@
 """A picture of an episode: the lab, litter (where it started and where it is), piles and
-the robots' paths, drawn with matplotlib (no window: the Agg backend)."""
+the robots' paths, and, where Joh's camera runs, its last frame with what its vision made
+of it, drawn with matplotlib (no window: the Agg backend)."""
 
 from __future__ import annotations
 
@@ -11,17 +12,24 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.patches import Circle, Polygon  # noqa: E402
+from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
 
 if TYPE_CHECKING:
     from experiments.episode import Episode
 
 
 def plot_episode(episode: Episode, path: Path) -> None:
-    """Write a PNG of the episode's current state to `path`."""
+    """Write a PNG of the episode's current state to `path`: the lab, and beside it Joh's
+    last camera frame when Joh is active and has taken one."""
     world = episode.world
     w, h = world.scenario.size
-    fig, ax = plt.subplots(figsize=(10, 8.4), dpi=90)
+    joh = episode.active_joh
+    if joh is not None and joh.last_image is not None and joh.state.percept is not None:
+        fig, (ax, cam) = plt.subplots(1, 2, figsize=(18, 7.2), dpi=90,
+                                      gridspec_kw={"width_ratios": [1.0, 1.1]})
+        _camera_panel(cam, joh)
+    else:
+        fig, ax = plt.subplots(figsize=(10, 8.4), dpi=90)
     for box in world.wall_boxes():
         ax.add_patch(Polygon(box, closed=True, color="0.35"))
     for box in world.furniture_boxes():
@@ -42,8 +50,11 @@ def plot_episode(episode: Episode, path: Path) -> None:
             ax.plot(trail[:, 0], trail[:, 1], color=colour, lw=0.8, alpha=0.7)
     for centre, radius in zip(world.people_positions(), world.people_radii(), strict=False):
         ax.add_patch(Circle(tuple(centre), radius, color="#fdcb6e", alpha=0.8))
+    # an active Joh drives its body; a parked one is the body
+    joh_drive = None if episode.joh is None else \
+        (joh.body.drive if joh is not None else episode.joh.drive)
     robots = [("flo", episode.flo.body.drive.true_pose if episode.flo else None, 0.18, "#0984e3"),
-              ("joh", episode.joh.drive.true_pose if episode.joh else None, 0.20, "#00b894")]
+              ("joh", joh_drive.true_pose if joh_drive is not None else None, 0.20, "#00b894")]
     for name, pose, radius, colour in robots:
         if pose is None:
             continue
@@ -64,3 +75,34 @@ def plot_episode(episode: Episode, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
+
+
+def _camera_panel(ax, joh) -> None:
+    """Joh's last frame with the free-space windows (green free, red not; masked ones
+    not drawn), the litter detections (orange) and Flo's ten templates where the
+    tracker has them (cyan matched, magenta not): what the Rerun recording shows."""
+    image, percept = joh.last_image, joh.state.percept
+    ax.imshow(image, cmap="gray", vmin=0.0, vmax=1.0, interpolation="nearest")
+    freespace = joh.vision.freespace
+    shown = ~np.asarray(freespace.masked, dtype=bool).ravel()
+    centres = freespace.grid.centres_full().reshape(-1, 2)[shown]
+    free = np.asarray(percept.segmentation.free, dtype=bool).ravel()[shown]
+    half = float(freespace.grid.stride) - 1.0
+    for (u, v), ok in zip(centres.tolist(), free.tolist(), strict=True):
+        ax.add_patch(Rectangle((u - half, v - half), 2 * half, 2 * half, fill=False, lw=0.5,
+                               color="#00b894" if ok else "#d63031", alpha=0.7))
+    for d in percept.litter:
+        ax.add_patch(Circle(d.pixel, 5.0, fill=False, lw=1.5, color="#e17055"))
+    tracker = joh.vision.tracker
+    if percept.flo is not None:
+        points = np.asarray(tracker.points(), dtype=float).reshape(-1, 2)
+        matched = np.asarray(tracker.matched, dtype=bool)[:len(points)]
+        ax.scatter(points[:, 0], points[:, 1], s=14,
+                   c=np.where(matched, "#00cec9", "#e84393"), zorder=3)
+    seen = "Flo tracked" if percept.flo is not None else "Flo not seen"
+    ax.set_title(f"Joh's camera: {int(free.sum())} of {len(free)} windows free, "
+                 f"{len(percept.litter)} litter detections, {seen}")
+    height, width = image.shape
+    ax.set_xlim(-0.5, width - 0.5)
+    ax.set_ylim(height - 0.5, -0.5)
+    ax.set_axis_off()

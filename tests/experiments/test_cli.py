@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import matplotlib.image
 import pytest
 import yaml
 
@@ -92,3 +93,19 @@ def test_a_scenarios_description_is_its_comments_first_sentence(tmp_path):
     assert describe_scenario(path) == "A room: 3 x 2 m, with one box."
     path.write_text("# No full stop here\nname: s\n# A later comment.\n")
     assert describe_scenario(path) == "No full stop here"
+
+
+@pytest.mark.parametrize(("scenario", "width_over_height"), [("small", (0.9, 1.6)),
+                                                             ("handoff", (2.0, 3.0))])
+def test_run_plots_the_lab_and_in_a_handoff_johs_camera(tmp_path, scenario,
+                                                        width_over_height):
+    """`--plot` writes the lab; where Joh's camera runs, its last frame beside it (the
+    picture is then more than twice as wide as it is high). An active Joh once made
+    `--plot` fail, as the lab part read a parked Joh's drive."""
+    picture = tmp_path / "end.png"
+    proc = abba("run", "--scenario", scenario, "--duration", "2", "--seed", "1",
+                "--plot", str(picture))
+    assert proc.returncode == 0, proc.stderr
+    height, width = matplotlib.image.imread(picture).shape[:2]
+    lo, hi = width_over_height
+    assert lo < width / height < hi
