@@ -23,6 +23,7 @@ each announced pile for the summary only.
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -286,6 +287,14 @@ class Joh:
         mount = self.body.camera
         self.camera = CameraModel(fov=mount.fov, height=mount.height, tilt=mount.tilt)
         self.frame_every = max(1, int(round(1.0 / (c.camera_hz * dt))))
+        latency = radio.params.latency_s if radio is not None else 0.0
+        self._sightings: deque[tuple[float, Pose3, Pose3]] = deque(maxlen=2 + math.ceil(
+            (latency + c.seen_hold_s) / (self.frame_every * dt)))
+        """The last frames that tracked Flo: (time, camera odometry pose, Flo relative to
+        the camera), so that an announcement is put where Flo was when it was sent."""
+        self._flo_truth: deque[tuple[float, Pose3 | None]] = deque(
+            maxlen=2 + math.ceil(latency / dt))
+        """Flo's true pose, tick by tick over the radio's latency (for the ledger only)."""
         self.vision = Vision(self.camera, vision_rng, frame_dt=self.frame_every * dt)
         self.renderer = Renderer(self.camera, tuple(world.scenario.size), vision_rng)
         self.scenes = SceneBuilder(world)
@@ -428,6 +437,7 @@ class Joh:
         ds, _ = self.body.drive.odometry_increment
         self.odometry_distance += abs(ds)
         if self.radio is not None:
+            self._flo_truth.append((t, self.flo_pose()))
             for message in self.radio.receive(t):
                 self.hear(message)
         if self._ticks % self.frame_every == 0:
@@ -464,6 +474,7 @@ class Joh:
             f = percept.flo
             state.flo, state.flo_seen_t, state.flo_frame_pose = (f.x, f.y, f.heading), \
                 self.t, pose
+            self._sightings.append((self.t, pose, state.flo))
             self.counts["frames_flo_seen"] += 1
             fx, fy = pose[0] + math.cos(pose[2]) * f.x - math.sin(pose[2]) * f.y, \
                 pose[1] + math.sin(pose[2]) * f.x + math.cos(pose[2]) * f.y
@@ -556,25 +567,46 @@ class Joh:
         if message.kind != "dump_done":
             return
         self.counts["announcements"] += 1
-        seen = self.t - state.flo_seen_t <= self.config.seen_hold_s and state.flo is not None
+        # the offset is from where Flo was when it sent the message: the radio's latency
+        # later it has moved on, so Flo is taken from the frame nearest the sending
+        sighting = self._sighting_at(message.sent_s)
+        seen = sighting is not None
         offset = (float(message.payload["dx"]), float(message.payload["dy"]))
-        true_flo = self.flo_pose()
+        true_flo = self._true_flo_at(message.sent_s)
         index = len(self.ledger.piles)
         if true_flo is not None:
             self.ledger.note(self.world, pile_from_announcement(true_flo, (0.0, 0.0, 0.0),
                                                                 offset), seen, self.t)
-        if not seen:
+        if sighting is None:
             self.trace.record(self.t, "joh", "announcement", seen=False)
             return
-        assert state.flo is not None
         self.counts["announced_while_seen"] += 1
-        point = pile_from_announcement(state.flo_frame_pose, state.flo, offset)
+        _, frame_pose, flo = sighting
+        point = pile_from_announcement(frame_pose, flo, offset)
         self.trace.record(self.t, "joh", "announcement", seen=True, x=round(point[0], 3),
                           y=round(point[1], 3))
         if state.target is None:
             self.set_target(point, index)
         else:
             state.queue.append((point, index))
+
+    def _sighting_at(self, t: float) -> tuple[float, Pose3, Pose3] | None:
+        """The frame that tracked Flo nearest to time `t` (the later of two as near), if
+        one lies within `seen_hold_s` of it."""
+        best = None
+        for sighting in self._sightings:
+            gap = abs(sighting[0] - t)
+            if gap <= self.config.seen_hold_s and (best is None or gap <= abs(best[0] - t)):
+                best = sighting
+        return best
+
+    def _true_flo_at(self, t: float) -> Pose3 | None:
+        """Flo's true pose at time `t` (the last tick at or before it), for the ledger."""
+        at = None
+        for when, pose in self._flo_truth:
+            if when <= t + 1e-9 or at is None:
+                at = pose
+        return at if self._flo_truth else self.flo_pose()
 
     def set_target(self, point: tuple[float, float], index: int) -> None:
         s = self.state

@@ -11,6 +11,7 @@ from abba.trace import EventTrace
 from robots.drive import DriveNoise
 from robots.joh import Joh, open_cells, pile_from_announcement
 from robots.networks import NETWORK_FILES, load_network
+from robots.radio import Message, Radio, RadioParams
 from world import World, load_scenario_text
 
 
@@ -63,6 +64,32 @@ def test_the_opening_is_the_union_of_the_full_2x2_blocks(seed: int) -> None:
             if occupied[r:r + 2, c:c + 2].all():
                 want[r:r + 2, c:c + 2] = 1
     np.testing.assert_array_equal(open_cells(occupied), want)
+
+
+def test_an_announcement_is_put_where_flo_was_when_it_was_sent() -> None:
+    """With a second of radio latency Flo has moved on by the time `dump_done` arrives:
+    the offset is applied to Flo as tracked in the frame nearest the sending (10.0 s),
+    not in the last frame before the receipt (10.9 s); the ledger's ground truth takes
+    Flo's true pose at the sending too."""
+    world = _small_world((3.3, 2.5))
+    truth = {"pose": (2.0, 1.5, 0.0)}
+    joh = Joh(world, (1.0, 1.5, 0.0), np.random.default_rng(2), np.random.default_rng(4),
+              EventTrace(), DriveNoise(0.0, 0.0), Radio(RadioParams(1.0, 0.0),
+                                                          np.random.default_rng(0)),
+              lambda: truth["pose"], {"dt": 0.05}, spread_every=5)
+    camera = (1.1, 1.5, 0.0)
+    joh._sightings.extend([(10.0, camera, (1.0, 0.0, 0.0)), (10.9, camera, (1.2, 0.1, 0.5))])
+    joh._flo_truth.extend([(10.05, (2.1, 1.5, 0.0)), (10.95, (2.3, 1.6, 0.5))])
+    joh.t = 11.05
+    joh.hear(Message(11.05, 0, 10.05, "flo", "dump_done", {"dx": -0.4, "dy": 0.0}))
+    assert joh.state.target == pytest.approx(pile_from_announcement(camera, (1.0, 0.0, 0.0),
+                                                                   (-0.4, 0.0)))
+    assert joh.state.target == pytest.approx((1.7, 1.5))
+    assert joh.ledger.piles[-1]["point"] == pytest.approx((1.7, 1.5))
+    assert joh.counts["announced_while_seen"] == 1
+    # sent 0.6 s after the last sighting (seen_hold_s 0.5): not seen
+    joh.hear(Message(12.5, 1, 11.5, "flo", "dump_done", {"dx": -0.4, "dy": 0.0}))
+    assert joh.counts["announced_while_seen"] == 1 and joh.counts["announcements"] == 2
 
 def _small_world(pile_at: tuple[float, float], extra: str = "") -> World:
     grid = np.mgrid[-2:2, -2:2].reshape(2, -1).T * 0.03 + np.array(pile_at)
