@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -60,11 +59,9 @@ def why_not(p: dict, left: int | None, world, duration: float) -> str:
         return "late"
     if left is not None and left < 0.5 * len(p["ids"]):
         return "swept_away"
-    furniture = world.scenario.furniture
-    if furniture and world.distance_to_obstacles(p["point"]) < 0.15 and min(
-            math.hypot(f.center[0] - p["point"][0], f.center[1] - p["point"][1])
-            for f in furniture) < 0.6:
-        return "by_furniture"
+    if world.scenario.furniture and \
+            float(world.room.distance_to_furniture(np.array([p["point"]]))[0]) < 0.15:
+        return "by_furniture"              # within 0.15 m of a piece's edge, not its centre
     return "other"
 
 
