@@ -301,7 +301,7 @@ class Dock:
     def __init__(self, robot: Any, label: str, within_m: float = 0.15) -> None:
         from robots.nav_behaviours import Avoider
         self.robot, self.point, self.within = robot, robot.navigator.label_points[label], within_m
-        self.avoider = Avoider()
+        self.avoider = Avoider(short_of_goal=True)     # the point may lie by furniture
         self.finished = False
         robot.controller.paused = True
 

@@ -143,7 +143,9 @@ class Flo:
         self.controller.tick(self, t)
 
     # ---- feature detectors
-    def front_deflection(self) -> float:
+    def front_deflection(self, reach_m: float | None = None) -> float:
+        """The larger front whisker deflection (`reach_m`, a goal's distance, does not
+        matter: a whisker feels only what it touches)."""
         w = self.body.whiskers.deflections
         return max(w[self._front[0]], w[self._front[1]])
 

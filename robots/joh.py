@@ -180,6 +180,9 @@ class JohState:
     free_right: float = 1.0
     corridor_free: np.ndarray = field(default_factory=lambda: np.ones(1))
     """Free share of each steering corridor in the last frame."""
+    free_cells: np.ndarray | None = None
+    """Which cells of the last frame's free-space grid were free (flat; None before
+    the first frame)."""
     open_dirs: list[float] = field(default_factory=list)
     """Directions (rad, from the last frame's heading) of the corridors open to drive."""
     wants_forward: bool = False
@@ -516,11 +519,23 @@ class Joh:
             cells = self._cell_floor
             free |= (cells[:, 0] - f.x) ** 2 + (cells[:, 1] - f.y) ** 2 \
                 <= self.config.flo_ignore_m ** 2
+        state.free_cells = free
         state.corridor_free = (self._corridors @ free.astype(np.float32)) / self._corridor_cells
         # the strip's free share and its halves' as one product (an empty one reads free)
         shares = (self._strips @ free.astype(float)) / np.maximum(self._strip_cells, 1.0)
         state.free_ahead, state.free_left, state.free_right = \
             np.where(self._strip_cells > 0, shares, 1.0).tolist()
+
+    def free_ahead_within(self, reach_m: float) -> float:
+        """The free share of the last frame's strip ahead (`JohState.free_ahead`) over
+        its cells at most `reach_m` ahead of the camera: what lies beyond a goal that
+        near does not stand in the way. 1.0 when no cell is that near."""
+        s = self.state
+        if s.free_cells is None:
+            return s.free_ahead
+        cells = self._ahead[0] & (self._cell_floor[:, 0] <= reach_m)
+        n = int(np.count_nonzero(cells))
+        return 1.0 if n == 0 else int(np.count_nonzero(s.free_cells[cells])) / n
 
     def _cell_distance2(self, pts: np.ndarray) -> np.ndarray:
         """Squared distance (cells,) from each grid cell's floor point to the nearest of

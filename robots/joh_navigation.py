@@ -130,11 +130,19 @@ class NavigatingJoh(NavigationMixin):
     def bumped(self) -> bool:
         return bool(self.body.bump.last.pressed)
 
-    def front_deflection(self) -> float:
+    def front_deflection(self, reach_m: float | None = None) -> float:
         """What Forward's avoidance reads as a front whisker: 1 when the bump is pressed
         or the camera's free-space strip ahead is mostly not free (turn before touching),
-        else 0."""
-        blocked = self.joh.state.free_ahead < self.nav_config.free_ahead_min
+        else 0. With `reach_m` (a goal's distance from Joh's centre) nearer than the
+        strip's far end, only the strip short of the goal counts: a point beside a table
+        can be reached though the table fills the strip beyond it."""
+        joh = self.joh
+        free = joh.state.free_ahead
+        if reach_m is not None:
+            reach = reach_m - joh.body.camera.forward      # from the camera
+            if reach < joh.config.ahead_far_m:
+                free = joh.free_ahead_within(reach)
+        blocked = free < self.nav_config.free_ahead_min
         return 1.0 if self.bumped() or blocked else 0.0
 
     def left_contact(self) -> float:

@@ -29,8 +29,11 @@ class Avoider:
     camera): on a front hit, back off, turn right until clear and drive a little before
     resuming (a new hit on the way starts over); a close left contact steers right."""
 
-    def __init__(self, when_pressed: str = "drive") -> None:
+    def __init__(self, when_pressed: str = "drive", short_of_goal: bool = False) -> None:
         self.when_pressed = when_pressed
+        self.short_of_goal = short_of_goal
+        """Sense the front only short of the target (`front_deflection(reach_m)`): for a
+        last approach to a point, which may lie beside furniture."""
         """While clearing with the front still pressed: "drive" on (as when clear),
         "turn" on the spot, or "restart" the avoidance (another hit). Driving into the
         obstacle slides along it, and odometry counts the slide as travel: a Forward
@@ -45,7 +48,8 @@ class Avoider:
         drive = robot.body.drive
         x, y, theta = drive.odometry_pose
         c = robot.nav_config
-        hit = robot.front_deflection() > robot.nav_config.front_hit_on
+        reach = math.hypot(target[0] - x, target[1] - y) if self.short_of_goal else None
+        hit = robot.front_deflection(reach) > robot.nav_config.front_hit_on
         restart = ("go", "clear") if c.turn_until_clear or self.when_pressed == "restart" \
             else ("go",)
         if hit and self.phase in restart:

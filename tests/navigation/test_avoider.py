@@ -32,7 +32,7 @@ class StandIn:
     def command_unicycle(self, v: float, w: float) -> None:
         self.command = (v, w)
 
-    def front_deflection(self) -> float:
+    def front_deflection(self, reach_m: float | None = None) -> float:
         return self.front
 
     def left_contact(self) -> float:
@@ -91,3 +91,21 @@ def test_with_restart_a_press_while_clearing_is_another_hit():
 def test_an_unknown_press_policy_is_refused():
     with pytest.raises(ValueError, match="forward_when_pressed"):
         NavConfig(forward_when_pressed="push")
+
+
+def test_a_last_approach_senses_the_front_only_short_of_its_point():
+    """`short_of_goal` (the rendezvous dock's avoider) hands the front sensing the
+    target's distance (here 0.5 m: 3-4-5 from (1.0, 2.0)); Forward's own avoider asks
+    for the whole strip (None)."""
+    asked = []
+
+    class Reach(StandIn):
+        def front_deflection(self, reach_m: float | None = None) -> float:
+            asked.append(reach_m)
+            return 0.0
+
+    robot = Reach()
+    robot.pose = (1.0, 2.0, 0.0)
+    Avoider(short_of_goal=True).steer(robot, (1.3, 2.4), 0.1)
+    Avoider().steer(robot, (1.3, 2.4), 0.1)
+    assert asked[0] == pytest.approx(0.5) and asked[1] is None

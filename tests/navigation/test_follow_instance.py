@@ -41,7 +41,7 @@ class StandIn:
     def command_unicycle(self, v: float, w: float) -> None:
         self.command = (v, w)
 
-    def front_deflection(self) -> float:
+    def front_deflection(self, reach_m: float | None = None) -> float:
         return 0.0
 
     def left_contact(self) -> float:

@@ -91,6 +91,25 @@ def test_an_announcement_is_put_where_flo_was_when_it_was_sent() -> None:
     joh.hear(Message(12.5, 1, 11.5, "flo", "dump_done", {"dx": -0.4, "dy": 0.0}))
     assert joh.counts["announced_while_seen"] == 1 and joh.counts["announcements"] == 2
 
+
+def test_the_strip_ahead_short_of_a_goal_counts_only_its_nearer_cells() -> None:
+    """Of the strip's cells, those at most `reach_m` ahead of the camera: with the
+    strip's far half occupied and its near half free, the share is 1 short of the
+    boundary and falls to the whole strip's beyond the far end."""
+    world = _small_world((3.3, 2.5))
+    joh, _ = _joh(world)
+    strip = joh._ahead[0]
+    x = joh._cell_floor[:, 0]
+    mid = float(np.median(x[strip]))
+    free = ~(strip & (x > mid))                       # the far half of the strip occupied
+    joh.state.free_cells = free
+    joh.state.free_ahead = float(free[strip].mean())
+    assert joh.free_ahead_within(mid) == 1.0
+    assert joh.free_ahead_within(float(x[strip].max())) == pytest.approx(
+        joh.state.free_ahead)
+    assert joh.free_ahead_within(float(x[strip].min()) - 0.01) == 1.0   # no cell that near
+    assert 0.0 < joh.free_ahead_within(mid + 0.5 * (x[strip].max() - mid)) < 1.0
+
 def _small_world(pile_at: tuple[float, float], extra: str = "") -> World:
     grid = np.mgrid[-2:2, -2:2].reshape(2, -1).T * 0.03 + np.array(pile_at)
     pos = ", ".join(f"[{x:.3f}, {y:.3f}]" for x, y in grid)
