@@ -7,10 +7,12 @@ One frame, in order:
    each texel telling where carpet shows again), and the texture goes into an ideal
    (undistorted) canvas padded by `MARGIN` pixels with **one floor homography**
    (`cv2.warpPerspective`), so the carpet and the litter on it are in perspective;
-2. the solids, walls first, then the rest far to near (painter's order): each is a
-   convex prism, whose image is the convex hull of its projected corners (after cutting
-   its edges at the near plane), filled with its albedo; Flo's marker pattern is warped
-   onto its top by the homography of the plane z = `FLO_HEIGHT`;
+2. the solids in painter's order, far to near along every ray (`_paint_order`: where
+   two outlines overlap, the line that separates their footprints says which is
+   nearer): each is a convex prism, whose image is the convex hull of its projected
+   corners (after cutting its edges at the near plane), filled with its albedo; Flo's
+   marker pattern is warped onto its top by the homography of the plane z =
+   `FLO_HEIGHT`;
 3. radial lens distortion (one `cv2.remap` with maps fixed per camera), then in one
    compiled pass (`_expose`) the lighting level and vignetting, sensor noise (a crop of
    a pre-drawn noise bank at a random offset, so a frame costs no fresh normal draws),
@@ -131,8 +133,9 @@ class Renderer:
         self._texel_to_world = np.linalg.inv(texel)
         self._layout_key: tuple[int, ...] | None = None
         self._layout_cache: tuple[np.ndarray, ...] = (np.zeros(0, np.int64),) * 4
-        self._outlines([Prism(np.array([[1.0, -0.1], [1.2, -0.1], [1.2, 0.1]]), 0.2, 0.3)],
-                       (0.0, 0.0, 0.0))      # compiled (or loaded) now, not mid-episode
+        self._draw_solids(np.zeros((2, 2), np.float32), None, Scene(solids=[Prism(
+            np.array([[1.0, -0.1], [1.2, -0.1], [1.2, 0.1]]), 0.2, 0.3)] * 2),
+            (0.0, 0.0, 0.0))                 # compiled (or loaded) now, not mid-episode
         _repaint_discs(np.zeros((2, 2), np.float32), np.zeros((2, 2), np.float32),
                        np.zeros((2, 2), np.int32), np.zeros((0, 2)), np.zeros((0, 2)),
                        _DISC_DX, _DISC_DY, 1.0, 0.0, LITTER)
@@ -147,15 +150,7 @@ class Renderer:
         self._paint_litter(scene.litter)
         canvas_h = self._canvas_floor(pose)
         labels = self._label_canvas(scene, pose) if truth else None
-        prisms = self._draw_order(scene, pose)
-        for prism, hull in zip(prisms, self._outlines(prisms, pose), strict=True):
-            if hull is None:
-                continue
-            cv2.fillConvexPoly(canvas_h, hull, float(prism.albedo), cv2.LINE_8, _FILL_SHIFT)
-            if labels is not None:
-                cv2.fillConvexPoly(labels, hull, LABELS[prism.kind], cv2.LINE_8, _FILL_SHIFT)
-            if prism.kind == "flo" and scene.flo_pose is not None:
-                self._draw_pattern(canvas_h, scene.flo_pose, pose)
+        self._draw_solids(canvas_h, labels, scene, pose)
         image = cv2.remap(canvas_h, self.map_x, self.map_y, cv2.INTER_LINEAR)
         h, w = image.shape
         oy, ox = self.rng.integers(0, h), self.rng.integers(0, w)
@@ -200,36 +195,57 @@ class Renderer:
 
     # -- solids ----------------------------------------------------------------------
 
-    def _draw_order(self, scene: Scene, pose: tuple[float, float, float]) -> list[Prism]:
-        """Walls first (nothing in the room is behind them), then far to near."""
-        px, py = pose[0], pose[1]
-        far = [-((x - px) * (x - px) + (y - py) * (y - py))
-               for x, y in (s.centre.tolist() for s in scene.solids)]
-        # a stable sort, as numpy's argsort(kind="stable") of the same float64 values
-        order = sorted(range(len(far)), key=far.__getitem__)
-        return list(scene.walls) + [scene.solids[i] for i in order]
+    def _draw_solids(self, canvas: np.ndarray, labels: np.ndarray | None, scene: Scene,
+                     pose: tuple[float, float, float]) -> None:
+        """Fill each solid's outline with its albedo (and its label) in an order that is
+        far to near along every ray (`_paint_order`); Flo's pattern goes onto Flo's top
+        as Flo is drawn."""
+        prisms = list(scene.walls) + list(scene.solids)
+        if not prisms:
+            return
+        stacked = np.concatenate([p.vertices for p in prisms])
+        pts, at, seen = self._outline_points(prisms, pose, stacked)
+        starts = self._layout(tuple(len(p.vertices) for p in prisms))[0]
+        order = _paint_order(stacked, starts, pts, at, seen, len(scene.walls),
+                             float(pose[0]), float(pose[1]))
+        hull = cv2.convexHull
+        for i in order.tolist():
+            prism, outline = prisms[i], hull(pts[at[i]:at[i + 1]]).reshape(-1, 2)
+            cv2.fillConvexPoly(canvas, outline, float(prism.albedo), cv2.LINE_8, _FILL_SHIFT)
+            if labels is not None:
+                cv2.fillConvexPoly(labels, outline, LABELS[prism.kind], cv2.LINE_8,
+                                   _FILL_SHIFT)
+            if prism.kind == "flo" and scene.flo_pose is not None:
+                self._draw_pattern(canvas, scene.flo_pose, pose)
 
     def _outlines(self, prisms: list[Prism], pose: tuple[float, float, float]
                   ) -> list[np.ndarray | None]:
         """Convex hulls (k, 2) of the prisms' projections in canvas pixels (fixed point
-        for `cv2.fillConvexPoly`), None for those behind the camera or out of view: all
-        vertices go through the camera transform in one matrix product, and
-        `_outline_points` (compiled) culls the prisms and cuts the edges of those that
-        cross the near plane; each hull is taken of the points it leaves."""
+        for `cv2.fillConvexPoly`), None for those behind the camera or out of view."""
         if not prisms:
             return []
-        counts = tuple(len(p.vertices) for p in prisms)
-        starts, a, b, owner = self._layout(counts)
-        cam = self.camera.to_camera(pose, np.concatenate([p.vertices for p in prisms]))
-        cx, cy = self.camera.centre
-        w, h = self.canvas_size
-        pts, at, seen = _outline_points(
-            cam, float(self.camera.focal), float(cx), float(cy), float(MARGIN), float(w),
-            float(h), _CLIP_LO, _CLIP_HI, NEAR, float(1 << _FILL_SHIFT), starts, a, b, owner)
+        pts, at, seen = self._outline_points(prisms, pose,
+                                             np.concatenate([p.vertices for p in prisms]))
         hull = cv2.convexHull
         return [hull(pts[i:j]).reshape(-1, 2) if ok else None
                 for i, j, ok in zip(at[:-1].tolist(), at[1:].tolist(), seen.tolist(),
                                     strict=True)]
+
+    def _outline_points(self, prisms: list[Prism], pose: tuple[float, float, float],
+                        stacked: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The points (fixed-point canvas pixels) whose hull is each prism's outline,
+        prism i's at [at[i], at[i + 1]), and whether it is seen: all vertices
+        (`stacked`, the prisms' in order) go through the camera transform in one matrix
+        product, and `_outline_points` (compiled) culls the prisms and cuts the edges of
+        those that cross the near plane."""
+        counts = tuple(len(p.vertices) for p in prisms)
+        starts, a, b, owner = self._layout(counts)
+        cam = self.camera.to_camera(pose, stacked)
+        cx, cy = self.camera.centre
+        w, h = self.canvas_size
+        return _outline_points(
+            cam, float(self.camera.focal), float(cx), float(cy), float(MARGIN), float(w),
+            float(h), _CLIP_LO, _CLIP_HI, NEAR, float(1 << _FILL_SHIFT), starts, a, b, owner)
 
     def _layout(self, counts: tuple[int, ...]
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -344,6 +360,112 @@ def _expose(image: np.ndarray, vignette: np.ndarray, light: float, noise: np.nda
             v = one if v > one else v          # THRESH_TRUNC at 1
             v = v if v > zero else zero        # THRESH_TOZERO at 0
             row[x] = zero if off[x] else v
+
+
+@kernel
+def _nearer(xy: np.ndarray, a0: int, na: int, b0: int, nb: int, px: float,
+            py: float) -> int:
+    """Which of two convex footprints (rows a0.. and b0.. of `xy`, na and nb corners)
+    is nearer the viewpoint (px, py) along every ray from it that meets both: 1 for the
+    first, -1 for the second, 0 if no edge's normal separates them (they overlap).
+
+    With a separating line between them, a ray from the viewpoint crosses it once, so
+    it meets the footprint on the viewpoint's side first; and the same holds for the
+    prisms standing on them, whatever their heights, as a ray's distance along the floor
+    grows with its distance in space."""
+    for k in range(na + nb):
+        if k < na:
+            s, n, i = a0, na, k
+        else:
+            s, n, i = b0, nb, k - na
+        j = (i + 1) % n
+        nx, ny = xy[s + i, 1] - xy[s + j, 1], xy[s + j, 0] - xy[s + i, 0]
+        lo_a = lo_b = math.inf
+        hi_a = hi_b = -math.inf
+        for v in range(na):
+            d = nx * xy[a0 + v, 0] + ny * xy[a0 + v, 1]
+            lo_a, hi_a = min(lo_a, d), max(hi_a, d)
+        for v in range(nb):
+            d = nx * xy[b0 + v, 0] + ny * xy[b0 + v, 1]
+            lo_b, hi_b = min(lo_b, d), max(hi_b, d)
+        view = nx * px + ny * py
+        if hi_a < lo_b:
+            return 1 if view < 0.5 * (hi_a + lo_b) else -1
+        if hi_b < lo_a:
+            return -1 if view < 0.5 * (hi_b + lo_a) else 1
+    return 0
+
+
+@kernel
+def _paint_order(vertices: np.ndarray, starts: np.ndarray, points: np.ndarray,
+                 at: np.ndarray, seen: np.ndarray, n_walls: int, px: float,
+                 py: float) -> np.ndarray:
+    """The order (indices) in which to paint the seen prisms so that wherever two
+    outlines overlap the nearer is painted later: for each pair whose outlines' boxes
+    (of `points[at[i]:at[i + 1]]`) overlap, the footprints' separating line decides
+    (`_nearer`); a topological sort of those constraints, the ready prism painted first
+    being the one first in the fallback order (walls, then the rest by their
+    footprints' centres, far to near from (px, py)), which also decides for pairs whose
+    footprints overlap and breaks any cycle.
+
+    Painting by the centres' distance alone is wrong for a long desk beside a person:
+    the person's centre can be the farther while the person stands between the camera
+    and the desk's far end."""
+    n = len(starts) - 1
+    key = np.empty(n)
+    for i in range(n):
+        k = (starts[i + 1] - starts[i]) // 2
+        if i < n_walls:
+            key[i] = -math.inf
+            continue
+        cx = cy = 0.0
+        for v in range(starts[i], starts[i] + k):
+            cx += vertices[v, 0]
+            cy += vertices[v, 1]
+        cx, cy = cx / k - px, cy / k - py
+        key[i] = -(cx * cx + cy * cy)
+    box = np.zeros((n, 4), np.int64)
+    for i in range(n):
+        if seen[i]:
+            own = points[at[i]:at[i + 1]]
+            box[i, 0], box[i, 1] = own[:, 0].min(), own[:, 1].min()
+            box[i, 2], box[i, 3] = own[:, 0].max(), own[:, 1].max()
+    after = np.zeros((n, n), np.bool_)      # after[i, j]: j is painted after i
+    waiting = np.zeros(n, np.int64)         # how many must be painted before each
+    for i in range(n):
+        if not seen[i]:
+            continue
+        for j in range(i + 1, n):
+            if not seen[j] or box[i, 2] < box[j, 0] or box[j, 2] < box[i, 0] \
+                    or box[i, 3] < box[j, 1] or box[j, 3] < box[i, 1]:
+                continue
+            ki, kj = (starts[i + 1] - starts[i]) // 2, (starts[j + 1] - starts[j]) // 2
+            side = _nearer(vertices, starts[i], ki, starts[j], kj, px, py)
+            if side == 0:
+                side = 1 if key[i] > key[j] else -1
+            if side > 0:                    # i nearer: painted after j
+                after[j, i] = True
+                waiting[i] += 1
+            else:
+                after[i, j] = True
+                waiting[j] += 1
+    done = ~seen
+    order = np.empty(np.count_nonzero(seen), np.int64)
+    for m in range(len(order)):
+        best, best_ready = -1, False
+        for i in range(n):
+            if done[i]:
+                continue
+            ready = waiting[i] == 0
+            if best < 0 or (ready and not best_ready) \
+                    or (ready == best_ready and key[i] < key[best]):
+                best, best_ready = i, ready
+        done[best] = True
+        order[m] = best
+        for j in range(n):
+            if after[best, j]:
+                waiting[j] -= 1
+    return order
 
 
 @kernel

@@ -10,7 +10,7 @@ import numpy as np
 
 from vision.camera import CameraModel
 from vision.render import _CLIP_HI, _CLIP_LO, _FILL_SHIFT, MARGIN, NEAR, Renderer
-from vision.scene import Prism
+from vision.scene import Prism, Scene, disc
 
 CAM = CameraModel()
 
@@ -82,11 +82,12 @@ def test_outlines_equal_a_per_prism_near_plane_clip():
     assert drawn >= 80 and cut >= 10
 
 
-def _ray_cast_mask(prism: Prism, pose, du: float = 0.0, dv: float = 0.0) -> np.ndarray:
-    """Canvas pixels whose ray (through the pixel's centre moved by du, dv) meets the
-    prism beyond the near plane: the ray clipped against the prism's faces and the near
-    plane (Cyrus-Beck), in the camera's frame. Independent of the renderer's projection
-    and hull."""
+def _ray_cast_depth(prism: Prism, pose, du: float = 0.0, dv: float = 0.0) -> np.ndarray:
+    """Per canvas pixel, the ray parameter (depth along the optical axis) where its ray
+    (through the pixel's centre moved by du, dv) enters the prism beyond the near
+    plane, inf where it misses: the ray clipped against the prism's faces and the near
+    plane (Cyrus-Beck), in the camera's frame. Independent of the renderer's
+    projection, hull and paint order."""
     cam = CAM.to_camera(pose, prism.vertices)
     k = len(cam) // 2
     base, top = cam[:k], cam[k:]
@@ -113,7 +114,12 @@ def _ray_cast_mask(prism: Prism, pose, du: float = 0.0, dv: float = 0.0) -> np.n
         t1 = np.where(dn > 0, np.minimum(t1, t), t1)
         t0 = np.where(dn < 0, np.maximum(t0, t), t0)
         t1 = np.where((dn == 0) & (c < 0), -1.0, t1)
-    return (t0 < t1).astype(np.uint8)
+    return np.where(t0 < t1, t0, np.inf)
+
+
+def _ray_cast_mask(prism: Prism, pose, du: float = 0.0, dv: float = 0.0) -> np.ndarray:
+    """Canvas pixels whose ray meets the prism beyond the near plane (`_ray_cast_depth`)."""
+    return np.isfinite(_ray_cast_depth(prism, pose, du, dv)).astype(np.uint8)
 
 
 def test_a_wall_beside_the_camera_covers_only_what_it_hides():
@@ -138,3 +144,113 @@ def test_a_wall_beside_the_camera_covers_only_what_it_hides():
         wrong = (want != got) & ~near_edge
         assert not wrong.any(), f"{int(wrong.sum())} pixels wrong at pose {pose}"
         assert want.any()
+
+
+def _nearest_ids(prisms: list[Prism], pose) -> np.ndarray:
+    """Per canvas pixel, 1 + the index of the prism its ray meets first, 0 for none."""
+    depth = np.stack([_ray_cast_depth(p, pose) for p in prisms])
+    return np.where(np.isfinite(depth).any(axis=0), depth.argmin(axis=0) + 1, 0)
+
+
+def _painted_ids(renderer: Renderer, walls: list[Prism], solids: list[Prism],
+                 pose) -> np.ndarray:
+    """The renderer's painting of the prisms, each filled with 1 + its index (walls
+    first) in place of its albedo."""
+    prisms = walls + solids
+    tagged = [Prism(p.footprint, p.height, float(i + 1), p.kind) for i, p in enumerate(prisms)]
+    canvas = np.zeros((CAM.height_px + 2 * MARGIN, CAM.width + 2 * MARGIN), np.float32)
+    renderer._draw_solids(canvas, None, Scene(walls=tagged[:len(walls)],
+                                              solids=tagged[len(walls):]), pose)
+    return np.rint(canvas).astype(int)
+
+
+def _wrong_away_from_edges(prisms: list[Prism], got: np.ndarray, pose) -> np.ndarray:
+    """Pixels where the painting differs from the nearest prism along the ray, leaving
+    out those within a pixel (across, down or diagonally) of an outline, which OpenCV's
+    fill takes or not as its edges' lines do."""
+    want = _nearest_ids(prisms, pose)
+    pad = np.pad(want, 1, mode="edge")
+    h, w = want.shape
+    near_edge = np.zeros(want.shape, dtype=bool)
+    for dy, dx in itertools.product((0, 1, 2), repeat=2):
+        near_edge |= pad[dy:dy + h, dx:dx + w] != want
+    return (want != got) & ~near_edge
+
+
+def _separated(a: np.ndarray, b: np.ndarray, gap: float) -> bool:
+    """Whether some edge normal of two convex footprints parts them by `gap` (m)."""
+    for poly in (a, b):
+        for p, q in zip(poly, np.roll(poly, -1, axis=0), strict=True):
+            n = np.array([p[1] - q[1], q[0] - p[0]]) / np.hypot(*(q - p))
+            pa, pb = a @ n, b @ n
+            if pa.max() + gap < pb.min() or pb.max() + gap < pa.min():
+                return True
+    return False
+
+
+def _distance_to(footprint: np.ndarray, point: np.ndarray) -> float:
+    """Distance (m) from a point outside a convex footprint to its nearest edge."""
+    best = np.inf
+    for p, q in zip(footprint, np.roll(footprint, -1, axis=0), strict=True):
+        t = np.clip((point - p) @ (q - p) / ((q - p) @ (q - p)), 0.0, 1.0)
+        best = min(best, float(np.hypot(*(p + t * (q - p) - point))))
+    return best
+
+
+def test_a_person_before_a_long_desk_hides_the_desk_whatever_the_centres():
+    """A person between the camera and a long desk's far end, the person's centre
+    farther than the desk's (2.20 m against 2.09): the person hides the desk's far end.
+    Painted by the centres' distance, the desk went over the person."""
+    renderer = Renderer(CAM, (6.0, 6.0), np.random.default_rng(0))
+    desk = Prism(np.array([[1.0, 0.3], [3.0, 0.3], [3.0, 0.9], [1.0, 0.9]]), 0.75, 0.5)
+    person = Prism(disc((2.2, 0.02), 0.25), 1.7, 0.3)
+    pose = (0.0, 0.0, 0.2)
+    assert np.hypot(*person.centre) > np.hypot(*desk.centre)
+    got = _painted_ids(renderer, [], [desk, person], pose)
+    want = _nearest_ids([desk, person], pose)
+    hidden = (want == 2) & np.isfinite(_ray_cast_depth(desk, pose))
+    assert hidden.sum() > 200                     # the person truly hides some desk
+    assert not _wrong_away_from_edges([desk, person], got, pose).any()
+    assert (got[hidden] == 2).mean() > 0.95
+
+
+def _desk_and_person(rng: np.random.Generator) -> tuple[list[Prism], tuple]:
+    """A long desk at random, a person beside its far half 1-21 cm off, and a camera
+    off the desk's near end, further out on the person's side, looking along it:
+    where painting by the centres' distance goes wrong (the person's centre is often
+    the farther, yet the person hides the desk's far end)."""
+    c, a = rng.uniform(2.0, 4.0, 2), rng.uniform(-np.pi, np.pi)
+    long, short = rng.uniform(0.5, 0.9), rng.uniform(0.2, 0.4)
+    along, across = np.array([np.cos(a), np.sin(a)]), np.array([-np.sin(a), np.cos(a)])
+    corners = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]]) * (long, short)
+    desk = Prism(corners @ np.column_stack([along, across]).T + c, rng.uniform(0.4, 1.0), 0.3)
+    where = c + rng.uniform(0.0, 0.8) * long * along \
+        + (short + 0.28 + rng.uniform(0.0, 0.2)) * across   # the octagon's corners: 0.271
+    person = Prism(disc(tuple(where), 0.25), 1.7, 0.3)
+    camera = c - (long + rng.uniform(0.4, 1.2)) * along \
+        + (short + rng.uniform(0.2, 0.8)) * across
+    look = np.arctan2(*(c + long * along - camera)[::-1]) + rng.uniform(-0.3, 0.3)
+    return [desk, person], (float(camera[0]), float(camera[1]), float(look))
+
+
+def test_painting_equals_the_nearest_prism_along_each_ray():
+    """Long desks with a person beside each (`_desk_and_person`), inside four walls:
+    every pixel away from an outline (and from the canvas' edge) shows the prism its
+    ray meets first. The person hides part of the desk in 18 of these 40 views; painted
+    by the centres' distance, 5 of them had pixels wrong (207-755)."""
+    renderer = Renderer(CAM, (6.0, 6.0), np.random.default_rng(0))
+    rng = np.random.default_rng(11)
+    walls = [Prism(np.array(f, dtype=float), 1.0, 0.6) for f in (
+        [[-0.1, -0.1], [6.1, -0.1], [6.1, 0.0], [-0.1, 0.0]],
+        [[-0.1, 6.0], [6.1, 6.0], [6.1, 6.1], [-0.1, 6.1]],
+        [[-0.1, 0.0], [0.0, 0.0], [0.0, 6.0], [-0.1, 6.0]],
+        [[6.0, 0.0], [6.1, 0.0], [6.1, 6.0], [6.0, 6.0]])]
+    hidden = 0
+    for _ in range(40):
+        solids, pose = _desk_and_person(rng)
+        got = _painted_ids(renderer, walls, solids, pose)
+        wrong = _wrong_away_from_edges(walls + solids, got, pose)[1:-1, 1:-1]
+        assert not wrong.any(), f"{int(wrong.sum())} pixels wrong at pose {pose}"
+        hidden += bool(((_nearest_ids(walls + solids, pose) == 6)
+                        & np.isfinite(_ray_cast_depth(solids[0], pose))).sum() > 50)
+    assert hidden >= 15
