@@ -6,9 +6,13 @@
   of its window is anything but carpet, truly occupied from 25 %; cells in between
   (a window on an object's edge has no right answer) and masked cells are left out, and
   `free_space_ambiguous_fraction` says how many that was.
-- `litter_recall`: piles (6-24 particles, 2.5 cm spread) placed 0.6-2.5 m ahead, visible
-  (their centre pixel is labelled litter), found within 15 cm; `litter_false_positive_rate`:
-  detections within 2.5 m that are not within 15 cm of any litter particle.
+- `litter_recall`: piles (6-24 particles, 2.5 cm spread) placed evenly over the floor
+  in view 0.6-2.5 m ahead, in frames at the three lighting levels in turn, found when a
+  detection lies within 15 cm of the pile's centre; a pile counts when it is in view,
+  at least half its particles visible (the pixel nearest each one's centre labelled
+  litter). `litter_recall_by_distance_m` gives it per distance band.
+  `litter_false_positive_rate`: the share of detections within 2.5 m with no litter
+  particle (the piles' or the room's) within 5 cm.
 - `flo_position_error_m`, `flo_heading_error_deg`: mean errors of the tracked pose of Flo
   1.5 m ahead, moving and turning, with 2 of the 10 templates occluded (painted over
   with carpet grey) after the first second.
@@ -38,9 +42,16 @@ from world import World
 
 LIGHTS = (1.0, 0.7, 0.5)
 FRAMES_PER_LIGHT = 24
-LITTER_FRAMES = 40
+LITTER_FRAMES = 120
+NEAR_M = 0.6
 RANGE_M = 2.5
+BANDS_M = (0.6, 1.2, 1.8, 2.5)
 MATCH_M = 0.15
+"""A pile is found when a detection lies this near its centre."""
+IN_VIEW = 0.5
+"""A pile is in view when this share of its particles is (`_visible`)."""
+FALSE_M = 0.05
+"""A detection is false when no litter particle lies this near it."""
 
 
 def _open_poses(world: World, rng: np.random.Generator, n: int,
@@ -60,18 +71,39 @@ def _near_people(world: World, p: tuple[float, float, float]) -> bool:
     return bool(len(people)) and bool(np.min(np.hypot(*(people - p[:2]).T)) < 0.6)
 
 
-def _piles_ahead(world: World, pose: tuple[float, float, float], rng: np.random.Generator,
+def _piles_ahead(world: World, camera: CameraModel, mask: np.ndarray,
+                 pose: tuple[float, float, float], rng: np.random.Generator,
                  n: int = 3) -> list[np.ndarray]:
+    """Up to `n` pile centres spread evenly over the floor the camera sees between
+    `NEAR_M` and `RANGE_M` (their distance drawn with density proportional to it, kept
+    where the centre's pixel is in the frame and not in the horizon `mask`), 0.3 m from
+    furniture and walls and 0.5 m from one another."""
     piles: list[np.ndarray] = []
     for _ in range(n):
-        d, a = rng.uniform(0.6, RANGE_M), rng.uniform(-0.45, 0.45)
+        d = math.sqrt(rng.uniform(NEAR_M ** 2, RANGE_M ** 2))
+        a = rng.uniform(-0.6, 0.6)
         c = np.array(pose[:2]) + d * np.array([math.cos(pose[2] + a), math.sin(pose[2] + a)])
+        px, inside = camera.world_to_pixels(pose, np.array([[c[0], c[1], 0.0]]))
+        if not inside[0] or mask[min(int(np.rint(px[0, 1])), mask.shape[0] - 1),
+                                 min(int(np.rint(px[0, 0])), mask.shape[1] - 1)]:
+            continue
         if world.distance_to_obstacles(c) < 0.3 or not world.inside_room(c):
             continue
         if any(np.hypot(*(q - c)) < 0.5 for q in piles):
             continue
         piles.append(c)
     return piles
+
+
+def _visible(camera: CameraModel, pose: tuple[float, float, float], labels: np.ndarray,
+             points: np.ndarray) -> np.ndarray:
+    """Which litter particles (n, 2) are in view: the pixel nearest each one's centre
+    is labelled litter."""
+    px, inside = camera.world_to_pixels(pose, np.column_stack([points, np.zeros(len(points))]))
+    h, w = labels.shape
+    u = np.clip(np.rint(px[:, 0]), 0, w - 1).astype(int)
+    v = np.clip(np.rint(px[:, 1]), 0, h - 1).astype(int)
+    return inside & (labels[v, u] == LABELS["litter"])
 
 
 def _cell_truth(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -84,12 +116,14 @@ def _cell_truth(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _scene(builder: SceneBuilder, world: World, flo_pose, extra: list[np.ndarray],
-           rng: np.random.Generator) -> Scene:
+           rng: np.random.Generator) -> tuple[Scene, list[np.ndarray]]:
+    """The scene with the room's litter and a pile (6-24 particles, 2.5 cm spread) at
+    each of `extra`, and each pile's particles."""
     scene = builder.scene(flo_pose)
     heaps = [rng.normal(c, 0.025, (int(rng.integers(6, 25)), 2)) for c in extra]
     scene.litter = np.vstack([world.litter_positions(), *heaps]) if heaps \
         else np.asarray(world.litter_positions())
-    return scene
+    return scene, heaps
 
 
 def free_space(world, builder, renderer, fs, rng) -> tuple[dict[str, float], float]:
@@ -97,8 +131,8 @@ def free_space(world, builder, renderer, fs, rng) -> tuple[dict[str, float], flo
     for light in LIGHTS:
         right = total = 0
         for pose in _open_poses(world, rng, FRAMES_PER_LIGHT):
-            scene = _scene(builder, world, _flo_near(world, pose, rng), _piles_ahead(
-                world, pose, rng), rng)
+            scene, _ = _scene(builder, world, _flo_near(world, pose, rng), _piles_ahead(
+                world, renderer.camera, renderer.mask, pose, rng), rng)
             frame = renderer.render(scene, pose, light=light, truth=True)
             seg = fs.segment(frame.image)
             free, occupied = _cell_truth(frame.labels)
@@ -121,29 +155,37 @@ def _flo_near(world: World, pose, rng) -> tuple[float, float, float] | None:
     return (x, y, float(rng.uniform(-math.pi, math.pi)))
 
 
-def litter(world, builder, renderer, fs, camera, rng) -> tuple[float, float, int]:
-    op = InterestOperator(camera, fs.grid)
-    found = missed = false = near = 0
-    for pose in _open_poses(world, rng, LITTER_FRAMES):
-        piles = _piles_ahead(world, pose, rng)
-        scene = _scene(builder, world, _flo_near(world, pose, rng), piles, rng)
-        frame = renderer.render(scene, pose, truth=True)
+def litter(world, builder, renderer, fs, camera, rng
+           ) -> tuple[float, float, int, dict[str, float]]:
+    """Recall over the piles in view, the false-positive rate of the detections within
+    `RANGE_M`, how many piles were in view, and the recall by distance band."""
+    op = InterestOperator(camera, fs.grid, carpet_spread=fs.carpet_spread)
+    false = near = 0
+    piles_seen: list[tuple[float, bool]] = []              # (distance, found)
+    for k, pose in enumerate(_open_poses(world, rng, LITTER_FRAMES)):
+        piles = _piles_ahead(world, camera, renderer.mask, pose, rng)
+        scene, heaps = _scene(builder, world, _flo_near(world, pose, rng), piles, rng)
+        frame = renderer.render(scene, pose, light=LIGHTS[k % len(LIGHTS)], truth=True)
         dets = op.detect(fs.segment(frame.image), fs.threshold, pose)
         at = np.array([d.world for d in dets]).reshape(-1, 2)
-        for c in piles:
-            px, inside = camera.world_to_pixels(pose, np.array([[c[0], c[1], 0.0]]))
-            h, w = frame.labels.shape                      # the pixel whose centre is nearest
-            u, v = min(int(np.rint(px[0, 0])), w - 1), min(int(np.rint(px[0, 1])), h - 1)
-            if not inside[0] or frame.labels[v, u] != LABELS["litter"]:
+        for c, heap in zip(piles, heaps, strict=True):
+            if _visible(camera, pose, frame.labels, heap).mean() < IN_VIEW:
                 continue
-            hit = len(at) and np.min(np.hypot(*(at - c).T)) < MATCH_M
-            found, missed = found + bool(hit), missed + (not hit)
+            hit = bool(len(at)) and float(np.min(np.hypot(*(at - c).T))) < MATCH_M
+            piles_seen.append((math.hypot(c[0] - pose[0], c[1] - pose[1]), hit))
         for d in dets:
             if math.hypot(d.world[0] - pose[0], d.world[1] - pose[1]) > RANGE_M:
                 continue
             near += 1
-            false += np.min(np.hypot(*(scene.litter - np.array(d.world)).T)) > MATCH_M
-    return found / max(found + missed, 1), false / max(near, 1), found + missed
+            false += np.min(np.hypot(*(scene.litter - np.array(d.world)).T)) > FALSE_M
+    dist = np.array([d for d, _ in piles_seen])
+    hit = np.array([h for _, h in piles_seen], dtype=bool)
+    bands = {}
+    for lo, hi in zip(BANDS_M[:-1], BANDS_M[1:], strict=True):
+        inside = (dist >= lo) & (dist < hi)
+        bands[f"{lo:.1f}-{hi:.1f}"] = round(float(hit[inside].mean()), 4) \
+            if inside.any() else float("nan")
+    return float(hit.mean()) if len(hit) else 0.0, false / max(near, 1), len(hit), bands
 
 
 def flo_tracking(camera, rng, frames: int = 60, occlude: tuple[int, ...] = (0, 5)
@@ -191,7 +233,7 @@ def run(seed: int, scenario: str | None) -> dict[str, Any]:
     renderer = Renderer(camera, world.scenario.size, render_rng)
     builder = SceneBuilder(world)
     accuracy, ambiguous = free_space(world, builder, renderer, fs, draw_rng)
-    recall, fp_rate, piles = litter(world, builder, renderer, fs, camera, draw_rng)
+    recall, fp_rate, piles, by_band = litter(world, builder, renderer, fs, camera, draw_rng)
     pos_err, head_err, lost = flo_tracking(camera, flo_rng)
     return {
         "seed": seed,
@@ -202,6 +244,7 @@ def run(seed: int, scenario: str | None) -> dict[str, Any]:
         "litter_recall": round(recall, 4),
         "litter_false_positive_rate": round(fp_rate, 4),
         "litter_piles_in_view": piles,
+        "litter_recall_by_distance_m": by_band,
         "flo_position_error_m": round(pos_err, 4),
         "flo_heading_error_deg": round(head_err, 3),
         "flo_frames_lost": lost,

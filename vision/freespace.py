@@ -72,6 +72,19 @@ def make_grid(camera: CameraModel) -> Grid:
     return Grid((h - WINDOW) // STRIDE + 1, (w - WINDOW) // STRIDE + 1)
 
 
+def _row_spread(halves: np.ndarray, half_mask: np.ndarray) -> np.ndarray:
+    """Per row of half-resolution frames (n, rows, cols) of bare carpet, the standard
+    deviation of their unmasked pixels; a row wholly masked takes the nearest row's."""
+    rows = halves.shape[1]
+    spread = np.full(rows, np.nan)
+    for r in range(rows):
+        keep = ~half_mask[r]
+        if keep.any():
+            spread[r] = float(halves[:, r, keep].std())
+    known = np.flatnonzero(np.isfinite(spread))
+    return np.interp(np.arange(rows), known, spread[known]).astype(np.float32)
+
+
 def _poly_terms(grid: Grid) -> np.ndarray:
     """Monomials x^i y^j, i + j <= POLY_DEGREE, of window positions in [-1, 1]: (cells, n)."""
     y, x = np.meshgrid(np.linspace(-1, 1, grid.rows), np.linspace(-1, 1, grid.cols),
@@ -146,7 +159,8 @@ class FreeSpace:
 
     def __init__(self, camera: CameraModel, templates: np.ndarray, weights: np.ndarray,
                  threshold: float, mask: np.ndarray, contrast: np.ndarray | None = None,
-                 reference: float = 1.0, texture_min: float = 0.0) -> None:
+                 reference: float = 1.0, texture_min: float = 0.0,
+                 carpet_spread: np.ndarray | None = None) -> None:
         assert STRIDE == BLOCK == WINDOW // 2
         self.camera = camera
         self.grid = make_grid(camera)
@@ -164,6 +178,10 @@ class FreeSpace:
         """Carpet brightness at lighting 1 (fallback when no window looks like carpet)."""
         self.texture_min = float(texture_min)
         """A free window's contrast is at least this share of the cell's carpet contrast."""
+        self.carpet_spread = carpet_spread
+        """The standard deviation of bare carpet's brightness-normalised half-resolution
+        pixels, per row (None without calibration): smaller far off, where a pixel
+        averages more carpet."""
         self.set_templates(templates)
 
     def set_templates(self, templates: np.ndarray) -> None:
@@ -293,5 +311,8 @@ class FreeSpace:
         contrast = np.maximum(terms @ coef, 1e-4)
         texture_min = texture_margin * float(np.quantile(ratios[:, keep] / contrast[keep],
                                                          texture_quantile))
+        spread = _row_spread(np.stack([w.half / b for w, b in zip(wins, lit, strict=True)]),
+                             probe.half_mask)
         return cls(camera, probe.templates, weights, threshold, renderer.mask,
-                   contrast.reshape(grid.rows, grid.cols), float(np.median(lit)), texture_min)
+                   contrast.reshape(grid.rows, grid.cols), float(np.median(lit)), texture_min,
+                   spread)

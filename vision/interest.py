@@ -1,16 +1,21 @@
 """The interest operator: isolated, litter-coloured objects in the correlation grid
 (ABBA paper, section 2.2, Figures 4b and 5).
 
-A pile of litter has no definite shape, so no template finds it; instead, a zero-crossing
-(Laplacian of Gaussian) convolution over the normalised correlation grid responds to
-small isolated bumps of bad matching, and the blob each bump belongs to is bounded by
-the response's zero crossings. A blob is kept when:
+A pile of litter has no definite shape, so no template finds it; instead the paper's
+"zero-crossing convolution" of the correlation values, a Laplacian of Gaussian over the
+normalised correlation grid (`response`), responds to small isolated bumps of bad
+matching and not to a large object's flat plateau. The objects themselves are the
+connected regions of litter-coloured pixels in the half-resolution image (very dark
+pixels join them too, so Flo's black-and-white pattern is one region), and a region is
+kept when:
 
-- it holds at least one window that is not free space, or that matches the carpet
-  nearly as badly (`candidate_level`), and its response is a clear peak
-  (`min_response`): an isolated object, not the flank of a large one;
-- it is roughly litter-coloured: bright pixels (`litter_min` times the carpet's
-  brightness) are among the windows it covers;
+- the response peaks (`min_response`) at the windows about it: an isolated object, not
+  the flank of a large one;
+- it is roughly litter-coloured: its pixels are `litter_min` times as bright as the
+  carpet, or, far off, where a particle covers a fraction of a pixel, `litter_sigmas`
+  of bare carpet's spread there (`FreeSpace.carpet_spread`), and it stands out as much
+  from what lies about it (`_stands_out`): a speckle of a light wall or a person does
+  not;
 - its extent on the floor is right for litter (`max_size_m`): Flo's pattern, furniture,
   people and walls are rejected as too big (books are not: the bump sensor catches them).
 
@@ -30,6 +35,9 @@ from vision.freespace import Grid, Segmentation
 
 _CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
 _SQUARE = np.ones((3, 3), np.uint8)
+_DIRECTIONS = np.array([(np.cos(a), np.sin(a)) for a in np.arange(8) * (np.pi / 8)])
+"""Eight directions 22.5 degrees apart: the widest spread over them is within 2 % of a
+point set's diameter."""
 
 
 @dataclass(frozen=True)
@@ -49,28 +57,38 @@ class InterestParams:
     sigma: float = 0.7
     min_response: float = 1.0
     litter_min: float = 1.6
+    litter_sigmas: float = 4.2
+    """Far off, a particle covers a fraction of a half-resolution pixel and brightens it
+    less, but a pixel also averages more carpet, whose spread is smaller (0.09-0.11
+    beyond 1.8 m, against 0.14-0.15 near): there a pixel is litter-coloured from this
+    many of bare carpet's standard deviations (at most `litter_min`)."""
     min_pixels: int = 2
+    surround_px: int = 3
+    """The width of the frame about a region whose pixels tell what the region lies on
+    (`_stands_out`)."""
     max_size_m: float = 0.30
     max_cells: int = 40
     clip: float = 4.0
     pattern_dark: float = 0.3
-    candidate_level: float = 0.7
-    """Cells whose value reaches this share of the free-space threshold may hold a
-    candidate, as do the cells that are not free: a small pile 2-2.5 m off covers a
-    seventh of a window and often leaves it free, though it stands out of the grid
-    (its response peaks at 1.5-5). Over the vision experiment's seeds 1-10 the litter
-    recall is 79-98 % (mean 89 %) with candidates in cells that are not free alone,
-    89-100 % (mean 95 %) with this, at most 2.6 % false positives."""
 
 
 class InterestOperator:
     """Finds litter candidates in a segmented frame."""
 
     def __init__(self, camera: CameraModel, grid: Grid,
-                 params: InterestParams | None = None) -> None:
+                 params: InterestParams | None = None,
+                 carpet_spread: np.ndarray | None = None) -> None:
         self.camera = camera
         self.grid = grid
         self.params = params or InterestParams()
+        p = self.params
+        self.litter_level: float | np.ndarray = p.litter_min
+        """How bright (times the carpet) a half-resolution pixel must be to be taken as
+        litter-coloured: `litter_min`, or, per row (a column), `litter_sigmas` of bare
+        carpet's spread there (`FreeSpace.carpet_spread`) where that is less."""
+        if carpet_spread is not None:
+            self.litter_level = np.minimum(p.litter_min, 1.0 + p.litter_sigmas * np.asarray(
+                carpet_spread, dtype=np.float32))[:, None].astype(np.float32)
 
     def response(self, seg: Segmentation, threshold: float) -> np.ndarray:
         """Negative Laplacian of Gaussian of the grid, values clipped at `clip` times the
@@ -84,16 +102,13 @@ class InterestOperator:
                pose: tuple[float, float, float]) -> list[Detection]:
         """Litter candidates of one frame seen from camera `pose`.
 
-        Candidates are the connected litter-coloured regions of the half-resolution image
-        under windows that are not free space or nearly so; a region is kept where the
-        LoG response of its windows peaks (`min_response`) and its floor extent is
-        litter-sized."""
+        Candidates are the connected litter-coloured regions of the half-resolution
+        image; a region is kept where the LoG response of the windows about it peaks
+        (`min_response`), it stands out from what lies about it (`_stands_out`) and its
+        floor extent is litter-sized (`max_size_m`)."""
         p, g = self.params, self.grid
-        candidate = (~seg.free | (seg.value >= p.candidate_level * threshold)) & ~seg.masked
-        if not candidate.any():
-            return []
         resp = self.response(seg, threshold)
-        bright = seg.half >= p.litter_min
+        bright = seg.half >= self.litter_level
         # litter-coloured pixels joined by very dark ones: Flo's pattern comes out as one
         # region, the size of the pattern, instead of many small white pieces
         grown = (bright | (seg.half <= p.pattern_dark)).astype(np.uint8)
@@ -103,8 +118,8 @@ class InterestOperator:
         if n < 2:
             return []
         # screen every region at once by the cells around its centre: most are single
-        # particles in free windows, or pieces of big objects, and need no closer look
-        peak = cv2.dilate(np.where(candidate, resp, -np.inf).astype(np.float32), _SQUARE)
+        # particles on bare carpet, or pieces of big objects, and need no closer look
+        peak = cv2.dilate(np.where(seg.masked, -np.inf, resp).astype(np.float32), _SQUARE)
         # the cell whose window centre (stride * i + window / 2, on the pixels' edges) is
         # nearest the region's centroid (on the pixels' centres: half a pixel less)
         i = np.clip(np.rint((cents[1:, 1] + 0.5 - g.window / 2) / g.stride), 0, g.rows - 1)
@@ -121,40 +136,71 @@ class InterestOperator:
         vv, uu = np.nonzero(bright)
         lab = labels[vv, uu]
         count = np.bincount(lab, minlength=n)[ks]
-        su = np.bincount(lab, weights=uu, minlength=n)[ks]
-        sv = np.bincount(lab, weights=vv, minlength=n)[ks]
-        ok = count >= p.min_pixels
-        if not ok.any():
+        ks = ks[count >= p.min_pixels]
+        if not len(ks):
             return []
-        ks, count, su, sv = ks[ok], count[ok], su[ok], sv[ok]
-        return self._locate(pose, stats[ks], count, su / count, sv / count)
+        stands_out = np.array([self._stands_out(seg.half, bright, box)
+                               for box in stats[ks, :4].tolist()], dtype=bool)
+        ks = ks[stands_out]
+        if not len(ks):
+            return []
+        mine = np.isin(lab, ks)
+        return self._locate(pose, ks, lab[mine], uu[mine], vv[mine])
 
-    def _locate(self, pose: tuple[float, float, float], stats: np.ndarray,
-                count: np.ndarray, mu: np.ndarray, mv: np.ndarray) -> list[Detection]:
-        """Detections of the regions with `stats` (m, 5; half-resolution pixels) whose
-        litter-coloured pixels number `count` and lie about (`mu`, `mv`): the centroid
-        taken to the floor, and the floor extent of the region's box (too big: not
-        litter), all regions in one call to the camera model."""
-        m = len(stats)
-        x, y = stats[:, 0].astype(float), stats[:, 1].astype(float)
-        x1 = x + stats[:, 2] - 1
-        y1 = y + stats[:, 3] - 1
+    def _stands_out(self, half: np.ndarray, bright: np.ndarray, box: list[int]) -> bool:
+        """Whether a region (its box x, y, w, h; half-resolution pixels) is litter-coloured
+        against what lies about it: its brightest pixel exceeds the mean of the pixels
+        that are not litter-coloured in a frame `surround_px` wide about the box by as
+        much as the litter level exceeds bare carpet there. On carpet that is the level
+        itself; a speckle of a wall or a person (1.48 and 1.38 times the carpet, near the
+        level far off) stands out of its own surface by noise only."""
+        r = self.params.surround_px
+        x, y, w, h = box
+        rows, cols = half.shape
+        x0, y0, x1, y1 = max(x - r, 0), max(y - r, 0), min(x + w + r, cols), min(y + h + r, rows)
+        ring = ~bright[y0:y1, x0:x1]
+        ring[y - y0:y - y0 + h, x - x0:x - x0 + w] = False
+        n = np.count_nonzero(ring)
+        if not n:
+            return False
+        patch = half[y0:y1, x0:x1]
+        surround = float(patch[ring].sum()) / n
+        peak = float(half[y:y + h, x:x + w][bright[y:y + h, x:x + w]].max())
+        level = self.litter_level
+        excess = (float(level[min(y + h // 2, len(level) - 1), 0])
+                  if isinstance(level, np.ndarray) else level) - 1.0
+        return peak >= surround + excess
+
+    def _locate(self, pose: tuple[float, float, float], regions: np.ndarray,
+                owner: np.ndarray, uu: np.ndarray, vv: np.ndarray) -> list[Detection]:
+        """Detections of the `regions` (labels) from their litter-coloured pixels
+        (`uu`, `vv`: half-resolution; `owner`: each one's region), all taken to the
+        floor in one call to the camera model: each region's image centroid taken to
+        the floor, and its floor extent, the widest spread of its pixels' floor points
+        over `_DIRECTIONS` (too big: not litter), which does not depend on the camera's
+        heading."""
+        m = len(regions)
+        slot = np.searchsorted(regions, owner)
+        count = np.bincount(slot, minlength=m)
+        mu = np.bincount(slot, weights=uu, minlength=m) / count
+        mv = np.bincount(slot, weights=vv, minlength=m) / count
         # half-resolution pixel centres to full-resolution pixels
-        full = np.empty((m, 5, 2))
-        full[:, 0] = np.column_stack([mu, mv])
-        full[:, 1] = np.column_stack([x, y])
-        full[:, 2] = np.column_stack([x1, y1])
-        full[:, 3] = np.column_stack([x, y1])
-        full[:, 4] = np.column_stack([x1, y])
-        full = full * 2.0 + 0.5
-        floor = self.camera.pixels_to_plane(pose, full.reshape(-1, 2), 0.0).reshape(m, 5, 2)
-        ends = floor[:, 1:]
-        size = np.maximum(np.ptp(ends[:, :, 0], axis=1), np.ptp(ends[:, :, 1], axis=1))
-        good = np.isfinite(floor).all(axis=(1, 2)) & (size <= self.params.max_size_m)
+        pixels = np.concatenate([np.column_stack([mu, mv]), np.column_stack([uu, vv])])
+        pixels = pixels * 2.0 + 0.5
+        floor = self.camera.pixels_to_plane(pose, pixels, 0.0)
+        centre, points = floor[:m], floor[m:]
+        along = points @ _DIRECTIONS.T                    # (pixels, directions)
+        hi = np.full((m, len(_DIRECTIONS)), -np.inf)
+        lo = np.full((m, len(_DIRECTIONS)), np.inf)
+        np.maximum.at(hi, slot, along)
+        np.minimum.at(lo, slot, along)
+        size = (hi - lo).max(axis=1)
+        good = np.isfinite(centre).all(axis=1) & np.isfinite(size) \
+            & (size <= self.params.max_size_m)
         out = []
         for i in np.flatnonzero(good).tolist():
-            f = floor[i, 0]
-            out.append(Detection((float(full[i, 0, 0]), float(full[i, 0, 1])),
+            f = centre[i]
+            out.append(Detection((float(pixels[i, 0]), float(pixels[i, 1])),
                                  (float(f[0]), float(f[1])), _local(pose, f),
                                  int(count[i]), float(size[i])))
         return out

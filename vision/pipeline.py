@@ -35,7 +35,8 @@ class Vision:
                  frame_dt: float = 0.1) -> None:
         self.camera = camera
         self.freespace = FreeSpace.calibrate(camera, rng)
-        self.interest = InterestOperator(camera, self.freespace.grid)
+        self.interest = InterestOperator(camera, self.freespace.grid,
+                                         carpet_spread=self.freespace.carpet_spread)
         self.tracker = FloTracker(camera, dt=frame_dt)
 
     def process(self, image: np.ndarray, pose: tuple[float, float, float],

@@ -1,0 +1,110 @@
+"""The interest operator's litter tests against rendered frames with known litter: the
+far-off colour level from bare carpet's spread, the surround test, and a floor extent
+that does not depend on the camera's heading."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vision.camera import CameraModel
+from vision.freespace import FreeSpace
+from vision.interest import InterestOperator, InterestParams
+from vision.render import Renderer
+from vision.scene import WALL, Prism, Scene
+
+CAM = CameraModel()
+ROOM = (8.0, 8.0)
+
+
+@pytest.fixture(scope="module")
+def freespace() -> FreeSpace:
+    return FreeSpace.calibrate(CAM, np.random.default_rng(5))
+
+
+def _operator(freespace: FreeSpace, **params: float) -> InterestOperator:
+    return InterestOperator(CAM, freespace.grid, InterestParams(**params),
+                            carpet_spread=freespace.carpet_spread)
+
+
+def _ahead(pose, distance: float, bearing: float) -> np.ndarray:
+    a = pose[2] + bearing
+    return np.array([pose[0] + distance * math.cos(a), pose[1] + distance * math.sin(a)])
+
+
+def test_carpet_spread_is_bare_carpets_spread_row_by_row(freespace):
+    """Per band of eight half-resolution rows, the calibrated spread equals the standard
+    deviation of the normalised pixels of other bare-carpet frames (within 10 %), and
+    far off (the top rows, 2-4.5 m) it is under four fifths of the near rows'."""
+    renderer = Renderer(CAM, ROOM, np.random.default_rng(8))
+    rng = np.random.default_rng(9)
+    halves = np.stack([freespace.segment(renderer.render(Scene(size=ROOM), (
+        4.0 + rng.uniform(-1, 1), 4.0 + rng.uniform(-1, 1), rng.uniform(-3, 3))).image).half
+        for _ in range(12)])
+    spread = freespace.carpet_spread
+    assert spread.shape == (halves.shape[1],)
+    for r in range(8, halves.shape[1], 8):
+        keep = ~freespace.half_mask[r:r + 8]
+        want = halves[:, r:r + 8][:, keep].std()
+        assert spread[r:r + 8].mean() == pytest.approx(want, rel=0.10)
+    assert spread[8:24].mean() < 0.8 * spread[-40:].mean()
+
+
+def test_small_piles_far_off_are_found(freespace):
+    """Eight-particle piles 2.1-2.45 m ahead, where a particle covers under half a
+    half-resolution pixel and no pixel of most reaches `litter_min` (1.6): 17 of these
+    20 are found at the far-off level (at least 15 asked), 6 were with the level 1.6
+    everywhere (before the far-off level)."""
+    renderer = Renderer(CAM, ROOM, np.random.default_rng(2))
+    rng = np.random.default_rng(3)
+    operator = _operator(freespace)
+    found = 0
+    for _ in range(20):
+        pose = (rng.uniform(2.0, 3.0), rng.uniform(2.0, 6.0), rng.uniform(-0.5, 0.5))
+        pile = _ahead(pose, rng.uniform(2.1, 2.45), rng.uniform(-0.35, 0.35))
+        scene = Scene(litter=rng.normal(pile, 0.025, (8, 2)), size=ROOM)
+        seg = freespace.segment(renderer.render(scene, pose).image)
+        dets = operator.detect(seg, freespace.threshold, pose)
+        found += any(math.dist(d.world, pile) < 0.15 for d in dets)
+    assert found >= 15
+
+
+def test_a_wall_far_off_is_not_taken_for_litter(freespace):
+    """A wall 1.4-1.7 m ahead, lighter than the carpet (1.48 times) and speckled by
+    noise about the far-off level: no detections. Without the test that a region stands
+    out from what lies about it, its speckles gave some in 5 of these 12 frames."""
+    wall = Prism(np.array([[6.0, -1.0], [6.1, -1.0], [6.1, 9.0], [6.0, 9.0]]), 1.2, WALL)
+    renderer = Renderer(CAM, ROOM, np.random.default_rng(4))
+    rng = np.random.default_rng(5)
+    operator, bare = _operator(freespace), _operator(freespace)
+    bare._stands_out = lambda *region: True
+    speckled = 0
+    for _ in range(12):
+        pose = (rng.uniform(4.3, 4.6), rng.uniform(2.0, 6.0), rng.uniform(-0.3, 0.3))
+        seg = freespace.segment(renderer.render(Scene(walls=[wall], size=ROOM), pose).image)
+        assert operator.detect(seg, freespace.threshold, pose) == []
+        speckled += bool(bare.detect(seg, freespace.threshold, pose))
+    assert speckled >= 4
+
+
+def test_a_piles_floor_extent_does_not_depend_on_the_cameras_heading(freespace):
+    """The same pile in the same place relative to the camera, the camera turned to
+    four headings: the sizes agree within 5 % (0.107-0.108 m; measured along the
+    world's axes, as before, they were 0.161-0.181 m)."""
+    renderer = Renderer(CAM, ROOM, np.random.default_rng(6))
+    operator = _operator(freespace)
+    offsets = np.random.default_rng(7).normal(0.0, 0.03, (20, 2))
+    sizes = []
+    for heading in (0.0, math.pi / 8, math.pi / 4, math.pi / 2):
+        pose = (4.0, 4.0, heading)
+        c, s = math.cos(heading), math.sin(heading)
+        pile = _ahead(pose, 1.4, 0.1) + offsets @ np.array([[c, s], [-s, c]])
+        seg = freespace.segment(renderer.render(Scene(litter=pile, size=ROOM), pose).image)
+        dets = operator.detect(seg, freespace.threshold, pose)
+        main = max(dets, key=lambda d: d.pixels)
+        assert math.dist(main.world, pile.mean(axis=0)) < 0.03
+        sizes.append(main.size_m)
+    assert max(sizes) <= 1.05 * min(sizes)
+    assert 0.08 < min(sizes) < 0.2
