@@ -27,7 +27,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from experiments.episode import Episode, EpisodeConfig  # noqa: E402
 from experiments.scenarios import resolve_scenario, with_robot_config  # noqa: E402
 
-KEYS = ("piles_announced", "announced_while_seen", "piles_located", "piles_vacuumed",
+KEYS = ("piles_announced", "announced_while_seen", "received_while_seen", "piles_located",
+        "piles_vacuumed", "seen_pile_particles", "seen_pile_particles_taken",
         "empty_piles_while_seen", "seen_reachable", "vacuumed_reachable", "vacuumed_particles",
         "bumps", "flo_seen_fraction")
 WHY = ("swept_away", "empty", "late", "by_furniture", "other")
@@ -94,7 +95,7 @@ def main() -> None:
         # the vacuum's clearance from walls and furniture (others it cannot reach)
         ledger, world = episode.joh.ledger, episode.world
         clear = episode.joh.body.vacuum.clearance
-        done = ledger.vacuumed(world)
+        done = ledger.vacuumed()
         reach = [p["seen"] and world.distance_to_obstacles(p["point"]) >= clear
                  for p in ledger.piles]
         joh = {**joh, "seen_reachable": sum(reach),

@@ -90,7 +90,8 @@ class Episode:
             self.flo = Flo(self.world.space, scenario.robots.flo.pose,
                            np.random.default_rng(flo_seed), self.trace, config.noise,
                            flo_params, _robot_config(FloConfig, scenario, "flo"), dt=self.dt,
-                           spread_every=config.spread_every, radio=self.radio)
+                           spread_every=config.spread_every, radio=self.radio,
+                           litter_truth=self._litter_truth if self.radio else None)
         if joh_active:
             assert joh_spec is not None
             joh_params = {"dt": self.dt * config.spread_every, **config.params.get("joh", {})}
@@ -108,6 +109,10 @@ class Episode:
         self.near_wall_ids = self.world.near_wall_ids(0.3)
         self.observers: list[Callable[[Episode], None]] = []
         self.wall_time_s = 0.0
+
+    def _litter_truth(self) -> tuple[np.ndarray, np.ndarray]:
+        """The world's litter (ids, positions): ground truth for the summaries."""
+        return self.world.litter_ids(), self.world.litter_positions()
 
     def _flo_pose(self) -> tuple[float, float, float] | None:
         """Flo's true pose, for what Joh's camera renders (None without Flo)."""

@@ -10,7 +10,7 @@ competence modules (CMs, robots.flo_behaviours) under a `NetworkController`.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
@@ -98,6 +98,8 @@ class FloState:
     dumps: list[dict[str, Any]] = field(default_factory=list)
     pile_odometry: tuple[float, float] | None = None
     """Where the last load was left (scoop centre), in Flo's odometry frame."""
+    pile_ids: list[int] = field(default_factory=list)
+    """Ground truth (with `Flo.litter_truth`): the particles the last load left."""
 
 
 class Flo:
@@ -107,10 +109,15 @@ class Flo:
                  rng: np.random.Generator, trace: EventTrace, noise: DriveNoise,
                  network_params: Mapping[str, Any] | None = None,
                  config: FloConfig | None = None, network_file: Path | None = None,
-                 dt: float = 0.01, spread_every: int = 1, radio: Radio | None = None) -> None:
+                 dt: float = 0.01, spread_every: int = 1, radio: Radio | None = None,
+                 litter_truth: Callable[[], tuple[np.ndarray, np.ndarray]] | None = None
+                 ) -> None:
         self.space = space
         self.radio = radio
         """Where Flo announces its dumps (None: nobody listens; Flo acts the same)."""
+        self.litter_truth = litter_truth
+        """The world's litter (ids, positions), ground truth for the summaries only: the
+        particles a dump leaves ride along with its announcement (`Message.truth`)."""
         self.config = config or FloConfig()
         self.body = make_flo_body(space, pose, rng, noise)
         self.follower = WallFollower()
@@ -182,6 +189,9 @@ class Flo:
         x, y, _ = self.body.drive.true_pose
         event = self.trace.record(self.t, "flo", "dump", load=load, x=round(x, 3), y=round(y, 3))
         self.state.dumps.append(event)
+        if self.litter_truth is not None:
+            ids, positions = self.litter_truth()
+            self.state.pile_ids = self.body.brush.carried_ids(positions, ids)
         x0, x1, y0, y1 = self.body.brush.region
         ox, oy, oth = self.body.drive.odometry_pose
         cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
@@ -207,6 +217,7 @@ class Flo:
         ox, oy, oth = self.body.drive.odometry_pose
         dx, dy = px - ox, py - oy
         c, s = math.cos(oth), math.sin(oth)
-        self.radio.send(self.t, "flo", "dump_done", dx=c * dx + s * dy, dy=-s * dx + c * dy,
-                        load=load)
+        truth = {"ids": self.state.pile_ids} if self.litter_truth is not None else None
+        self.radio.send(self.t, "flo", "dump_done", truth=truth, dx=c * dx + s * dy,
+                        dy=-s * dx + c * dy, load=load)
         self.state.pile_odometry = None

@@ -112,10 +112,17 @@ class JohConfig:
     pile_match_m: float = 0.2
     """LitterSeen: a detection within this of the reported pile (the reported place is
     good to a few cm when Flo was tracked well; other litter lies nearer walls)."""
-    litter_gate_m: float = 0.25
+    litter_gate_m: float = 0.1
     """Once a pile is located, only detections this close to it (and within
     `pile_match_m` of the reported place) update it: others nearby are other litter, and
-    following them would lead Joh off the pile."""
+    following them would lead Joh off the pile (a pile in full view moves 1-2 cm from
+    frame to frame; with 0.25 m Joh once took a stray particle 0.16 m off for the pile,
+    and vacuumed 0.25 m from it)."""
+    litter_partial_m: float = 0.7
+    """A located pile is not updated from detections nearer than this ahead of the
+    camera: the frame's bottom edge (0.45 m ahead) cuts such a pile, and its detection's
+    centroid slides off it. Joh drives the last stretch to the estimate from farther
+    out, by odometry."""
     clean_hold_s: float = 2.0
     goto_timeout_s: float = 60.0
     search_timeout_s: float = 6.0
@@ -127,6 +134,13 @@ class JohConfig:
     """Farther than `servo_steer_m` from the litter (or than `servo_straight_m`, after a
     bump on the way), ServoLitter steers round obstacles."""
     vacuum_s: float = 7.0
+    look_back_m: float = 0.8
+    """After the circle Vacuum backs this far off the pile (the vacuum on) and turns to
+    it: what is left of it (a heap's tail beyond the nozzle's reach, up to 0.2 m from
+    the pile) is then at least 0.5 m ahead of the camera (0.1 m ahead of Joh's centre),
+    past the 0.45 m the frame's bottom edge leaves blind."""
+    looks_back: int = 2
+    """How often, at most, Vacuum goes back for what it left of one pile."""
     probe_m: float = 0.12
     """On the pile, ServoLitter creeps `probe_m` on: a bump there means the pile lies
     against a wall or furniture (Flo dumps against what it meets), too near for the
@@ -167,6 +181,11 @@ class JohState:
     """Joh's internal state that FDs read (FDs may read the state of CMs: paper 3.1)."""
 
     percept: Percept | None = None
+    looking_back: bool = False
+    """Vacuum has backed off the pile and looks for what it left (the interest operator
+    runs although Joh is on the pile)."""
+    looks_back: int = 0
+    """How often Vacuum looked back at this target and went for what was left."""
     frame_pose: Pose3 = (0.0, 0.0, 0.0)
     """Camera pose (odometry frame) of the last frame."""
     flo_seen_t: float = -math.inf
@@ -233,32 +252,45 @@ def pile_from_announcement(camera_pose: Pose3, flo: tuple[float, float, float],
             cy + math.sin(ch) * px + math.cos(ch) * py)
 
 
+VACUUMED_SHARE = 0.8
+"""A pile is vacuumed when Joh took this share of its particles while it was the target."""
+
+
 @dataclass
 class PileLedger:
     """Ground truth of the announced piles, for the summary (never read by behaviours):
-    for each dump_done received, whether Joh saw Flo, whether it located the pile, and
-    the ids of the particles within `radius` of the true pile."""
+    for each dump_done sent (heard or lost on the way), whether Joh saw Flo, whether it
+    located the pile, the ids of the pile's particles (those the dump left, from the
+    message's ground truth; else those within `radius` of the true pile) and those Joh
+    took while the pile was its target."""
 
     radius: float = 0.2
     piles: list[dict[str, Any]] = field(default_factory=list)
 
-    def note(self, world, true_point: tuple[float, float], seen: bool, t: float) -> None:
-        ids, pos = world.litter_ids(), world.litter_positions()
-        near = np.hypot(pos[:, 0] - true_point[0], pos[:, 1] - true_point[1]) <= self.radius \
-            if len(pos) else np.zeros(0, dtype=bool)
-        self.piles.append({"t": round(t, 3), "seen": seen, "located": False,
+    def note(self, world, true_point: tuple[float, float], seen: bool, t: float,
+             ids: list[int] | None = None, received: bool = True) -> None:
+        if ids is None:
+            pos = world.litter_positions()
+            near = np.hypot(pos[:, 0] - true_point[0], pos[:, 1] - true_point[1]) \
+                <= self.radius if len(pos) else np.zeros(0, dtype=bool)
+            ids = world.litter_ids()[near].tolist()
+        self.piles.append({"t": round(t, 3), "seen": seen, "received": received,
+                           "located": False,
                            "point": (round(true_point[0], 3), round(true_point[1], 3)),
-                           "ids": ids[near].tolist()})
+                           "ids": [int(i) for i in ids], "taken": []})
 
-    def vacuumed(self, world, share: float = 0.5) -> list[bool]:
-        """Per pile: at least `share` of its particles (and at least one) are gone."""
-        left = set(world.litter_ids().tolist())
-        out = []
-        for p in self.piles:
-            ids = p["ids"]
-            gone = sum(1 for i in ids if i not in left)
-            out.append(bool(ids) and gone >= share * len(ids))
-        return out
+    def took(self, index: int, ids: list[int]) -> None:
+        """Joh's vacuum took `ids` while pile `index` was its target."""
+        if 0 <= index < len(self.piles):
+            pile = self.piles[index]
+            own = set(pile["ids"])
+            pile["taken"].extend(i for i in ids if i in own)
+
+    def vacuumed(self, share: float = VACUUMED_SHARE) -> list[bool]:
+        """Per pile: Joh took at least `share` of its particles (and at least one) while
+        it was the target."""
+        return [bool(p["ids"]) and len(p["taken"]) >= share * len(p["ids"])
+                for p in self.piles]
 
 
 class Joh:
@@ -285,7 +317,7 @@ class Joh:
         self.odometry_distance = 0.0
         self.state = JohState(home=(float(pose[0]), float(pose[1])))
         self.ledger = PileLedger()
-        self.counts = {"announcements": 0, "announced_while_seen": 0, "piles_located": 0,
+        self.counts = {"announcements": 0, "received_while_seen": 0, "piles_located": 0,
                        "frames": 0, "frames_flo_seen": 0, "bumps": 0}
         mount = self.body.camera
         self.camera = CameraModel(fov=mount.fov, height=mount.height, tilt=mount.tilt)
@@ -443,6 +475,8 @@ class Joh:
             self._flo_truth.append((t, self.flo_pose()))
             for message in self.radio.receive(t):
                 self.hear(message)
+            for message in self.radio.lost_by(t):
+                self.note_lost(message)
         if self._ticks % self.frame_every == 0:
             self.look()
         self._ticks += 1
@@ -490,6 +524,8 @@ class Joh:
         """A pile is the target, Joh is not on it yet and it is close enough to be seen
         (the interest operator is a fifth of a frame's cost)."""
         s = self.state
+        if s.looking_back:
+            return True
         if s.target is None or s.on_pile:
             return False
         x, y, _ = self.odometry_pose()
@@ -546,8 +582,9 @@ class Joh:
         return (dx * dx + dy * dy).min(axis=1)
 
     def _litter(self, percept: Percept) -> None:
-        """Keep the litter being servoed on up to date: the detection nearest to it (or,
-        at first, nearest to the reported pile) within `pile_match_m`."""
+        """Keep the litter being servoed on up to date: the detection nearest to it within
+        `litter_gate_m` and at least `litter_partial_m` ahead (or, at first, the one
+        nearest the reported pile within `pile_match_m`)."""
         state = self.state
         if state.target is None or not percept.litter:
             return
@@ -560,6 +597,8 @@ class Joh:
                 continue
             if math.hypot(w[0] - state.target[0], w[1] - state.target[1]) > c.pile_match_m:
                 continue                   # not the reported pile: other litter about it
+            if state.litter is not None and det.local[0] < c.litter_partial_m:
+                continue                   # cut by the frame's edge: its centroid slides
             d = math.hypot(w[0] - ref[0], w[1] - ref[1])
             if d < best_d:
                 best, best_d = w, d
@@ -585,17 +624,13 @@ class Joh:
         # the offset is from where Flo was when it sent the message: the radio's latency
         # later it has moved on, so Flo is taken from the frame nearest the sending
         sighting = self._sighting_at(message.sent_s)
-        seen = sighting is not None
-        offset = (float(message.payload["dx"]), float(message.payload["dy"]))
-        true_flo = self._true_flo_at(message.sent_s)
         index = len(self.ledger.piles)
-        if true_flo is not None:
-            self.ledger.note(self.world, pile_from_announcement(true_flo, (0.0, 0.0, 0.0),
-                                                                offset), seen, self.t)
+        self._note_pile(message, received=True)
         if sighting is None:
             self.trace.record(self.t, "joh", "announcement", seen=False)
             return
-        self.counts["announced_while_seen"] += 1
+        self.counts["received_while_seen"] += 1
+        offset = (float(message.payload["dx"]), float(message.payload["dy"]))
         _, frame_pose, flo = sighting
         point = pile_from_announcement(frame_pose, flo, offset)
         self.trace.record(self.t, "joh", "announcement", seen=True, x=round(point[0], 3),
@@ -604,6 +639,24 @@ class Joh:
             self.set_target(point, index)
         else:
             state.queue.append((point, index))
+
+    def note_lost(self, message: Message) -> None:
+        """Ground truth only: a dump_done the radio lost, at the time it would have
+        arrived (Joh itself never knows of it)."""
+        if message.kind == "dump_done":
+            self._note_pile(message, received=False)
+
+    def _note_pile(self, message: Message, received: bool) -> None:
+        """The ledger's entry for a dump_done: seen when a frame tracked Flo within
+        `seen_hold_s` of the sending, the true pile where the offset puts it from Flo's
+        true pose at the sending."""
+        true_flo = self._true_flo_at(message.sent_s)
+        if true_flo is None:
+            return
+        offset = (float(message.payload["dx"]), float(message.payload["dy"]))
+        point = pile_from_announcement(true_flo, (0.0, 0.0, 0.0), offset)
+        self.ledger.note(self.world, point, self._sighting_at(message.sent_s) is not None,
+                         self.t, message.truth.get("ids"), received)
 
     def _sighting_at(self, t: float) -> tuple[float, Pose3, Pose3] | None:
         """The frame that tracked Flo nearest to time `t` (the later of two as near), if
@@ -626,6 +679,7 @@ class Joh:
     def set_target(self, point: tuple[float, float], index: int) -> None:
         s = self.state
         s.target, s.target_index = point, index
+        s.looks_back = 0
         s.near, s.litter, s.on_pile, s.against = False, None, False, False
         s.obstacle = None
         s.contacts = []
@@ -656,6 +710,7 @@ class Joh:
                           self.world.litter_ids())
         if ids:
             self.world.collect(ids)
+            self.ledger.took(self.state.target_index, ids)
 
     # ---- feature detectors
     def detect(self) -> dict[str, float]:
@@ -685,18 +740,22 @@ class Joh:
     # ---- summary
     def summary(self, piles_announced: int) -> dict[str, Any]:
         ctl, drive = self.controller, self.body.drive
-        vacuumed = self.ledger.vacuumed(self.world)
-        seen = [p["seen"] for p in self.ledger.piles]
+        piles = self.ledger.piles
+        vacuumed = self.ledger.vacuumed()
+        seen = [p for p, v in zip(piles, vacuumed, strict=True) if p["seen"]]
         return {
             **behaviour_summary(ctl, drive),
             "piles_announced": piles_announced,
             "announcements_received": self.counts["announcements"],
-            "announced_while_seen": self.counts["announced_while_seen"],
+            "announced_while_seen": len(seen),
+            "received_while_seen": self.counts["received_while_seen"],
             "piles_located": self.counts["piles_located"],
-            "piles_vacuumed": sum(v for v, s in zip(vacuumed, seen, strict=True) if s),
+            "piles_vacuumed": sum(v for p, v in zip(piles, vacuumed, strict=True) if p["seen"]),
             "piles_vacuumed_any": sum(vacuumed),
-            "empty_piles_while_seen": sum(1 for p in self.ledger.piles
-                                          if p["seen"] and not p["ids"]),
+            "vacuumed_share": VACUUMED_SHARE,
+            "seen_pile_particles": sum(len(p["ids"]) for p in seen),
+            "seen_pile_particles_taken": sum(len(p["taken"]) for p in seen),
+            "empty_piles_while_seen": sum(1 for p in seen if not p["ids"]),
             "vacuumed_particles": self.body.vacuum.collected,
             "bumps": self.counts["bumps"],
             "frames": self.counts["frames"],
@@ -706,4 +765,5 @@ class Joh:
         }
 
 
-__all__ = ["JOH_RADIUS", "Joh", "JohConfig", "JohState", "PileLedger", "pile_from_announcement"]
+__all__ = ["JOH_RADIUS", "VACUUMED_SHARE", "Joh", "JohConfig", "JohState", "PileLedger",
+           "pile_from_announcement"]

@@ -415,14 +415,21 @@ class Vacuum(Behaviour["Joh"]):
     """On the pile: vacuum while driving a small circle, so the nozzle covers the whole
     heap; backed off from the wall or furniture the pile lies against, turn parallel to
     it and slide to and fro along it (the vacuum is centred under Joh: turning on the
-    spot moves the nozzle nowhere); then the pile is done (Clean)."""
+    spot moves the nozzle nowhere). Then look back: back `look_back_m` off, turn to the
+    pile and look; litter left there (within `pile_match_m` of the pile) is servoed on
+    again (FAILURE, no longer OnPile), at most `looks_back` times a pile; else the pile
+    is done (Clean)."""
 
     name = "Vacuum"
+    _LOOK_S = 0.35
+    """Frames taken (at 10 Hz, three or four) before deciding nothing is left."""
+    _BACK_TIMEOUT_S = 8.0
 
     def initialise(self, robot: Joh) -> None:
         s = robot.state
         s.wants_forward = False
         self.elapsed = 0.0
+        self.phase, self.mark, self.phase_s = "vacuum", 0.0, 0.0
         self.along: float | None = None
         if s.against and s.obstacle is not None:
             x, y, _ = robot.odometry_pose()
@@ -432,6 +439,8 @@ class Vacuum(Behaviour["Joh"]):
     def update(self, robot: Joh, dt: float) -> Status:
         c, drive = robot.config, robot.body.drive
         self.elapsed += dt
+        if self.phase != "vacuum":
+            return self._look_back(robot, dt)
         robot.body.vacuum.on()
         if self.along is not None:
             # align with the wall (either way along it), then slide 0.1 m each way
@@ -449,12 +458,67 @@ class Vacuum(Behaviour["Joh"]):
             # sweeps a disc of 0.2 m, the size of a heap
             drive.command_unicycle(0.08, 1.0)
         if self.elapsed >= c.vacuum_s:
-            robot.state.last_clean_t = robot.t
-            robot.drop_target("vacuumed")
-            return Status.SUCCESS
+            s = robot.state
+            if s.against or s.litter is None or s.looks_back >= c.looks_back:
+                return self._clean(robot)
+            self.phase, self.mark, self.phase_s = "back", robot.odometry_distance, 0.0
         return Status.RUNNING
 
+    def _look_back(self, robot: Joh, dt: float) -> Status:
+        s, c, drive = robot.state, robot.config, robot.body.drive
+        assert s.litter is not None
+        self.phase_s += dt
+        if self.phase == "back":
+            # the vacuum stays on: backing off, Joh drives over what the circle missed
+            if robot.odometry_distance - self.mark >= c.look_back_m \
+                    or self.phase_s > self._BACK_TIMEOUT_S:
+                self.phase, self.phase_s = "face", 0.0
+                robot.body.vacuum.off()
+            drive.command_unicycle(-0.15, 0.0)
+            return Status.RUNNING
+        _, bearing = bearing_to(robot, s.litter)
+        if self.phase == "face":
+            if abs(bearing) < 0.1:
+                drive.stop()
+                self.phase, self.phase_s = "look", 0.0
+                s.looking_back = True
+                return Status.RUNNING
+            drive.command_unicycle(0.0, clip(2.0 * bearing, 0.8))
+            return Status.RUNNING
+        drive.stop()
+        left = self._left(robot)
+        if left is not None:
+            s.looking_back = False
+            s.looks_back += 1
+            s.litter, s.litter_seen_t, s.on_pile = left, robot.t, False
+            robot.trace.record(robot.t, "joh", "litter_left", x=round(left[0], 3),
+                               y=round(left[1], 3))
+            return Status.FAILURE
+        if self.phase_s >= self._LOOK_S:
+            return self._clean(robot)
+        return Status.RUNNING
+
+    def _left(self, robot: Joh) -> tuple[float, float] | None:
+        """The detection in the last frame nearest the pile, within `pile_match_m` of
+        it, if any."""
+        s, c = robot.state, robot.config
+        assert s.litter is not None
+        if s.percept is None:
+            return None
+        best, best_d = None, c.pile_match_m
+        for det in s.percept.litter:
+            d = math.hypot(det.world[0] - s.litter[0], det.world[1] - s.litter[1])
+            if d < best_d:
+                best, best_d = det.world, d
+        return best
+
+    def _clean(self, robot: Joh) -> Status:
+        robot.state.last_clean_t = robot.t
+        robot.drop_target("vacuumed")
+        return Status.SUCCESS
+
     def terminate(self, robot: Joh, status: Status) -> None:
+        robot.state.looking_back = False
         robot.body.drive.stop()
         robot.body.vacuum.off()
 

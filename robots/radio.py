@@ -42,6 +42,9 @@ class Message:
     sender: str = field(compare=False)
     kind: str = field(compare=False)
     payload: dict[str, Any] = field(compare=False, default_factory=dict)
+    truth: dict[str, Any] = field(compare=False, default_factory=dict)
+    """Ground truth riding along for the summaries (e.g. the particles a dump left);
+    never read by a robot's senses or behaviours."""
 
 
 class Radio:
@@ -57,17 +60,22 @@ class Radio:
         self.delivered = 0
         self.sent_kinds: dict[str, int] = {}
         """Messages sent per kind (lost ones included)."""
+        self._lost: list[Message] = []
 
-    def send(self, t: float, sender: str, kind: str, **payload: Any) -> bool:
-        """Send a message at time `t` (s); False if the channel loses it."""
+    def send(self, t: float, sender: str, kind: str, truth: dict[str, Any] | None = None,
+             **payload: Any) -> bool:
+        """Send a message at time `t` (s); False if the channel loses it. `truth` is
+        ground truth for the summaries, carried but not part of what is said."""
         self.sent += 1
         self.sent_kinds[kind] = self.sent_kinds.get(kind, 0) + 1
+        self._seq += 1
+        message = Message(t + self.params.latency_s, self._seq, t, sender, kind,
+                          dict(payload), dict(truth or {}))
         if self.params.loss > 0.0 and self.rng.random() < self.params.loss:
             self.lost += 1
+            heapq.heappush(self._lost, message)
             return False
-        self._seq += 1
-        heapq.heappush(self._queue, Message(t + self.params.latency_s, self._seq, t, sender,
-                                            kind, dict(payload)))
+        heapq.heappush(self._queue, message)
         return True
 
     def receive(self, t: float) -> list[Message]:
@@ -76,6 +84,14 @@ class Radio:
         while self._queue and self._queue[0].deliver_s <= t + 1e-9:
             out.append(heapq.heappop(self._queue))
         self.delivered += len(out)
+        return out
+
+    def lost_by(self, t: float) -> list[Message]:
+        """Every lost message that would have been delivered by time `t`, oldest first:
+        for ground truth (what was said and never heard), not for a robot's inbox."""
+        out = []
+        while self._lost and self._lost[0].deliver_s <= t + 1e-9:
+            out.append(heapq.heappop(self._lost))
         return out
 
     @property

@@ -9,7 +9,7 @@ import pytest
 
 from abba.trace import EventTrace
 from robots.drive import DriveNoise
-from robots.joh import Joh, open_cells, pile_from_announcement
+from robots.joh import VACUUMED_SHARE, Joh, PileLedger, open_cells, pile_from_announcement
 from robots.networks import NETWORK_FILES, load_network
 from robots.radio import Message, Radio, RadioParams
 from world import World, load_scenario_text
@@ -86,10 +86,54 @@ def test_an_announcement_is_put_where_flo_was_when_it_was_sent() -> None:
                                                                    (-0.4, 0.0)))
     assert joh.state.target == pytest.approx((1.7, 1.5))
     assert joh.ledger.piles[-1]["point"] == pytest.approx((1.7, 1.5))
-    assert joh.counts["announced_while_seen"] == 1
+    assert joh.counts["received_while_seen"] == 1
     # sent 0.6 s after the last sighting (seen_hold_s 0.5): not seen
     joh.hear(Message(12.5, 1, 11.5, "flo", "dump_done", {"dx": -0.4, "dy": 0.0}))
-    assert joh.counts["announced_while_seen"] == 1 and joh.counts["announcements"] == 2
+    assert joh.counts["received_while_seen"] == 1 and joh.counts["announcements"] == 2
+    assert [p["seen"] for p in joh.ledger.piles] == [True, False]
+
+
+def test_a_lost_announcement_stays_in_the_ground_truth_and_joh_never_hears_it() -> None:
+    """A dump_done the radio loses while Joh sees Flo: the ledger has it (seen, not
+    received, its particles from the message's ground truth), Joh has no target, and
+    the summary's `announced_while_seen` counts it where `received_while_seen` does
+    not."""
+    world = _small_world((3.3, 2.5))
+    radio = Radio(RadioParams(0.05, 1.0), np.random.default_rng(0))
+    joh = Joh(world, (1.0, 1.5, 0.0), np.random.default_rng(2), np.random.default_rng(4),
+              EventTrace(), DriveNoise(0.0, 0.0), radio, lambda: (2.0, 1.5, 0.0),
+              {"dt": 0.05}, spread_every=5)
+    joh._sightings.append((10.0, (1.1, 1.5, 0.0), (0.9, 0.0, 0.0)))
+    joh._flo_truth.append((10.0, (2.0, 1.5, 0.0)))
+    assert not radio.send(10.0, "flo", "dump_done", truth={"ids": [3, 4, 5]}, dx=-0.4, dy=0.0)
+    assert radio.receive(11.0) == []
+    (lost,) = radio.lost_by(11.0)
+    joh.t = 11.0
+    joh.note_lost(lost)
+    (pile,) = joh.ledger.piles
+    assert pile["seen"] and not pile["received"] and pile["ids"] == [3, 4, 5]
+    assert pile["point"] == pytest.approx((1.6, 1.5))
+    assert joh.state.target is None
+    summary = joh.summary(piles_announced=1)
+    assert summary["announced_while_seen"] == 1 and summary["received_while_seen"] == 0
+
+
+def test_a_pile_is_vacuumed_only_by_what_joh_took_while_it_was_the_target() -> None:
+    """Four of a pile's five particles taken while it was the target make it vacuumed
+    (VACUUMED_SHARE 0.8); particles of it taken while another pile was the target, or
+    other litter, do not count."""
+    ledger = PileLedger()
+    world = _small_world((3.3, 2.5))
+    ledger.note(world, (1.0, 1.0), True, 1.0, ids=[1, 2, 3, 4, 5])
+    ledger.note(world, (2.0, 1.0), True, 2.0, ids=[6, 7, 8, 9, 10])
+    ledger.took(0, [1, 2, 3, 11])
+    ledger.took(1, [4, 5, 6, 7, 8, 9])
+    ledger.took(-1, [10])
+    assert VACUUMED_SHARE == 0.8
+    assert ledger.vacuumed() == [False, True]
+    ledger.took(0, [4])
+    assert ledger.vacuumed() == [True, True]
+    assert ledger.piles[0]["taken"] == [1, 2, 3, 4]
 
 
 def test_the_strip_ahead_short_of_a_goal_counts_only_its_nearer_cells() -> None:
@@ -110,9 +154,10 @@ def test_the_strip_ahead_short_of_a_goal_counts_only_its_nearer_cells() -> None:
     assert joh.free_ahead_within(float(x[strip].min()) - 0.01) == 1.0   # no cell that near
     assert 0.0 < joh.free_ahead_within(mid + 0.5 * (x[strip].max() - mid)) < 1.0
 
-def _small_world(pile_at: tuple[float, float], extra: str = "") -> World:
+def _small_world(pile_at: tuple[float, float], extra: str = "",
+                 also: tuple[tuple[float, float], ...] = ()) -> World:
     grid = np.mgrid[-2:2, -2:2].reshape(2, -1).T * 0.03 + np.array(pile_at)
-    pos = ", ".join(f"[{x:.3f}, {y:.3f}]" for x, y in grid)
+    pos = ", ".join(f"[{x:.3f}, {y:.3f}]" for x, y in [*grid.tolist(), *also])
     scenario = load_scenario_text(f"""
 size: [4.0, 3.0]
 {extra}
@@ -141,13 +186,31 @@ def test_joh_servos_onto_and_vacuums_a_pile_ahead() -> None:
     world = _small_world((2.3, 1.5))
     joh, trace = _joh(world)
     joh.set_target((2.3, 1.5), -1)          # as if reported by Flo
-    # ~12 s to servo on and probe 0.12 m past the pile (no bump: open floor), 7 s vacuum
-    _run(world, joh, 22.0)
+    # ~12 s to servo on and probe 0.12 m past the pile (no bump: open floor), 7 s
+    # vacuum, 5.3 s backing 0.8 m off and a look back: nothing left
+    _run(world, joh, 30.0)
     assert world.accounting()["collected"] == 16
     assert joh.body.vacuum.collected == 16
     kinds = [(e["kind"], e.get("cm")) for e in trace.events]
     assert ("cm_active", "ServoLitter") in kinds and ("cm_active", "Vacuum") in kinds
+    assert ("litter_left", None) not in kinds
     assert joh.state.target is None and joh.counts["piles_located"] == 1
+    x, y, _ = joh.body.drive.true_pose                  # backed off the pile to look
+    assert 0.6 < math.hypot(x - 2.3, y - 1.5) < 1.0
+
+
+def test_vacuum_looks_back_and_goes_for_what_the_circle_left() -> None:
+    """A pile with three particles 0.175 m to its right, beyond the nozzle's reach from
+    the circle (which turns left) and from the way back: the look back sees them, Joh
+    servos on them and takes them too."""
+    world = _small_world((2.3, 1.5), also=((2.26, 1.31), (2.29, 1.31), (2.32, 1.31)))
+    joh, trace = _joh(world)
+    joh.set_target((2.3, 1.5), -1)
+    _run(world, joh, 60.0)
+    kinds = [e["kind"] for e in trace.events]
+    assert "litter_left" in kinds
+    assert world.accounting()["collected"] == 16 + 3
+    assert joh.state.target is None
 
 
 def test_vacuum_does_nothing_near_a_wall() -> None:
@@ -167,8 +230,8 @@ def test_a_located_pile_is_not_handed_on_to_other_litter() -> None:
     joh, _ = _joh(world)
     joh.set_target((2.3, 1.5), -1)
 
-    def seen(*points: tuple[float, float]) -> None:
-        dets = [Detection((0.0, 0.0), p, (0.0, 0.0), 5, 0.1) for p in points]
+    def seen(*points: tuple[float, float], ahead: float = 1.0) -> None:
+        dets = [Detection((0.0, 0.0), p, (ahead, 0.0), 5, 0.1) for p in points]
         joh._litter(SimpleNamespace(litter=dets))
 
     seen((2.6, 1.5))                       # 0.3 m from the reported place: other litter
@@ -179,6 +242,10 @@ def test_a_located_pile_is_not_handed_on_to_other_litter() -> None:
     assert joh.state.litter == (2.35, 1.5)
     seen((2.4, 1.45), (2.5, 1.5))
     assert joh.state.litter == (2.4, 1.45)
+    seen((2.42, 1.47), ahead=0.6)          # cut by the frame's edge: not followed
+    assert joh.state.litter == (2.4, 1.45)
+    seen((2.42, 1.47), ahead=0.75)
+    assert joh.state.litter == (2.42, 1.47)
 
 
 def test_the_camera_sees_the_scenario_lighting_change() -> None:
