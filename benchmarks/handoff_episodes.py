@@ -2,14 +2,16 @@
 Prints every count per seed and the share of the piles announced while Joh saw Flo that
 were vacuumed (goal, issue 5: >= 80 %), the same share of those lying at least the
 vacuum's clearance (0.3 m) from walls and furniture (ground truth: the others Joh cannot
-vacuum), and the litter collected. For the seen piles that were not vacuumed it also
-counts, from ground truth, why not: swept away (10 s after the announcement fewer than
-half of the pile's particles lie within 0.25 m of it: Flo's brush took them again),
-empty (no particle within 0.2 m at the announcement), announced in the last 15 s, by
-furniture (within 0.15 m of it: the vacuum needs 0.3 m), or other. Not a test.
+vacuum), and the litter collected. A pile is vacuumed when Joh took 80 % of the
+particles Flo's scoop left there while the pile was its target (`robots.joh.PileLedger`).
+For the seen piles that were not vacuumed it also counts, from ground truth, why not:
+swept away (10 s after the announcement fewer than half of the pile's particles lie
+within 0.25 m of it: Flo's brush took them again), empty (the scoop left none),
+announced in the last 15 s, by furniture (within 0.15 m of it: the vacuum needs 0.3 m),
+or other. Not a test.
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/handoff_episodes.py [--seeds 1-10] [--duration 600]
-        [--camera-hz HZ]
+        [--camera-hz HZ] [--scenario FILE]
 """
 
 from __future__ import annotations
@@ -78,9 +80,11 @@ def main() -> None:
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--camera-hz", type=float, default=None,
                     help="Joh's camera rate (default: the scenario's, 10 Hz)")
+    ap.add_argument("--scenario", default="handoff",
+                    help="a scenario file in handoff's form (e.g. with another radio: key)")
     args = ap.parse_args()
     cv2.setNumThreads(1)
-    scenario = resolve_scenario("handoff")
+    scenario = resolve_scenario(args.scenario)
     if args.camera_hz is not None:
         scenario = with_robot_config(scenario, "joh", camera_hz=args.camera_hz)
     rows, totals = [], {k: 0.0 for k in (*KEYS, "collected", "initial")}
@@ -118,7 +122,7 @@ def main() -> None:
     seen = totals["announced_while_seen"]
     share = totals["piles_vacuumed"] / seen if seen else None
     reach = totals["seen_reachable"]
-    result = {"seeds": args.seeds, "duration_s": args.duration,
+    result = {"seeds": args.seeds, "duration_s": args.duration, "scenario": args.scenario,
               "totals": {k: round(v, 4) for k, v in totals.items()},
               "seen_not_vacuumed": missed,
               "vacuumed_share_of_seen": None if share is None else round(share, 4),

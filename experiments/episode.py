@@ -175,7 +175,7 @@ class Episode:
         if self.flo is not None:
             robots["flo"] = self._flo_summary()
         if isinstance(self.joh, Joh):
-            announced = self.radio.sent_kinds.get("dump_done", 0) if self.radio else 0
+            announced = self.flo.state.announced if self.flo is not None else 0
             robots["joh"] = self.joh.summary(announced)
             if self.radio is not None:
                 robots["joh"]["radio"] = {"sent": self.radio.sent, "lost": self.radio.lost}

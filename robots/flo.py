@@ -57,6 +57,11 @@ class FloConfig:
     scenario turns it on: a pile left against a wall is swept up again by Flo's next
     pass, and one against furniture lies where Joh's vacuum cannot work."""
     dump_clear_max_rad: float = math.radians(135.0)
+    announce_copies: int = 3
+    """Each dump_done is sent this many times, `announce_gap_s` apart (each copy with the
+    pile's offset from where Flo is then, and the dump's number, so Joh acts on the
+    first it hears): one lost message no longer loses the pile."""
+    announce_gap_s: float = 0.5
     announce_empty: bool = True
     """Announce a dump whose scoop held nothing (`Brush.load`): there is no pile to hand
     over. The `handoff` scenario turns it off."""
@@ -83,7 +88,8 @@ class FloConfig:
         if unknown:
             raise ValueError(f"unknown Flo setting {sorted(unknown)[0]!r}")
         types = {f.name: type(f.default) for f in fields(cls)}
-        return cls(**{k: bool(v) if types[k] is bool else float(v) for k, v in values.items()})
+        return cls(**{k: types[k](v) if types[k] in (bool, int) else float(v)
+                      for k, v in values.items()})
 
 
 @dataclass
@@ -100,6 +106,12 @@ class FloState:
     """Where the last load was left (scoop centre), in Flo's odometry frame."""
     pile_ids: list[int] = field(default_factory=list)
     """Ground truth (with `Flo.litter_truth`): the particles the last load left."""
+    announced: int = 0
+    """Dumps announced so far (a dump_done's number, from 1)."""
+    copies_due: list[tuple[float, int, int, tuple[float, float], int, list[int]]] = \
+        field(default_factory=list)
+    """dump_done copies still to send: (when, dump number, copy, pile in odometry,
+    load, ground-truth ids)."""
 
 
 class Flo:
@@ -147,6 +159,7 @@ class Flo:
         self.body.after_physics(self.dt)
         ds, _ = self.body.drive.odometry_increment
         self.odometry_distance += abs(ds)
+        self._send_copies_due()
         self.controller.tick(self, t)
 
     # ---- feature detectors
@@ -206,18 +219,32 @@ class Flo:
 
     def announce_dump_done(self) -> None:
         """Tell where the pile just left lies relative to Flo (x forward, y left, m): from
-        odometry alone, the scoop centre at the dump taken into Flo's frame now."""
+        odometry alone, the scoop centre at the dump taken into Flo's frame now; the
+        later copies (`announce_copies`) are sent from the tick (`_send_copies_due`)."""
         if self.radio is None or self.state.pile_odometry is None:
             return
         load = self.state.dumps[-1]["load"] if self.state.dumps else 0
-        if load == 0 and not self.config.announce_empty:
-            self.state.pile_odometry = None
+        state, c = self.state, self.config
+        if load == 0 and not c.announce_empty:
+            state.pile_odometry = None
             return
-        px, py = self.state.pile_odometry
-        ox, oy, oth = self.body.drive.odometry_pose
-        dx, dy = px - ox, py - oy
-        c, s = math.cos(oth), math.sin(oth)
-        truth = {"ids": self.state.pile_ids} if self.litter_truth is not None else None
-        self.radio.send(self.t, "flo", "dump_done", truth=truth, dx=c * dx + s * dy,
-                        dy=-s * dx + c * dy, load=load)
-        self.state.pile_odometry = None
+        state.announced += 1
+        pile, ids = state.pile_odometry, list(state.pile_ids)
+        state.copies_due = [(self.t + k * c.announce_gap_s, state.announced, k, pile, load, ids)
+                            for k in range(c.announce_copies)]
+        state.pile_odometry = None
+        self._send_copies_due()
+
+    def _send_copies_due(self) -> None:
+        """Send the dump_done copies whose time has come."""
+        state = self.state
+        while state.copies_due and state.copies_due[0][0] <= self.t + 1e-9:
+            _, dump, copy, (px, py), load, ids = state.copies_due.pop(0)
+            ox, oy, oth = self.body.drive.odometry_pose
+            dx, dy = px - ox, py - oy
+            c, s = math.cos(oth), math.sin(oth)
+            truth = {"ids": ids, "copies": self.config.announce_copies} \
+                if self.litter_truth is not None else None
+            assert self.radio is not None
+            self.radio.send(self.t, "flo", "dump_done", truth=truth, dx=c * dx + s * dy,
+                            dy=-s * dx + c * dy, load=load, dump=dump, copy=copy)

@@ -317,6 +317,8 @@ class Joh:
         self.odometry_distance = 0.0
         self.state = JohState(home=(float(pose[0]), float(pose[1])))
         self.ledger = PileLedger()
+        self._heard_dumps: set[int] = set()
+        """The numbers of the dumps whose dump_done Joh heard (it acts on the first copy)."""
         self.counts = {"announcements": 0, "received_while_seen": 0, "piles_located": 0,
                        "frames": 0, "frames_flo_seen": 0, "bumps": 0}
         mount = self.body.camera
@@ -620,6 +622,11 @@ class Joh:
             return
         if message.kind != "dump_done":
             return
+        dump = message.payload.get("dump")
+        if dump is not None:
+            if dump in self._heard_dumps:
+                return                     # a later copy of an announcement heard
+            self._heard_dumps.add(dump)
         self.counts["announcements"] += 1
         # the offset is from where Flo was when it sent the message: the radio's latency
         # later it has moved on, so Flo is taken from the frame nearest the sending
@@ -642,9 +649,15 @@ class Joh:
 
     def note_lost(self, message: Message) -> None:
         """Ground truth only: a dump_done the radio lost, at the time it would have
-        arrived (Joh itself never knows of it)."""
-        if message.kind == "dump_done":
-            self._note_pile(message, received=False)
+        arrived (Joh itself never knows of it). A dump sent in copies is lost when its
+        last copy is and none was heard (seen, then, as at that copy's sending)."""
+        if message.kind != "dump_done":
+            return
+        dump = message.payload.get("dump")
+        if dump is not None and (dump in self._heard_dumps or message.payload.get(
+                "copy", 0) < message.truth.get("copies", 1) - 1):
+            return
+        self._note_pile(message, received=False)
 
     def _note_pile(self, message: Message, received: bool) -> None:
         """The ledger's entry for a dump_done: seen when a frame tracked Flo within

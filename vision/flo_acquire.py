@@ -89,6 +89,11 @@ class AcquireParams:
     square_check: bool = True
     """Turn the best pose half round when the front square is where it puts the back
     (`_square_behind`)."""
+    square_black: float = 0.6
+    square_white: float = 1.65
+    """Grey levels (multiples of the frame's brightness) below which the place of the
+    front square reads black, and above which it reads white (the board's black is
+    ~0.12 times the carpet's grey, its white ~2.3 times)."""
 
 
 class PatternFinder:
@@ -184,8 +189,13 @@ class PatternFinder:
                 best = found
         assert best is not None
         x, y, a = best[1]
-        if self.params.square_check and _square_behind(roi, values, best[1]):
-            a = a + math.pi
+        if self.params.square_check:
+            behind = _square_behind(roi, values, best[1], self.params.square_black * brightness,
+                                    self.params.square_white * brightness)
+            if behind is None:
+                return None               # the front cannot be told from the back
+            if behind:
+                a = a + math.pi
         return best[0], (float(x), float(y), math.remainder(float(a), 2 * math.pi))
 
     def _refine(self, roi: np.ndarray, values: np.ndarray,
@@ -294,21 +304,34 @@ def _board_centres(pts: np.ndarray, centre: np.ndarray, heads: np.ndarray) -> np
     return out.reshape(len(heads), 9, 2)
 
 
-def _square_behind(roi: np.ndarray, values: np.ndarray, pose: np.ndarray) -> bool:
+def _square_behind(roi: np.ndarray, values: np.ndarray, pose: np.ndarray, black: float,
+                   white: float) -> bool | None:
     """Whether the frame shows the pattern at `pose` turned half round: the black square
     near the front is where the pose puts the board's white back, and the front is
     white. The pattern and its half-turn differ there only, so the grey levels of the
     two places decide, where the whole board's correlation hardly tells them apart
-    (a far-off board shows the square in a few pixels). Places holding fewer than two
-    pixels of the frame leave the pose as it is."""
+    (a far-off board shows the square in a few pixels). A place reads black below
+    `black`, white above `white`, and is not read with fewer than two pixels of the
+    frame: the pose stands when the front reads black or the back white, is turned when
+    the front reads white or the back black, and None says the two cannot be told (both
+    mid-grey or unread, or reading both ways): at 2.8-3.1 m the pose is then often a
+    few centimetres off the board, and half of such acquisitions came out turned."""
     c, s = math.cos(float(pose[2])), math.sin(float(pose[2]))
     dx, dy = roi[:, 0] - float(pose[0]), roi[:, 1] - float(pose[1])
     fx, fy = c * dx + s * dy, -s * dx + c * dy              # Flo's frame (m)
     x0, x1, y0, y1 = marker.FRONT_SQUARE
     front = (fx >= x0) & (fx <= x1) & (fy >= y0) & (fy <= y1)
     back = (fx >= -x1) & (fx <= -x0) & (fy >= -y1) & (fy <= -y0)
-    nf, nb = int(np.count_nonzero(front)), int(np.count_nonzero(back))
-    if nf < 2 or nb < 2:
-        return False
     grey = values[:, 0]
-    return float(grey[back].mean()) < float(grey[front].mean())
+    stands = turned = False
+    for place, square in ((front, True), (back, False)):
+        if np.count_nonzero(place) < 2:
+            continue
+        level = float(grey[place].mean())
+        if level < black:
+            stands, turned = stands or square, turned or not square
+        elif level > white:
+            stands, turned = stands or not square, turned or square
+    if stands == turned:
+        return None
+    return turned

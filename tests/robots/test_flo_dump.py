@@ -65,3 +65,29 @@ def test_an_empty_dump_is_announced_only_if_asked(load: int, announce_empty: boo
     flo.announce_dump_done()
     assert radio.sent_kinds.get("dump_done", 0) == sent
     assert flo.state.pile_odometry is None
+
+
+def test_dump_done_goes_out_in_copies_half_a_second_apart() -> None:
+    """`announce_copies` (3) copies, `announce_gap_s` (0.5 s) apart, each with the dump's
+    number and its copy's, and the pile's offset from where Flo is when it goes out."""
+    world = World(load_scenario_text("size: [3.0, 3.0]\nlitter: {count: 0}\n"),
+                  np.random.default_rng(1))
+    radio = Radio(RadioParams(0.0, 0.0), np.random.default_rng(2))
+    flo = Flo(world.space, (1.5, 1.5, 0.0), np.random.default_rng(3), EventTrace(),
+              DEFAULT_NOISE, radio=radio)
+    flo.state.dumps.append({"load": 4})
+    flo.state.pile_odometry = (1.8, 1.6)
+    flo.t = 10.0
+    flo.announce_dump_done()
+    for t in (10.2, 10.5, 10.9, 11.0, 11.5):
+        flo.t = t
+        flo._send_copies_due()
+    messages = radio.receive(12.0)
+    assert [m.sent_s for m in messages] == [10.0, 10.5, 11.0]
+    assert [(m.payload["dump"], m.payload["copy"]) for m in messages] == [(1, 0), (1, 1), (1, 2)]
+    x, y, th = flo.body.drive.odometry_pose
+    c, s = np.cos(th), np.sin(th)
+    for m in messages:
+        assert (m.payload["dx"], m.payload["dy"]) == pytest.approx(
+            (c * (1.8 - x) + s * (1.6 - y), -s * (1.8 - x) + c * (1.6 - y)))
+    assert flo.state.announced == 1

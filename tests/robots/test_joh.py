@@ -374,3 +374,33 @@ def test_by_the_pile_what_a_bump_met_is_gone_round() -> None:
     # block (0.2 + 0.1 m) to each side, passes it: 0.5 sin(h) >= 0.3, h >= 0.64
     assert abs(h) == pytest.approx(0.7)
     assert joh.steer_clear(0.0, 0.45) == 0.0            # beyond the goal: no matter
+
+
+def test_joh_acts_on_the_first_copy_it_hears_and_a_dump_is_lost_with_its_last_copy() -> None:
+    """Copies of one dump_done: Joh takes the pile from the first it hears and ignores
+    the rest. Another dump whose three copies are all lost enters the ledger once, when
+    the last is, as not received."""
+    world = _small_world((3.3, 2.5))
+    joh = Joh(world, (1.0, 1.5, 0.0), np.random.default_rng(2), np.random.default_rng(4),
+              EventTrace(), DriveNoise(0.0, 0.0), Radio(RadioParams(0.05, 0.0),
+                                                          np.random.default_rng(0)),
+              lambda: (2.0, 1.5, 0.0), {"dt": 0.05}, spread_every=5)
+    joh._sightings.append((10.0, (1.1, 1.5, 0.0), (0.9, 0.0, 0.0)))
+    joh._flo_truth.append((10.0, (2.0, 1.5, 0.0)))
+    joh.t = 10.6
+
+    def copy(dump: int, k: int, dx: float) -> Message:
+        return Message(10.05 + 0.5 * k, 2 * k, 10.0 + 0.5 * k, "flo", "dump_done",
+                       {"dx": dx, "dy": 0.0, "dump": dump, "copy": k},
+                       {"ids": [1, 2], "copies": 3})
+
+    joh.hear(copy(1, 0, -0.4))
+    joh.hear(copy(1, 1, -0.6))
+    assert joh.counts["announcements"] == 1 and len(joh.ledger.piles) == 1
+    assert joh.state.target == pytest.approx((1.6, 1.5))
+    joh.note_lost(copy(1, 2, -0.7))           # a lost copy of a dump heard: nothing
+    joh.note_lost(copy(2, 0, -0.4))
+    joh.note_lost(copy(2, 1, -0.4))
+    assert len(joh.ledger.piles) == 1
+    joh.note_lost(copy(2, 2, -0.4))
+    assert len(joh.ledger.piles) == 2 and joh.ledger.piles[1]["received"] is False

@@ -88,7 +88,8 @@ def test_vision_experiment_tracking_holds_flo_on_the_seeds_it_lost():
 def test_the_front_square_tells_the_pattern_from_its_half_turn():
     """The pattern and its half-turn differ by the black square near the front only:
     the acquisition's pose is turned half round when the frame is dark where that
-    pose puts the board's white back and light at its front."""
+    pose puts the board's white back and light at its front, and left as it is the
+    other way round; with neither (or both) the acquisition cannot tell (None)."""
     renderer = Renderer(CAM, (12.0, 12.0), np.random.default_rng(9))
     finder = PatternFinder(CAM, FloTracker(CAM).plane)
     cam = (6.0, 6.0, 0.0)
@@ -102,5 +103,13 @@ def test_the_front_square_tells_the_pattern_from_its_half_turn():
         (u0, v0), (u1, v1) = px.min(axis=0).astype(int), px.max(axis=0).astype(int)
         roi, values = finder._roi(image, u0, v0, u1 - u0 + 1, v1 - v0 + 1)
         pose = np.array([2.0, 0.1, flo[2]])
-        assert not _square_behind(roi, values, pose), deg
-        assert _square_behind(roi, values, pose + (0.0, 0.0, math.pi)), deg
+        black, white = 0.6 * CARPET * 0.7, 1.65 * CARPET * 0.7
+        assert _square_behind(roi, values, pose, black, white) is False, deg
+        assert _square_behind(roi, values, pose + (0.0, 0.0, math.pi), black, white) is True
+        # both places mid-grey (a pose off the board): it cannot be told
+        grey = values.copy()
+        grey[:, 0] = CARPET * 0.7 * 1.1
+        assert _square_behind(roi, grey, pose, black, white) is None
+        # the front black and the back black too (reading both ways): nor here
+        grey[:, 0] = CARPET * 0.7 * 0.2
+        assert _square_behind(roi, grey, pose, black, white) is None
