@@ -25,6 +25,7 @@ coordinates through the camera's floor homography (and lens model).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -32,6 +33,7 @@ import numpy as np
 
 from vision.camera import CameraModel
 from vision.freespace import Grid, Segmentation
+from vision.jit import kernel
 
 _CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
 _SQUARE = np.ones((3, 3), np.uint8)
@@ -82,6 +84,9 @@ class InterestOperator:
         self.grid = grid
         self.params = params or InterestParams()
         p = self.params
+        _stand_out(np.ones((2, 2), np.float32), np.zeros((2, 2), np.bool_),
+                   np.zeros((1, 4), np.int64), np.zeros(1), 1)   # compiled (or loaded) now
+        _spreads(np.zeros((1, 2)), np.zeros(1, np.int64), 1, _DIRECTIONS)
         self.litter_level: float | np.ndarray = p.litter_min
         """How bright (times the carpet) a half-resolution pixel must be to be taken as
         litter-coloured: `litter_min`, or, per row (a column), `litter_sigmas` of bare
@@ -139,37 +144,16 @@ class InterestOperator:
         ks = ks[count >= p.min_pixels]
         if not len(ks):
             return []
-        stands_out = np.array([self._stands_out(seg.half, bright, box)
-                               for box in stats[ks, :4].tolist()], dtype=bool)
-        ks = ks[stands_out]
+        boxes = np.ascontiguousarray(stats[ks, :4], dtype=np.int64)
+        level = self.litter_level
+        rows = np.minimum(boxes[:, 1] + boxes[:, 3] // 2, seg.half.shape[0] - 1)
+        excess = (level[rows, 0] if isinstance(level, np.ndarray)
+                  else np.full(len(ks), level)).astype(np.float64) - 1.0
+        ks = ks[_stand_out(seg.half, bright, boxes, excess, p.surround_px)]
         if not len(ks):
             return []
         mine = np.isin(lab, ks)
         return self._locate(pose, ks, lab[mine], uu[mine], vv[mine])
-
-    def _stands_out(self, half: np.ndarray, bright: np.ndarray, box: list[int]) -> bool:
-        """Whether a region (its box x, y, w, h; half-resolution pixels) is litter-coloured
-        against what lies about it: its brightest pixel exceeds the mean of the pixels
-        that are not litter-coloured in a frame `surround_px` wide about the box by as
-        much as the litter level exceeds bare carpet there. On carpet that is the level
-        itself; a speckle of a wall or a person (1.48 and 1.38 times the carpet, near the
-        level far off) stands out of its own surface by noise only."""
-        r = self.params.surround_px
-        x, y, w, h = box
-        rows, cols = half.shape
-        x0, y0, x1, y1 = max(x - r, 0), max(y - r, 0), min(x + w + r, cols), min(y + h + r, rows)
-        ring = ~bright[y0:y1, x0:x1]
-        ring[y - y0:y - y0 + h, x - x0:x - x0 + w] = False
-        n = np.count_nonzero(ring)
-        if not n:
-            return False
-        patch = half[y0:y1, x0:x1]
-        surround = float(patch[ring].sum()) / n
-        peak = float(half[y:y + h, x:x + w][bright[y:y + h, x:x + w]].max())
-        level = self.litter_level
-        excess = (float(level[min(y + h // 2, len(level) - 1), 0])
-                  if isinstance(level, np.ndarray) else level) - 1.0
-        return peak >= surround + excess
 
     def _locate(self, pose: tuple[float, float, float], regions: np.ndarray,
                 owner: np.ndarray, uu: np.ndarray, vv: np.ndarray) -> list[Detection]:
@@ -189,12 +173,7 @@ class InterestOperator:
         pixels = pixels * 2.0 + 0.5
         floor = self.camera.pixels_to_plane(pose, pixels, 0.0)
         centre, points = floor[:m], floor[m:]
-        along = points @ _DIRECTIONS.T                    # (pixels, directions)
-        hi = np.full((m, len(_DIRECTIONS)), -np.inf)
-        lo = np.full((m, len(_DIRECTIONS)), np.inf)
-        np.maximum.at(hi, slot, along)
-        np.minimum.at(lo, slot, along)
-        size = (hi - lo).max(axis=1)
+        size = _spreads(np.ascontiguousarray(points), slot.astype(np.int64), m, _DIRECTIONS)
         good = np.isfinite(centre).all(axis=1) & np.isfinite(size) \
             & (size <= self.params.max_size_m)
         out = []
@@ -210,3 +189,61 @@ def _local(pose: tuple[float, float, float], xy: np.ndarray) -> tuple[float, flo
     c, s = np.cos(pose[2]), np.sin(pose[2])
     dx, dy = float(xy[0] - pose[0]), float(xy[1] - pose[1])
     return c * dx + s * dy, -s * dx + c * dy
+
+
+@kernel
+def _stand_out(half: np.ndarray, bright: np.ndarray, boxes: np.ndarray,
+               excess: np.ndarray, r: int) -> np.ndarray:
+    """Whether each region (its box x, y, w, h; half-resolution pixels) is
+    litter-coloured against what lies about it: its brightest litter-coloured pixel
+    exceeds the mean of the pixels that are not litter-coloured in a frame `r` wide
+    about the box by `excess` (how far the litter level exceeds bare carpet there). On
+    carpet that is the level itself; a speckle of a wall or a person (1.48 and 1.38
+    times the carpet, near the level far off) stands out of its own surface by noise
+    only. A region with no such frame (the whole image) does not stand out."""
+    rows, cols = half.shape
+    out = np.zeros(boxes.shape[0], np.bool_)
+    for k in range(boxes.shape[0]):
+        x, y, w, h = boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3]
+        total, n, peak = 0.0, 0, -math.inf
+        for v in range(max(y - r, 0), min(y + h + r, rows)):
+            for u in range(max(x - r, 0), min(x + w + r, cols)):
+                if y <= v < y + h and x <= u < x + w:
+                    if bright[v, u] and half[v, u] > peak:
+                        peak = half[v, u]
+                elif not bright[v, u]:
+                    total += half[v, u]
+                    n += 1
+        out[k] = n > 0 and peak >= total / n + excess[k]
+    return out
+
+
+@kernel
+def _spreads(points: np.ndarray, slot: np.ndarray, m: int,
+             directions: np.ndarray) -> np.ndarray:
+    """Per region (points (n, 2) of region `slot`, m regions), the widest spread of its
+    points along `directions` (k, 2); NaN where a point is NaN (off the floor) or the
+    region has none."""
+    k = directions.shape[0]
+    hi = np.full((m, k), -np.inf)
+    lo = np.full((m, k), np.inf)
+    bad = np.zeros(m, np.bool_)
+    for i in range(points.shape[0]):
+        s = slot[i]
+        px, py = points[i, 0], points[i, 1]
+        if math.isnan(px) or math.isnan(py):
+            bad[s] = True
+            continue
+        for d in range(k):
+            a = px * directions[d, 0] + py * directions[d, 1]
+            hi[s, d] = max(hi[s, d], a)
+            lo[s, d] = min(lo[s, d], a)
+    size = np.full(m, np.nan)
+    for s in range(m):
+        if bad[s] or hi[s, 0] < lo[s, 0]:
+            continue
+        best = 0.0
+        for d in range(k):
+            best = max(best, hi[s, d] - lo[s, d])
+        size[s] = best
+    return size

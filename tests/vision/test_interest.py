@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from vision import interest
 from vision.camera import CameraModel
 from vision.freespace import FreeSpace
 from vision.interest import InterestOperator, InterestParams
@@ -71,22 +72,47 @@ def test_small_piles_far_off_are_found(freespace):
     assert found >= 15
 
 
-def test_a_wall_far_off_is_not_taken_for_litter(freespace):
+def test_a_wall_far_off_is_not_taken_for_litter(freespace, monkeypatch):
     """A wall 1.4-1.7 m ahead, lighter than the carpet (1.48 times) and speckled by
     noise about the far-off level: no detections. Without the test that a region stands
-    out from what lies about it, its speckles gave some in 5 of these 12 frames."""
+    out from what lies about it (`_stand_out`), its speckles gave some in 5 of these 12
+    frames."""
     wall = Prism(np.array([[6.0, -1.0], [6.1, -1.0], [6.1, 9.0], [6.0, 9.0]]), 1.2, WALL)
     renderer = Renderer(CAM, ROOM, np.random.default_rng(4))
     rng = np.random.default_rng(5)
-    operator, bare = _operator(freespace), _operator(freespace)
-    bare._stands_out = lambda *region: True
-    speckled = 0
+    operator = _operator(freespace)
+    segs = []
     for _ in range(12):
         pose = (rng.uniform(4.3, 4.6), rng.uniform(2.0, 6.0), rng.uniform(-0.3, 0.3))
         seg = freespace.segment(renderer.render(Scene(walls=[wall], size=ROOM), pose).image)
         assert operator.detect(seg, freespace.threshold, pose) == []
-        speckled += bool(bare.detect(seg, freespace.threshold, pose))
+        segs.append((seg, pose))
+    monkeypatch.setattr(interest, "_stand_out",
+                        lambda half, bright, boxes, excess, r: np.ones(len(boxes), bool))
+    speckled = sum(bool(operator.detect(seg, freespace.threshold, pose)) for seg, pose in segs)
     assert speckled >= 4
+
+
+def test_stand_out_against_a_plain_reading(freespace):
+    """The compiled test against numpy on random images and boxes: the brightest
+    litter-coloured pixel in the box against the mean of the others in a frame 3 px
+    wide about it."""
+    rng = np.random.default_rng(12)
+    for _ in range(50):
+        half = rng.uniform(0.5, 2.5, (30, 40)).astype(np.float32)
+        bright = half > 1.6
+        x, y = int(rng.integers(0, 38)), int(rng.integers(0, 28))
+        w, h = int(rng.integers(1, 40 - x)), int(rng.integers(1, 30 - y))
+        box = np.array([[x, y, w, h]], np.int64)
+        if not bright[y:y + h, x:x + w].any():
+            continue
+        excess = float(rng.uniform(0.2, 0.8))
+        ring = ~bright[max(y - 3, 0):y + h + 3, max(x - 3, 0):x + w + 3].copy()
+        ring[y - max(y - 3, 0):y - max(y - 3, 0) + h, x - max(x - 3, 0):x - max(x - 3, 0) + w] = False
+        patch = half[max(y - 3, 0):y + h + 3, max(x - 3, 0):x + w + 3]
+        peak = half[y:y + h, x:x + w][bright[y:y + h, x:x + w]].max()
+        want = bool(ring.any()) and peak >= patch[ring].astype(float).mean() + excess
+        assert interest._stand_out(half, bright, box, np.array([excess]), 3)[0] == want
 
 
 def test_a_piles_floor_extent_does_not_depend_on_the_cameras_heading(freespace):
