@@ -230,8 +230,9 @@ class Flo:
             return
         state.announced += 1
         pile, ids = state.pile_odometry, list(state.pile_ids)
-        state.copies_due = [(self.t + k * c.announce_gap_s, state.announced, k, pile, load, ids)
-                            for k in range(c.announce_copies)]
+        state.copies_due = sorted(state.copies_due + [
+            (self.t + k * c.announce_gap_s, state.announced, k, pile, load, ids)
+            for k in range(c.announce_copies)])
         state.pile_odometry = None
         self._send_copies_due()
 
