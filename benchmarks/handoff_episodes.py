@@ -6,7 +6,7 @@ vacuum), and the litter collected. A pile is vacuumed when Joh took 80 % of the
 particles Flo's scoop left there while the pile was its target (`robots.joh.PileLedger`).
 For the seen piles that were not vacuumed it also counts, from ground truth, why not:
 swept away (10 s after the announcement fewer than half of the pile's particles lie
-within 0.25 m of it: Flo's brush took them again), empty (the scoop left none),
+within 0.25 m of it or were taken by Joh: Flo's brush took the rest again), empty (the scoop left none),
 announced in the last 15 s, by furniture (within 0.15 m of it: the vacuum needs 0.3 m),
 or other. Not a test.
 
@@ -51,7 +51,8 @@ class SweptAway:
             pos, ids = world.litter_positions(), world.litter_ids()
             near = set(ids[np.hypot(pos[:, 0] - p["point"][0],
                                     pos[:, 1] - p["point"][1]) <= 0.25].tolist())
-            self.left[i] = sum(1 for q in p["ids"] if q in near)
+            taken = set(p["taken"])            # Joh's vacuum took these: not swept
+            self.left[i] = sum(1 for q in p["ids"] if q in near or q in taken)
 
 
 def why_not(p: dict, left: int | None, world, duration: float) -> str:

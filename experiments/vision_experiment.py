@@ -156,7 +156,7 @@ def _flo_near(world: World, pose, rng) -> tuple[float, float, float] | None:
 
 
 def litter(world, builder, renderer, fs, camera, rng
-           ) -> tuple[float, float, int, dict[str, float]]:
+           ) -> tuple[float, float, int, dict[str, float | None]]:
     """Recall over the piles in view, the false-positive rate of the detections within
     `RANGE_M`, how many piles were in view, and the recall by distance band."""
     op = InterestOperator(camera, fs.grid, carpet_spread=fs.carpet_spread)
@@ -184,7 +184,7 @@ def litter(world, builder, renderer, fs, camera, rng
     for lo, hi in zip(BANDS_M[:-1], BANDS_M[1:], strict=True):
         inside = (dist >= lo) & (dist < hi)
         bands[f"{lo:.1f}-{hi:.1f}"] = round(float(hit[inside].mean()), 4) \
-            if inside.any() else float("nan")
+            if inside.any() else None
     return float(hit.mean()) if len(hit) else 0.0, false / max(near, 1), len(hit), bands
 
 

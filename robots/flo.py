@@ -244,8 +244,8 @@ class Flo:
             ox, oy, oth = self.body.drive.odometry_pose
             dx, dy = px - ox, py - oy
             c, s = math.cos(oth), math.sin(oth)
-            truth = {"ids": ids, "copies": self.config.announce_copies} \
-                if self.litter_truth is not None else None
+            truth = {"ids": ids} if self.litter_truth is not None else None
             assert self.radio is not None
             self.radio.send(self.t, "flo", "dump_done", truth=truth, dx=c * dx + s * dy,
-                            dy=-s * dx + c * dy, load=load, dump=dump, copy=copy)
+                            dy=-s * dx + c * dy, load=load, dump=dump, copy=copy,
+                            copies=self.config.announce_copies)

@@ -310,6 +310,8 @@ class Joh:
         # the chassis clears litter: particles pass under Joh, to the vacuum
         drive.shape.filter = shape_filter(CAT_ROBOT, ALL_CATEGORIES & ~CAT_LITTER, drive.group)
         self.radio = radio
+        if radio is not None:
+            radio.keep_lost = True            # for the ledger (`note_lost`)
         self.flo_pose = flo_pose
         self.trace = trace
         self.dt = dt
@@ -631,8 +633,7 @@ class Joh:
         # the offset is from where Flo was when it sent the message: the radio's latency
         # later it has moved on, so Flo is taken from the frame nearest the sending
         sighting = self._sighting_at(message.sent_s)
-        index = len(self.ledger.piles)
-        self._note_pile(message, received=True)
+        index = self._note_pile(message, received=True)
         if sighting is None:
             self.trace.record(self.t, "joh", "announcement", seen=False)
             return
@@ -653,23 +654,25 @@ class Joh:
         last copy is and none was heard (seen, then, as at that copy's sending)."""
         if message.kind != "dump_done":
             return
-        dump = message.payload.get("dump")
-        if dump is not None and (dump in self._heard_dumps or message.payload.get(
-                "copy", 0) < message.truth.get("copies", 1) - 1):
+        payload = message.payload
+        dump = payload.get("dump")
+        if dump is not None and (dump in self._heard_dumps
+                                 or payload.get("copy", 0) < payload.get("copies", 1) - 1):
             return
         self._note_pile(message, received=False)
 
-    def _note_pile(self, message: Message, received: bool) -> None:
-        """The ledger's entry for a dump_done: seen when a frame tracked Flo within
-        `seen_hold_s` of the sending, the true pile where the offset puts it from Flo's
-        true pose at the sending."""
+    def _note_pile(self, message: Message, received: bool) -> int:
+        """The ledger's entry for a dump_done, and its index (-1: none, without Flo's
+        true pose): seen when a frame tracked Flo within `seen_hold_s` of the sending,
+        the true pile where the offset puts it from Flo's true pose at the sending."""
         true_flo = self._true_flo_at(message.sent_s)
         if true_flo is None:
-            return
+            return -1
         offset = (float(message.payload["dx"]), float(message.payload["dy"]))
         point = pile_from_announcement(true_flo, (0.0, 0.0, 0.0), offset)
         self.ledger.note(self.world, point, self._sighting_at(message.sent_s) is not None,
                          self.t, message.truth.get("ids"), received)
+        return len(self.ledger.piles) - 1
 
     def _sighting_at(self, t: float) -> tuple[float, Pose3, Pose3] | None:
         """The frame that tracked Flo nearest to time `t` (the later of two as near), if

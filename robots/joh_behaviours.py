@@ -421,8 +421,8 @@ class Vacuum(Behaviour["Joh"]):
     is done (Clean)."""
 
     name = "Vacuum"
-    _LOOK_S = 0.35
-    """Frames taken (at 10 Hz, three or four) before deciding nothing is left."""
+    _LOOK_FRAMES = 3
+    """Frames looked at before deciding nothing is left (whatever the camera's rate)."""
     _BACK_TIMEOUT_S = 8.0
 
     def initialise(self, robot: Joh) -> None:
@@ -430,6 +430,7 @@ class Vacuum(Behaviour["Joh"]):
         s.wants_forward = False
         self.elapsed = 0.0
         self.phase, self.mark, self.phase_s = "vacuum", 0.0, 0.0
+        self.first_frame = 0
         self.along: float | None = None
         if s.against and s.obstacle is not None:
             x, y, _ = robot.odometry_pose()
@@ -481,11 +482,15 @@ class Vacuum(Behaviour["Joh"]):
             if abs(bearing) < 0.1:
                 drive.stop()
                 self.phase, self.phase_s = "look", 0.0
+                self.first_frame = robot.counts["frames"] + 1   # the next frame on
                 s.looking_back = True
                 return Status.RUNNING
             drive.command_unicycle(0.0, clip(2.0 * bearing, 0.8))
             return Status.RUNNING
         drive.stop()
+        looked = robot.counts["frames"] - self.first_frame + 1
+        if looked <= 0:
+            return Status.RUNNING          # no frame taken while looking yet
         left = self._left(robot)
         if left is not None:
             s.looking_back = False
@@ -494,7 +499,7 @@ class Vacuum(Behaviour["Joh"]):
             robot.trace.record(robot.t, "joh", "litter_left", x=round(left[0], 3),
                                y=round(left[1], 3))
             return Status.FAILURE
-        if self.phase_s >= self._LOOK_S:
+        if looked >= self._LOOK_FRAMES:
             return self._clean(robot)
         return Status.RUNNING
 

@@ -60,6 +60,9 @@ class Radio:
         self.delivered = 0
         self.sent_kinds: dict[str, int] = {}
         """Messages sent per kind (lost ones included)."""
+        self.keep_lost = False
+        """Keep lost messages for `lost_by` (set by whoever reads them: Joh's ground
+        truth); unread, they are dropped."""
         self._lost: list[Message] = []
 
     def send(self, t: float, sender: str, kind: str, truth: dict[str, Any] | None = None,
@@ -73,7 +76,8 @@ class Radio:
                           dict(payload), dict(truth or {}))
         if self.params.loss > 0.0 and self.rng.random() < self.params.loss:
             self.lost += 1
-            heapq.heappush(self._lost, message)
+            if self.keep_lost:
+                heapq.heappush(self._lost, message)
             return False
         heapq.heappush(self._queue, message)
         return True
@@ -87,8 +91,9 @@ class Radio:
         return out
 
     def lost_by(self, t: float) -> list[Message]:
-        """Every lost message that would have been delivered by time `t`, oldest first:
-        for ground truth (what was said and never heard), not for a robot's inbox."""
+        """Every lost message that would have been delivered by time `t`, oldest first
+        (with `keep_lost`): for ground truth (what was said and never heard), not for a
+        robot's inbox."""
         out = []
         while self._lost and self._lost[0].deliver_s <= t + 1e-9:
             out.append(heapq.heappop(self._lost))

@@ -84,7 +84,8 @@ def test_dump_done_goes_out_in_copies_half_a_second_apart() -> None:
         flo._send_copies_due()
     messages = radio.receive(12.0)
     assert [m.sent_s for m in messages] == [10.0, 10.5, 11.0]
-    assert [(m.payload["dump"], m.payload["copy"]) for m in messages] == [(1, 0), (1, 1), (1, 2)]
+    assert [(m.payload["dump"], m.payload["copy"], m.payload["copies"]) for m in messages] \
+        == [(1, 0, 3), (1, 1, 3), (1, 2, 3)]
     x, y, th = flo.body.drive.odometry_pose
     c, s = np.cos(th), np.sin(th)
     for m in messages:

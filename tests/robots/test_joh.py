@@ -391,8 +391,8 @@ def test_joh_acts_on_the_first_copy_it_hears_and_a_dump_is_lost_with_its_last_co
 
     def copy(dump: int, k: int, dx: float) -> Message:
         return Message(10.05 + 0.5 * k, 2 * k, 10.0 + 0.5 * k, "flo", "dump_done",
-                       {"dx": dx, "dy": 0.0, "dump": dump, "copy": k},
-                       {"ids": [1, 2], "copies": 3})
+                       {"dx": dx, "dy": 0.0, "dump": dump, "copy": k, "copies": 3},
+                       {"ids": [1, 2]})
 
     joh.hear(copy(1, 0, -0.4))
     joh.hear(copy(1, 1, -0.6))
@@ -404,3 +404,18 @@ def test_joh_acts_on_the_first_copy_it_hears_and_a_dump_is_lost_with_its_last_co
     assert len(joh.ledger.piles) == 1
     joh.note_lost(copy(2, 2, -0.4))
     assert len(joh.ledger.piles) == 2 and joh.ledger.piles[1]["received"] is False
+
+
+def test_an_announcement_without_flos_true_pose_leaves_no_ledger_entry_behind() -> None:
+    """Without Flo's true pose the ledger takes no entry, and the target points at none
+    (a later entry must not be credited with this target's particles)."""
+    world = _small_world((3.3, 2.5))
+    joh = Joh(world, (1.0, 1.5, 0.0), np.random.default_rng(2), np.random.default_rng(4),
+              EventTrace(), DriveNoise(0.0, 0.0), Radio(RadioParams(0.05, 0.0),
+                                                          np.random.default_rng(0)),
+              lambda: None, {"dt": 0.05}, spread_every=5)
+    joh._sightings.append((10.0, (1.1, 1.5, 0.0), (0.9, 0.0, 0.0)))
+    joh.t = 10.1
+    joh.hear(Message(10.05, 0, 10.0, "flo", "dump_done", {"dx": -0.4, "dy": 0.0}))
+    assert joh.ledger.piles == [] and joh.state.target is not None
+    assert joh.state.target_index == -1

@@ -36,3 +36,19 @@ def test_bad_params_are_refused() -> None:
         RadioParams(latency_s=-1.0)
     with pytest.raises(ValueError):
         RadioParams(loss=1.5)
+
+
+def test_lost_messages_are_kept_only_for_whoever_reads_them() -> None:
+    """With `keep_lost`, each lost message comes out of `lost_by` once its delivery time
+    has passed, oldest first, with its payload and ground truth; without, none is kept."""
+    radio = Radio(RadioParams(0.5, 1.0), np.random.default_rng(0))
+    radio.send(1.0, "flo", "x", n=1)
+    assert radio.lost_by(10.0) == []
+    radio.keep_lost = True
+    radio.send(2.0, "flo", "x", truth={"ids": [7]}, n=2)
+    radio.send(3.0, "flo", "x", n=3)
+    assert radio.lost_by(2.4) == []
+    (first,) = radio.lost_by(2.5)
+    assert first.payload == {"n": 2} and first.truth == {"ids": [7]} and first.sent_s == 2.0
+    assert [m.payload["n"] for m in radio.lost_by(9.0)] == [3]
+    assert radio.lost_by(9.0) == [] and radio.receive(9.0) == [] and radio.lost == 3
