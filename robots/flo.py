@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +26,7 @@ from robots.flo_behaviours import flo_behaviours
 from robots.landmarks import LandmarkDetector
 from robots.networks import NETWORK_FILES, load_network
 from robots.radio import Radio
+from robots.settings import settings_from_mapping
 from robots.wall_follow import WallFollower
 from robots.whiskers import FLO_FRONT_LEFT, FLO_FRONT_RIGHT
 
@@ -83,13 +84,7 @@ class FloConfig:
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> FloConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = set(values) - known
-        if unknown:
-            raise ValueError(f"unknown Flo setting {sorted(unknown)[0]!r}")
-        types = {f.name: type(f.default) for f in fields(cls)}
-        return cls(**{k: types[k](v) if types[k] in (bool, int) else float(v)
-                      for k, v in values.items()})
+        return settings_from_mapping(cls, values, "Flo")
 
 
 @dataclass

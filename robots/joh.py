@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +40,7 @@ from robots.drive import DriveNoise
 from robots.joh_behaviours import joh_behaviours
 from robots.networks import NETWORK_FILES, load_network
 from robots.radio import Message, Radio
+from robots.settings import settings_from_mapping
 from vision import CameraModel, Percept, Renderer, SceneBuilder, Vision
 from vision.camera import relative
 from world.lighting import light_level
@@ -168,12 +169,7 @@ class JohConfig:
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> JohConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = set(values) - known
-        if unknown:
-            raise ValueError(f"unknown Joh setting {sorted(unknown)[0]!r}")
-        types = {f.name: type(f.default) for f in fields(cls)}
-        return cls(**{k: bool(v) if types[k] is bool else float(v) for k, v in values.items()})
+        return settings_from_mapping(cls, values, "Joh")
 
 
 @dataclass
