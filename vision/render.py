@@ -204,9 +204,9 @@ class Renderer:
         if not prisms:
             return
         stacked = np.concatenate([p.vertices for p in prisms])
-        pts, at, seen = self._outline_points(prisms, pose, stacked)
-        starts = self._layout(tuple(len(p.vertices) for p in prisms))[0]
-        order = _paint_order(stacked, starts, pts, at, seen, len(scene.walls),
+        layout = self._layout(tuple(len(p.vertices) for p in prisms))
+        pts, at, seen = self._outline_points(layout, pose, stacked)
+        order = _paint_order(stacked, layout[0], pts, at, seen, len(scene.walls),
                              float(pose[0]), float(pose[1]))
         hull = cv2.convexHull
         for i in order.tolist():
@@ -224,22 +224,21 @@ class Renderer:
         for `cv2.fillConvexPoly`), None for those behind the camera or out of view."""
         if not prisms:
             return []
-        pts, at, seen = self._outline_points(prisms, pose,
-                                             np.concatenate([p.vertices for p in prisms]))
+        pts, at, seen = self._outline_points(self._layout(tuple(len(p.vertices) for p in prisms)),
+                                             pose, np.concatenate([p.vertices for p in prisms]))
         hull = cv2.convexHull
         return [hull(pts[i:j]).reshape(-1, 2) if ok else None
                 for i, j, ok in zip(at[:-1].tolist(), at[1:].tolist(), seen.tolist(),
                                     strict=True)]
 
-    def _outline_points(self, prisms: list[Prism], pose: tuple[float, float, float],
+    def _outline_points(self, layout: tuple[np.ndarray, ...], pose: tuple[float, float, float],
                         stacked: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The points (fixed-point canvas pixels) whose hull is each prism's outline,
         prism i's at [at[i], at[i + 1]), and whether it is seen: all vertices
-        (`stacked`, the prisms' in order) go through the camera transform in one matrix
-        product, and `_outline_points` (compiled) culls the prisms and cuts the edges of
-        those that cross the near plane."""
-        counts = tuple(len(p.vertices) for p in prisms)
-        starts, a, b, owner = self._layout(counts)
+        (`stacked`, the prisms' in order; `layout` from `_layout`) go through the camera
+        transform in one matrix product, and `_outline_points` (compiled) culls the
+        prisms and cuts the edges of those that cross the near plane."""
+        starts, a, b, owner = layout
         cam = self.camera.to_camera(pose, stacked)
         cx, cy = self.camera.centre
         w, h = self.canvas_size
