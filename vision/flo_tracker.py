@@ -51,6 +51,10 @@ ORIGIN = (0.0, 0.0, 0.0)
 _FILL_SHIFT = 4
 """Fixed-point bits of Flo's outline in the templates' patch (as the renderer's)."""
 _TANGENTS = np.ascontiguousarray(marker.TEMPLATE_TANGENTS, dtype=float)
+_LENGTHWISE = np.flatnonzero(_TANGENTS[:, 0] == 0.0)
+"""The templates whose matches place the pattern along its length: the corners and the
+short sides (a long side's band runs that way). Far off, a turn of Flo moves these
+sideways in the image and changes how they look."""
 
 
 @dataclass(frozen=True)
@@ -78,6 +82,15 @@ class TrackerParams:
     """In the fit that judges the matches' agreement, a match of this score would weigh
     nothing, a perfect one fully (`_consistent`)."""
     outlier_m: float = 0.08
+    heading_hypotheses_deg: tuple[float, ...] = (-16.0, -8.0, 8.0, 16.0)
+    """Heading offsets (deg) at which the templates are imaged again when too few of
+    those that fix the heading match (`_heading_hypotheses`); empty: never."""
+    hypotheses_below: int = 5
+    """Try the hypotheses when fewer than this many of the six templates that place the
+    pattern along its length (corners and short sides) match strongly."""
+    hypothesis_margin: float = 0.3
+    """A hypothesis replaces the predicted heading when its ten scores sum to this much
+    more."""
 
 
 @dataclass(frozen=True)
@@ -199,6 +212,10 @@ class FloTracker:
             return None
         pose, self._jac = fit.pose, fit.jacobian
         meas, scores = self._match(image, predicted, pose)
+        if int((scores[_LENGTHWISE] >= p.min_score).sum()) < p.hypotheses_below:
+            found = self._heading_hypotheses(image, pose, scores)
+            if found is not None:
+                pose, meas, scores = found
         self.scores = scores
         held, pose, pixels = self._updates(meas, scores, pose)
         matched = self.matched.tolist()
@@ -243,6 +260,45 @@ class FloTracker:
             p.along_std_px ** 2, p.weak_score, self.iters[1], p.consistent_px, p.min_points,
             self.iters[2], 1e-4, p.net_floor_px ** 2)
         return held, (float(x[0]), float(x[1]), float(x[2])), pixels
+
+    def _heading_hypotheses(self, image: np.ndarray, pose: tuple[float, float, float],
+                            scores: np.ndarray
+                            ) -> tuple[tuple[float, float, float], np.ndarray, np.ndarray] | None:
+        """The templates imaged and matched again at the predicted pose turned by each of
+        `heading_hypotheses_deg`; the best, if its scores beat the prediction's by
+        `hypothesis_margin`: the filters' positions move to that pose (their
+        covariances stay), and its pose, matches and scores are returned (None: the
+        prediction stands).
+
+        Why: when Flo turns faster than the filters predict, the templates are imaged at
+        a heading that lags, and 2 m off a few degrees change how a corner looks, so
+        the corners match weakly, are not used, and the lag stays. In hand-off
+        episodes (seeds 1-3, 300 s; `FloEstimate` against the truth) the heading was
+        more than 5 deg off in 7.1 % of the tracked frames at 1.5-2 m and 14.5 % at
+        2-2.5 m; with the hypotheses 1.8 % and 6.7 %."""
+        p, bank = self.params, self.bank
+        assert bank is not None
+        best_total, best = float(np.sum(scores)) + p.hypothesis_margin, None
+        for offset in p.heading_hypotheses_deg:
+            turned = (pose[0], pose[1], pose[2] + math.radians(offset))
+            pixels = self._project(turned, self.model)
+            if not np.isfinite(pixels).all():
+                continue
+            meas, turned_scores = self._match(image, pixels, turned)
+            total = float(np.sum(turned_scores))
+            if total > best_total:
+                best_total, best = total, (turned, pixels, meas, turned_scores)
+        if best is None:
+            return None
+        turned, pixels, meas, turned_scores = best
+        kept = bank.x[:, :2].copy()
+        bank.x[:, :2] = pixels
+        fit = self._fit_filters(turned, self.iters[0])
+        if fit is None:
+            bank.x[:, :2] = kept
+            return None
+        self._jac = fit.jacobian
+        return fit.pose, meas, turned_scores
 
     def _fit_filters(self, pose: tuple[float, float, float], iterations: int = 4
                      ) -> ImageFit | None:
