@@ -82,15 +82,19 @@ class TrackerParams:
     """In the fit that judges the matches' agreement, a match of this score would weigh
     nothing, a perfect one fully (`_consistent`)."""
     outlier_m: float = 0.08
-    heading_hypotheses_deg: tuple[float, ...] = (-16.0, -8.0, 8.0, 16.0)
+    heading_hypotheses_deg: tuple[tuple[float, ...], ...] = ((-8.0, 8.0), (-16.0, 16.0))
     """Heading offsets (deg) at which the templates are imaged again when too few of
-    those that fix the heading match (`_heading_hypotheses`); empty: never."""
+    those that fix the heading match (`_heading_hypotheses`), in rounds: a round is
+    tried only if the one before found a better heading, and only the same way round
+    (empty: never)."""
     hypotheses_below: int = 5
     """Try the hypotheses when fewer than this many of the six templates that place the
     pattern along its length (corners and short sides) match strongly."""
+    hypothesis_search_px: int = 4
+    """The search radius (px) of a hypothesis' templates: the turn places them."""
     hypothesis_margin: float = 0.3
     """A hypothesis replaces the predicted heading when its ten scores sum to this much
-    more."""
+    more than the prediction's."""
 
 
 @dataclass(frozen=True)
@@ -264,33 +268,44 @@ class FloTracker:
     def _heading_hypotheses(self, image: np.ndarray, pose: tuple[float, float, float],
                             scores: np.ndarray
                             ) -> tuple[tuple[float, float, float], np.ndarray, np.ndarray] | None:
-        """The templates imaged and matched again at the predicted pose turned by each of
-        `heading_hypotheses_deg`; the best, if its scores beat the prediction's by
-        `hypothesis_margin`: the filters' positions move to that pose (their
-        covariances stay), and its pose, matches and scores are returned (None: the
-        prediction stands).
+        """The templates imaged at the predicted pose turned by `heading_hypotheses_deg`
+        and matched within `hypothesis_search_px` of where each turn puts them; the
+        best, if its scores beat the prediction's by `hypothesis_margin`: the filters'
+        positions move to that pose (their covariances stay), and its pose, full
+        matches and scores are returned (None: the prediction stands).
 
         Why: when Flo turns faster than the filters predict, the templates are imaged at
         a heading that lags, and 2 m off a few degrees change how a corner looks, so
         the corners match weakly, are not used, and the lag stays. In hand-off
-        episodes (seeds 1-3, 300 s; `FloEstimate` against the truth) the heading was
-        more than 5 deg off in 7.1 % of the tracked frames at 1.5-2 m and 14.5 % at
-        2-2.5 m; with the hypotheses 1.8 % and 6.7 %."""
+        episodes (`FloEstimate` against the truth, 300 s each) the heading was more
+        than 5 deg off in 7.1 % of the tracked frames at 1.5-2 m and 14.5 % at 2-2.5 m
+        (seeds 1-3), and 9.4 % of all tracked frames on seeds 4-6; with the
+        hypotheses 2.2 %, 6.5 % and 4.3 %. They are tried in about a fifth of the
+        frames, at 0.6 ms each."""
         p, bank = self.params, self.bank
         assert bank is not None
         best_total, best = float(np.sum(scores)) + p.hypothesis_margin, None
-        for offset in p.heading_hypotheses_deg:
-            turned = (pose[0], pose[1], pose[2] + math.radians(offset))
-            pixels = self._project(turned, self.model)
-            if not np.isfinite(pixels).all():
-                continue
-            meas, turned_scores = self._match(image, pixels, turned)
-            total = float(np.sum(turned_scores))
-            if total > best_total:
-                best_total, best = total, (turned, pixels, meas, turned_scores)
+        side = 0.0                        # the way the last round's best turn went
+        for offsets in p.heading_hypotheses_deg:
+            found = False
+            for offset in offsets:
+                if offset * side < 0.0:
+                    continue              # the other way from the round before
+                turned = (pose[0], pose[1], pose[2] + math.radians(offset))
+                pixels = self._project(turned, self.model)
+                if not np.isfinite(pixels).all():
+                    continue
+                _, turned_scores = self._match(image, pixels, turned,
+                                               p.hypothesis_search_px)
+                total = float(np.sum(turned_scores))
+                if total > best_total:
+                    best_total, best, found = total, (turned, pixels), True
+                    side = offset
+            if not found:
+                break                     # no turn this far beats the one before
         if best is None:
             return None
-        turned, pixels, meas, turned_scores = best
+        turned, pixels = best
         kept = bank.x[:, :2].copy()
         bank.x[:, :2] = pixels
         fit = self._fit_filters(turned, self.iters[0])
@@ -298,7 +313,8 @@ class FloTracker:
             bank.x[:, :2] = kept
             return None
         self._jac = fit.jacobian
-        return fit.pose, meas, turned_scores
+        meas, scores = self._match(image, pixels, fit.pose)
+        return fit.pose, meas, scores
 
     def _fit_filters(self, pose: tuple[float, float, float], iterations: int = 4
                      ) -> ImageFit | None:
@@ -364,9 +380,10 @@ class FloTracker:
         return patch
 
     def _match(self, image: np.ndarray, predicted: np.ndarray,
-               pose: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
-        """Best match (10, 2) of each template within `search` px of its prediction and
-        its score (`kernels.match_templates`)."""
+               pose: tuple[float, float, float], search: int | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
+        """Best match (n, 2) of each template about `predicted` (n, 2) within `search` px
+        (default `params.search`) and its score (`kernels.match_templates`)."""
         p = self.params
         templates = self._templates(pose, predicted)
         n = len(predicted)
@@ -374,7 +391,8 @@ class FloTracker:
         usable = (flat.max(axis=1) - flat.min(axis=1)) > 1e-3
         meas, scores = np.empty((n, 2)), np.empty(n)
         kernels.match_templates(image, templates, np.rint(predicted).astype(np.int64),
-                                usable, p.half_w, p.half_h, np.full(n, p.search), meas,
+                                usable, p.half_w, p.half_h,
+                                np.full(n, p.search if search is None else search), meas,
                                 scores)
         return meas, scores
 
