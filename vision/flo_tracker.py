@@ -91,10 +91,20 @@ class TrackerParams:
     """Try the hypotheses when fewer than this many of the six templates that place the
     pattern along its length (corners and short sides) match strongly."""
     hypothesis_search_px: int = 4
-    """The search radius (px) of a hypothesis' templates: the turn places them."""
-    hypothesis_margin: float = 0.3
-    """A hypothesis replaces the predicted heading when its ten scores sum to this much
-    more than the prediction's."""
+    """The search radius (px) of the templates at a hypothesis, and at the prediction it
+    is compared with: the turn places them."""
+    hypothesis_gain: float = 0.03
+    """A hypothesis replaces the predicted heading when its templates score this much
+    more on average than the prediction's (over those matched at both, inside the
+    frame), and the corners and short sides among them more in all."""
+
+    def __post_init__(self) -> None:
+        rounds = self.heading_hypotheses_deg
+        if not isinstance(rounds, tuple) or not all(
+                isinstance(r, tuple) and all(isinstance(v, int | float) for v in r)
+                for r in rounds):
+            raise ValueError("heading_hypotheses_deg: expected rounds of offsets, e.g. "
+                             f"((-8.0, 8.0), (-16.0, 16.0)), got {rounds!r}")
 
 
 @dataclass(frozen=True)
@@ -216,8 +226,9 @@ class FloTracker:
             return None
         pose, self._jac = fit.pose, fit.jacobian
         meas, scores = self._match(image, predicted, pose)
-        if int((scores[_LENGTHWISE] >= p.min_score).sum()) < p.hypotheses_below:
-            found = self._heading_hypotheses(image, pose, scores)
+        if p.heading_hypotheses_deg and \
+                int((scores[_LENGTHWISE] >= p.min_score).sum()) < p.hypotheses_below:
+            found = self._heading_hypotheses(image, pose)
             if found is not None:
                 pose, meas, scores = found
         self.scores = scores
@@ -265,26 +276,27 @@ class FloTracker:
             self.iters[2], 1e-4, p.net_floor_px ** 2)
         return held, (float(x[0]), float(x[1]), float(x[2])), pixels
 
-    def _heading_hypotheses(self, image: np.ndarray, pose: tuple[float, float, float],
-                            scores: np.ndarray
+    def _heading_hypotheses(self, image: np.ndarray, pose: tuple[float, float, float]
                             ) -> tuple[tuple[float, float, float], np.ndarray, np.ndarray] | None:
         """The templates imaged at the predicted pose turned by `heading_hypotheses_deg`
-        and matched within `hypothesis_search_px` of where each turn puts them; the
-        best, if its scores beat the prediction's by `hypothesis_margin`: the filters'
-        positions move to that pose (their covariances stay), and its pose, full
-        matches and scores are returned (None: the prediction stands).
+        and matched within `hypothesis_search_px` of where each turn puts them, against
+        the same at the predicted pose; the best turn, if it gains `hypothesis_gain`:
+        the filters move to that pose (positions, and velocities by the jump over a
+        frame, so that they carry the turn on; their covariances stay), and its pose,
+        full matches and scores are returned (None: the prediction stands).
 
         Why: when Flo turns faster than the filters predict, the templates are imaged at
         a heading that lags, and 2 m off a few degrees change how a corner looks, so
-        the corners match weakly, are not used, and the lag stays. In hand-off
-        episodes (`FloEstimate` against the truth, 300 s each) the heading was more
-        than 5 deg off in 7.1 % of the tracked frames at 1.5-2 m and 14.5 % at 2-2.5 m
-        (seeds 1-3), and 9.4 % of all tracked frames on seeds 4-6; with the
-        hypotheses 2.2 %, 6.5 % and 4.3 %. They are tried in about a fifth of the
-        frames, at 0.6 ms each."""
+        the corners match weakly, are not used, and the lag stays. The figures before
+        and after are in the README ("The tracker in use")."""
         p, bank = self.params, self.bank
         assert bank is not None
-        best_total, best = float(np.sum(scores)) + p.hypothesis_margin, None
+        pixels = self._project(pose, self.model)
+        if not np.isfinite(pixels).all():
+            return None
+        own_meas, own = self._match(image, pixels, pose, p.hypothesis_search_px)
+        own_found = np.isfinite(own_meas[:, 0])
+        best_gain, best = p.hypothesis_gain, None
         side = 0.0                        # the way the last round's best turn went
         for offsets in p.heading_hypotheses_deg:
             found = False
@@ -295,22 +307,27 @@ class FloTracker:
                 pixels = self._project(turned, self.model)
                 if not np.isfinite(pixels).all():
                     continue
-                _, turned_scores = self._match(image, pixels, turned,
-                                               p.hypothesis_search_px)
-                total = float(np.sum(turned_scores))
-                if total > best_total:
-                    best_total, best, found = total, (turned, pixels), True
-                    side = offset
+                meas, scores = self._match(image, pixels, turned, p.hypothesis_search_px)
+                # only templates matched both ways count: one off the frame (or flat)
+                # scores 0, and a turn that brings it in would gain by that alone
+                both = own_found & np.isfinite(meas[:, 0])
+                if int(both.sum()) < p.min_points:
+                    continue
+                gain = np.where(both, scores - own, 0.0)
+                mean_gain = float(gain.sum()) / int(both.sum())
+                if mean_gain > best_gain and float(gain[_LENGTHWISE].sum()) > 0.0:
+                    best_gain, best, found, side = mean_gain, (turned, pixels), True, offset
             if not found:
                 break                     # no turn this far beats the one before
         if best is None:
             return None
         turned, pixels = best
-        kept = bank.x[:, :2].copy()
+        kept = bank.x.copy()
+        bank.x[:, 2:] += (pixels - bank.x[:, :2]) / self.dt
         bank.x[:, :2] = pixels
         fit = self._fit_filters(turned, self.iters[0])
         if fit is None:
-            bank.x[:, :2] = kept
+            bank.x[:] = kept
             return None
         self._jac = fit.jacobian
         meas, scores = self._match(image, pixels, fit.pose)

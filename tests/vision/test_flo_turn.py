@@ -15,44 +15,77 @@ from vision.scene import CARPET, Scene, flo_prism
 CAM = CameraModel()
 
 
-def _heading_errors(hypotheses: tuple[float, ...], distance: float, heading_deg: float,
-                    turn_deg: float) -> list[float]:
-    """Heading errors (deg) in the five frames after Flo, tracked for three frames
-    standing `distance` m ahead, turns by `turn_deg` from one frame to the next."""
+def _heading_errors(params: TrackerParams, distance: float, heading_deg: float,
+                    turns_deg: list[float]) -> tuple[list[float], int]:
+    """Heading errors (deg), frame by frame (180 where Flo was lost), of Flo standing
+    `distance` m ahead and turning by `turns_deg[k]` before frame k; and how many times
+    the tracker acquired it."""
     renderer = Renderer(CAM, (12.0, 12.0), np.random.default_rng(3))
-    tracker = FloTracker(CAM, TrackerParams(heading_hypotheses_deg=hypotheses))
+    tracker = FloTracker(CAM, params)
     cam = (6.0, 6.0, 0.0)
-    errors = []
-    for k in range(8):
-        heading = math.radians(heading_deg + (turn_deg if k >= 3 else 0.0))
-        flo = (6.0 + distance, 6.1, heading)
+    errors, heading = [], heading_deg
+    for turn in turns_deg:
+        heading += turn
+        flo = (6.0 + distance, 6.1, math.radians(heading))
         image = renderer.render(Scene(solids=[flo_prism(flo)], flo_pose=flo,
                                       size=(12.0, 12.0)), cam).image
         est = tracker.update(image, CARPET)
-        assert est is not None, f"lost Flo at frame {k}"
-        if k >= 3:
-            errors.append(math.degrees(math.remainder(est.heading - heading, 2 * math.pi)))
-    assert tracker.acquisitions == 1          # tracked through the turn, not re-acquired
-    return errors
+        errors.append(180.0 if est is None else
+                      math.degrees(math.remainder(est.heading - flo[2], 2 * math.pi)))
+    return errors, tracker.acquisitions
 
 
-@pytest.mark.parametrize(("distance", "heading_deg"), [(1.8, 90.0), (2.0, 60.0)])
-def test_a_sudden_turn_is_caught_at_once_by_the_heading_hypotheses(distance, heading_deg):
-    """A 14 deg turn in one frame: imaged at the old heading, the corners and short
-    sides match weakly and the filters lag by 9-14 deg for two or three frames (without
-    hypotheses); imaging the templates at the heading +-8 and +-16 deg finds the turn
-    in the frame it happens."""
-    lagging = _heading_errors((), distance, heading_deg, 14.0)
-    assert abs(lagging[0]) > 9.0 and abs(lagging[1]) > 5.0
-    caught = _heading_errors(TrackerParams().heading_hypotheses_deg, distance,
-                             heading_deg, 14.0)
-    assert max(abs(e) for e in caught) < 3.5, caught
+NONE = TrackerParams(heading_hypotheses_deg=())
+RATE = 6.9
+"""Flo's fastest turn, 1.2 rad/s while it follows a wall, in degrees a frame (10 Hz)."""
 
 
-def test_a_still_flo_keeps_its_predicted_heading():
-    """Flo standing still 1.5 m off, its templates matching well: no hypothesis
-    replaces the prediction, so the estimate is the same as with none."""
-    with_h = _heading_errors(TrackerParams().heading_hypotheses_deg, 1.5, 30.0, 0.0)
-    without = _heading_errors((), 1.5, 30.0, 0.0)
-    assert with_h == without
-    assert max(abs(e) for e in with_h) < 1.0
+@pytest.mark.parametrize("heading_deg", [60.0, 90.0])
+def test_a_turn_is_followed_with_the_heading_hypotheses(heading_deg):
+    """Flo 2 m off, still, then turning at its fastest for 1.5 s, then still. Without
+    hypotheses the templates, imaged at a heading that lags, match weakly: the lag grows
+    past 15 deg and Flo is lost and acquired again. Imaged also at the heading +-8 and
+    +-16 deg, they find the turn: the estimate stays within a few degrees."""
+    turns = [0.0] * 3 + [RATE] * 15 + [0.0] * 10
+    lagging, acquired = _heading_errors(NONE, 2.0, heading_deg, turns)
+    assert max(abs(e) for e in lagging) > 15.0 and acquired > 1
+    errors, acquired = _heading_errors(TrackerParams(), 2.0, heading_deg, turns)
+    assert acquired == 1
+    assert max(abs(e) for e in errors) < 8.0, errors
+    assert np.mean(np.abs(errors)) < 2.0
+
+
+def test_a_turn_and_its_reverse_are_followed():
+    """Flo turns at its fastest for ten frames, then back as fast. Moving only the
+    filters' positions to the turn left their velocities to fight the next frames, and
+    the estimate ran away (101 deg off in this case, found by a review); moved with
+    their velocities, it stays within a few degrees."""
+    turns = [0.0] * 3 + [RATE] * 10 + [-RATE] * 10 + [0.0] * 5
+    errors, acquired = _heading_errors(TrackerParams(), 2.0, 90.0, turns)
+    assert acquired == 1
+    assert max(abs(e) for e in errors) < 8.0, errors
+
+
+def test_a_still_flo_keeps_its_predicted_heading(monkeypatch):
+    """Flo standing still 1.5 m off, the hypotheses tried in every frame (even with all
+    six lengthwise templates matching): no turn beats the prediction, so the estimate
+    is the same as with none."""
+    tried: list[bool] = []
+    inner = FloTracker._heading_hypotheses
+
+    def counted(self, image, pose):
+        found = inner(self, image, pose)
+        tried.append(found is not None)
+        return found
+
+    monkeypatch.setattr(FloTracker, "_heading_hypotheses", counted)
+    errors, _ = _heading_errors(TrackerParams(hypotheses_below=7), 1.5, 30.0, [0.0] * 8)
+    assert len(tried) == 8 and not any(tried)
+    assert errors == _heading_errors(NONE, 1.5, 30.0, [0.0] * 8)[0]
+    assert max(abs(e) for e in errors) < 1.0
+
+
+def test_hypotheses_must_come_in_rounds():
+    with pytest.raises(ValueError, match="rounds of offsets"):
+        TrackerParams(heading_hypotheses_deg=(8.0, -8.0))
+    assert TrackerParams(heading_hypotheses_deg=((5, -5),)).heading_hypotheses_deg
