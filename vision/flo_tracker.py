@@ -97,6 +97,13 @@ class TrackerParams:
     """A hypothesis replaces the predicted heading when its templates score this much
     more on average than the prediction's (over those matched at both, inside the
     frame), and the corners and short sides among them more in all."""
+    hypothesis_velocity: float = 0.5
+    """The share of a hypothesis' jump, spread over one frame, added to the filters'
+    velocities, so that they carry a turn on. With none, the velocities fought the
+    next frames and the estimate could run away (92 deg off as Flo turned and turned
+    back, `tests/vision/test_flo_turn.py`); with all of it a slow turn overshot, the
+    next hypothesis turned back, and so on until Flo was lost (12 frames of one seed of
+    the vision experiment's tracking test)."""
 
     def __post_init__(self) -> None:
         rounds = self.heading_hypotheses_deg
@@ -281,9 +288,9 @@ class FloTracker:
         """The templates imaged at the predicted pose turned by `heading_hypotheses_deg`
         and matched within `hypothesis_search_px` of where each turn puts them, against
         the same at the predicted pose; the best turn, if it gains `hypothesis_gain`:
-        the filters move to that pose (positions, and velocities by the jump over a
-        frame, so that they carry the turn on; their covariances stay), and its pose,
-        full matches and scores are returned (None: the prediction stands).
+        the filters move to that pose (their positions, and velocities by
+        `hypothesis_velocity`; their covariances stay), and its pose, full matches and
+        scores are returned (None: the prediction stands).
 
         Why: when Flo turns faster than the filters predict, the templates are imaged at
         a heading that lags, and 2 m off a few degrees change how a corner looks, so
@@ -323,7 +330,7 @@ class FloTracker:
             return None
         turned, pixels = best
         kept = bank.x.copy()
-        bank.x[:, 2:] += (pixels - bank.x[:, :2]) / self.dt
+        bank.x[:, 2:] += p.hypothesis_velocity * (pixels - bank.x[:, :2]) / self.dt
         bank.x[:, :2] = pixels
         fit = self._fit_filters(turned, self.iters[0])
         if fit is None:
