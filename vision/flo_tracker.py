@@ -97,10 +97,14 @@ class TrackerParams:
     """A hypothesis replaces the predicted heading when its templates score this much
     more on average than the prediction's (over those matched at both, inside the
     frame), and the corners and short sides among them more in all."""
+    hypothesis_t: float = 2.0
+    """... and by this many times its standard error over them: far off, where every
+    template scores about 0.6 whatever the heading, a turn that scored better by
+    chance was taken and undone the next frame, and Flo 3 m off was lost."""
     hypothesis_velocity: float = 0.5
     """The share of a hypothesis' jump, spread over one frame, added to the filters'
     velocities, so that they carry a turn on. With none, the velocities fought the
-    next frames and the estimate could run away (92 deg off as Flo turned and turned
+    next frames and the estimate could run away (105 deg off as Flo turned and turned
     back, `tests/vision/test_flo_turn.py`); with all of it a slow turn overshot, the
     next hypothesis turned back, and so on until Flo was lost (12 frames of one seed of
     the vision experiment's tracking test)."""
@@ -321,8 +325,13 @@ class FloTracker:
                 if int(both.sum()) < p.min_points:
                     continue
                 gain = np.where(both, scores - own, 0.0)
-                mean_gain = float(gain.sum()) / int(both.sum())
-                if mean_gain > best_gain and float(gain[_LENGTHWISE].sum()) > 0.0:
+                n = int(both.sum())
+                mean_gain = float(gain.sum()) / n
+                # the gain must stand out of the templates' noise (`hypothesis_t`)
+                spread = math.sqrt(max(float((gain * gain).sum()) / n - mean_gain ** 2,
+                                       0.0) / (n - 1))
+                if mean_gain > best_gain and mean_gain > p.hypothesis_t * spread \
+                        and float(gain[_LENGTHWISE].sum()) > 0.0:
                     best_gain, best, found, side = mean_gain, (turned, pixels), True, offset
             if not found:
                 break                     # no turn this far beats the one before

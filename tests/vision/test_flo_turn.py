@@ -58,14 +58,14 @@ def test_a_turn_is_followed_with_the_heading_hypotheses(heading_deg):
 def test_a_turn_and_its_reverse_are_followed():
     """Flo turns at its fastest for ten frames, then back as fast. Moving only the
     filters' positions to the turn left their velocities to fight the next frames, and
-    the estimate ran away (92 deg off here; found by a review); moved with half the
+    the estimate ran away (105 deg off here; found by a review); moved with half the
     jump in their velocities (`hypothesis_velocity`), it stays within a few degrees."""
     turns = [0.0] * 3 + [RATE] * 10 + [-RATE] * 10 + [0.0] * 5
-    errors, acquired = _heading_errors(TrackerParams(), 2.0, 90.0, turns)
+    errors, acquired = _heading_errors(TrackerParams(), 2.0, 60.0, turns)
     assert acquired == 1
-    assert max(abs(e) for e in errors) < 10.0, errors        # 6.6
+    assert max(abs(e) for e in errors) < 10.0, errors        # 3.7
     positions_only = TrackerParams(hypothesis_velocity=0.0)
-    assert max(abs(e) for e in _heading_errors(positions_only, 2.0, 90.0, turns)[0]) > 45.0
+    assert max(abs(e) for e in _heading_errors(positions_only, 2.0, 60.0, turns)[0]) > 45.0
 
 
 def test_a_still_flo_keeps_its_predicted_heading(monkeypatch):
