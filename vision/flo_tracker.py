@@ -97,10 +97,12 @@ class TrackerParams:
     """A hypothesis replaces the predicted heading when its templates score this much
     more on average than the prediction's (over those matched at both, inside the
     frame), and the corners and short sides among them more in all."""
-    hypothesis_t: float = 2.0
-    """... and by this many times its standard error over them: far off, where every
-    template scores about 0.6 whatever the heading, a turn that scored better by
-    chance was taken and undone the next frame, and Flo 3 m off was lost."""
+    hypotheses_within_m: float = 2.6
+    """Only with Flo predicted this near. Farther off the board is 4-5 px tall and every
+    template scores about 0.6 whatever the heading: a turn that scored better by chance
+    was taken and undone the next frame, and Flo 3 m off was lost (a gain required to
+    beat twice its standard error over the templates instead kept Flo there, but lost
+    11 frames of 3 seeds in the vision experiment's tracking test at 1.5 m)."""
     hypothesis_velocity: float = 0.5
     """The share of a hypothesis' jump, spread over one frame, added to the filters'
     velocities, so that they carry a turn on. With none, the velocities fought the
@@ -237,8 +239,8 @@ class FloTracker:
             return None
         pose, self._jac = fit.pose, fit.jacobian
         meas, scores = self._match(image, predicted, pose)
-        if p.heading_hypotheses_deg and \
-                int((scores[_LENGTHWISE] >= p.min_score).sum()) < p.hypotheses_below:
+        if p.heading_hypotheses_deg and math.hypot(pose[0], pose[1]) < p.hypotheses_within_m \
+                and int((scores[_LENGTHWISE] >= p.min_score).sum()) < p.hypotheses_below:
             found = self._heading_hypotheses(image, pose)
             if found is not None:
                 pose, meas, scores = found
@@ -325,13 +327,8 @@ class FloTracker:
                 if int(both.sum()) < p.min_points:
                     continue
                 gain = np.where(both, scores - own, 0.0)
-                n = int(both.sum())
-                mean_gain = float(gain.sum()) / n
-                # the gain must stand out of the templates' noise (`hypothesis_t`)
-                spread = math.sqrt(max(float((gain * gain).sum()) / n - mean_gain ** 2,
-                                       0.0) / (n - 1))
-                if mean_gain > best_gain and mean_gain > p.hypothesis_t * spread \
-                        and float(gain[_LENGTHWISE].sum()) > 0.0:
+                mean_gain = float(gain.sum()) / int(both.sum())
+                if mean_gain > best_gain and float(gain[_LENGTHWISE].sum()) > 0.0:
                     best_gain, best, found, side = mean_gain, (turned, pixels), True, offset
             if not found:
                 break                     # no turn this far beats the one before

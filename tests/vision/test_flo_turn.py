@@ -58,7 +58,7 @@ def test_a_turn_is_followed_with_the_heading_hypotheses(heading_deg):
 def test_a_turn_and_its_reverse_are_followed():
     """Flo turns at its fastest for ten frames, then back as fast. Moving only the
     filters' positions to the turn left their velocities to fight the next frames, and
-    the estimate ran away (105 deg off here; found by a review); moved with half the
+    the estimate ran away (about 100 deg off here; found by a review); moved with half the
     jump in their velocities (`hypothesis_velocity`), it stays within a few degrees."""
     turns = [0.0] * 3 + [RATE] * 10 + [-RATE] * 10 + [0.0] * 5
     errors, acquired = _heading_errors(TrackerParams(), 2.0, 60.0, turns)
