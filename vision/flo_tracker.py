@@ -106,8 +106,8 @@ class TrackerParams:
     hypothesis_velocity: float = 0.5
     """The share of a hypothesis' jump, spread over one frame, added to the filters'
     velocities, so that they carry a turn on. With none, the velocities fought the
-    next frames and the estimate could run away (105 deg off as Flo turned and turned
-    back, `tests/vision/test_flo_turn.py`); with all of it a slow turn overshot, the
+    next frames and the estimate could run away (about 100 deg off as Flo turned and
+    turned back, `tests/vision/test_flo_turn.py`); with all of it a slow turn overshot, the
     next hypothesis turned back, and so on until Flo was lost (12 frames of one seed of
     the vision experiment's tracking test)."""
 
