@@ -90,4 +90,6 @@ def test_a_still_flo_keeps_its_predicted_heading(monkeypatch):
 def test_hypotheses_must_come_in_rounds():
     with pytest.raises(ValueError, match="rounds of offsets"):
         TrackerParams(heading_hypotheses_deg=(8.0, -8.0))
-    assert TrackerParams(heading_hypotheses_deg=((5, -5),)).heading_hypotheses_deg
+    assert TrackerParams(heading_hypotheses_deg=((5, -5),)).heading_hypotheses_deg == ((5, -5),)
+    with pytest.raises(ValueError, match="rounds of offsets"):
+        TrackerParams(heading_hypotheses_deg=((8.0, "16"),))
