@@ -30,6 +30,9 @@ def load_network_spec(path: str | Path) -> NetworkSpec:
         data, lines = load_with_lines(read_text(path))
     except YamlSyntaxError as exc:
         raise NetworkError((), exc.problem, source, exc.line) from None
+    except UnicodeDecodeError as exc:
+        raise NetworkError((), f"not UTF-8 text (byte {exc.object[exc.start]:#04x} at offset "
+                           f"{exc.start})", source) from None
     try:
         return spec_from_mapping(data)
     except NetworkError as exc:
@@ -136,6 +139,8 @@ def _condition_list(raw: Any, path: KeyPath, known: set[str]) -> tuple[str, ...]
     if not isinstance(raw, list):
         raise NetworkError(path, "must be a list of condition names")
     for i, name in enumerate(raw):
+        if not isinstance(name, str):
+            raise NetworkError(path + (i,), f"expected a condition name, not {name!r}")
         if name not in known:
             raise NetworkError(path + (i,), f"unknown condition {name!r}")
     if len(set(raw)) != len(raw):

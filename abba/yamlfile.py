@@ -2,12 +2,30 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
 import yaml
 
 KeyPath = tuple[str | int, ...]
+
+
+class Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, reading exponent numbers as YAML 1.2 does: `1e3` and
+    `2.5E-4` are floats. (PyYAML follows YAML 1.1, which wants a dot and a signed
+    exponent, `1.0e+3`, and reads `1e3` as the string '1e3'.)"""
+
+
+Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
+
+
+def safe_load(text: str) -> Any:
+    """`yaml.safe_load` with YAML 1.2's exponent numbers (`Loader`)."""
+    return yaml.load(text, Loader=Loader)
 
 
 class YamlSyntaxError(ValueError):
@@ -22,7 +40,7 @@ class YamlSyntaxError(ValueError):
 def load_with_lines(text: str) -> tuple[Any, dict[KeyPath, int]]:
     """Parse YAML text; return the data and a map from key path to 1-based line."""
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        node = yaml.compose(text, Loader=Loader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
@@ -46,6 +64,9 @@ def _construct(node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int]) -> Any
         out: dict[Any, Any] = {}
         for key_node, value_node in node.value:
             key = yaml.SafeLoader(" ").construct_object(key_node, deep=True)
+            if not isinstance(key_node, yaml.ScalarNode):
+                raise YamlSyntaxError(f"a key must be a name, not {key!r}",
+                                      key_node.start_mark.line + 1)
             if key in out:
                 raise YamlSyntaxError(f"duplicate key {key!r}", key_node.start_mark.line + 1)
             lines[path + (key,)] = key_node.start_mark.line + 1

@@ -7,6 +7,7 @@ key and what is wrong, and exit with status 2: never a traceback.
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Annotated, Any, NoReturn
@@ -17,6 +18,11 @@ from abba import Network, NetworkError
 from abba.display import describe, render_text
 from experiments import single_threaded_opencv
 from world import ScenarioError
+
+try:  # Typer 0.2x carries its own copy of click, whose exceptions its commands raise
+    from typer._click import exceptions as click_errors
+except ImportError:  # pragma: no cover - older Typer, on click itself
+    from click import exceptions as click_errors
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="ABBA behaviour networks and the two-robot cleaning simulator.")
@@ -34,6 +40,17 @@ def fail(message: str) -> NoReturn:
     """Report a user error in one line on stderr and exit 2."""
     typer.echo(f"abba: error: {message}", err=True)
     raise typer.Exit(USAGE_ERROR)
+
+
+def check_seed(seed: int) -> None:
+    """Seeds seed numpy's generators, which take non-negative integers only."""
+    if seed < 0:
+        fail(f"--seed: must be >= 0, not {seed}")
+
+
+def check_duration(duration: float) -> None:
+    if not math.isfinite(duration) or duration <= 0:
+        fail(f"--duration: must be a finite number of seconds > 0, not {duration:g}")
 
 
 def load_network(path: Path) -> Network:
@@ -86,20 +103,20 @@ def run(
     """Run one cleaning episode and print its summary."""
     from experiments.runner import run_episode
 
-    if duration <= 0:
-        fail(f"--duration: must be > 0 seconds, not {duration:g}")
+    check_duration(duration)
+    check_seed(seed)
     if spread_every < 1:
         fail(f"--spread-every: must be >= 1, not {spread_every}")
     if rerun is not None and rerun.suffix != ".rrd":
         fail(f"--rerun {rerun}: the recording file must end in .rrd")
     if plot is not None and plot.suffix != ".png":
         fail(f"--plot {plot}: the picture file must end in .png")
+    if rerun_spawn and rerun is None:
+        fail("--rerun-spawn: needs --rerun FILE.rrd (the viewer follows that recording)")
     try:
         summary = run_episode(scenario, duration, seed, param or [], spread_every, out, rerun,
                               rerun_spawn, plot)
-    except (ScenarioError, NetworkError) as exc:
-        fail(str(exc))
-    except _user_errors() as exc:
+    except user_errors() as exc:
         fail(str(exc))
     if as_json:
         typer.echo(json.dumps(summary))
@@ -107,10 +124,13 @@ def run(
         typer.echo(render_summary(summary))
 
 
-def _user_errors() -> tuple[type[Exception], ...]:
+def user_errors() -> tuple[type[Exception], ...]:
+    """The exceptions that report a user's mistake (a file, a value, a path) in a line."""
     from experiments.params import ParamError
+    from experiments.results import OutputError
 
-    return (ParamError, FileNotFoundError, IsADirectoryError, PermissionError)
+    return (ScenarioError, NetworkError, ParamError, OutputError, FileNotFoundError,
+            IsADirectoryError, NotADirectoryError, PermissionError)
 
 
 def render_summary(summary: dict[str, Any]) -> str:
@@ -153,10 +173,21 @@ _register_subcommands()
 
 
 def main() -> None:
+    """Run the command line. Click's own usage errors (an unknown flag, a value of the
+    wrong type) are reported in one line too, not in Typer's box."""
     try:
-        app()
-    except KeyboardInterrupt:
+        status = app(standalone_mode=False)
+    except click_errors.NoArgsIsHelpError as exc:
+        exc.show()
+        sys.exit(exc.exit_code)
+    except click_errors.ClickException as exc:
+        message = " ".join(exc.format_message().split())
+        command = exc.ctx.command_path if getattr(exc, "ctx", None) is not None else "abba"
+        typer.echo(f"abba: error: {message} (see {command} --help)", err=True)
+        sys.exit(exc.exit_code)
+    except (KeyboardInterrupt, click_errors.Abort):
         sys.exit(130)
+    sys.exit(status if isinstance(status, int) else 0)
 
 
 if __name__ == "__main__":

@@ -47,16 +47,26 @@ def experiment(
                                             "plots), where it writes any")] = None,
 ) -> None:
     """Run one of the papers' claims as an experiment and print its figures."""
-    from experiments.cli import fail
+    from experiments.cli import check_seed, fail, user_errors
+    from experiments.results import check_output_folder
+    from experiments.scenarios import resolve_scenario
 
     if name not in EXPERIMENTS:
         known = ", ".join(experiment_names()) or "none yet"
         fail(f"unknown experiment {name!r} (known: {known})")
+    check_seed(seed)
     function = load_experiment(name)
-    if out is not None and "out" in inspect.signature(function).parameters:
-        figures = function(seed, scenario, out=Path(out))
-    else:
-        figures = function(seed, scenario)
+    writes = out is not None and "out" in inspect.signature(function).parameters
+    try:
+        if scenario is not None:
+            resolve_scenario(scenario)        # a bad file is named before any work
+        if writes:
+            check_output_folder("--out", Path(out))
+            figures = function(seed, scenario, out=Path(out))
+        else:
+            figures = function(seed, scenario)
+    except user_errors() as exc:
+        fail(str(exc))
     if as_json:
         typer.echo(json.dumps(figures))
     else:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -12,15 +10,15 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import networkx as nx  # noqa: E402
 
+from experiments.results import save_figure, write_atomic_with  # noqa: E402
+
 
 def _save(fig: plt.Figure, path: Path) -> None:
-    """Write atomically: a temporary file beside `path`, then rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
+    """Write atomically (a temporary file beside `path`, then a rename)."""
+    try:
+        save_figure(fig, path, dpi=110)
+    finally:
+        plt.close(fig)
 
 
 def plot_odometry(series: dict[str, list[tuple[float, float]]], path: Path,
@@ -67,8 +65,4 @@ def plot_map(graph: nx.DiGraph, path: Path, title: str = "learnt map") -> None:
 
 
 def write_graphml(graph: nx.DiGraph, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".graphml", dir=path.parent)
-    os.close(fd)
-    nx.write_graphml(graph, tmp)
-    os.replace(tmp, path)
+    write_atomic_with(path, lambda p: nx.write_graphml(graph, p))

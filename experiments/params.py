@@ -6,6 +6,8 @@ from typing import Any
 
 import yaml
 
+from abba.yamlfile import safe_load
+
 ROBOTS_WITH_NETWORKS = ("flo",)
 
 
@@ -25,8 +27,10 @@ def parse_params(flags: list[str]) -> dict[str, dict[str, Any]]:
             raise ParamError(f"--param {flag!r}: no network for robot {robot!r} "
                              f"(robots with networks: {', '.join(ROBOTS_WITH_NETWORKS)})")
         try:
-            value = yaml.safe_load(raw)
+            value = safe_load(raw)
         except yaml.YAMLError:
             raise ParamError(f"--param {flag!r}: cannot read the value {raw!r}") from None
+        if name in out.get(robot, {}):
+            raise ParamError(f"--param {flag!r}: {robot}.{name} is given twice")
         out.setdefault(robot, {})[name] = value
     return out

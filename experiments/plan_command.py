@@ -28,8 +28,8 @@ from abba.planner import (
     PlannerInputError,
     Problem,
     emt_text,
-    export_pddl,
     load_problem,
+    pddl_files,
     plan_text,
     result_dict,
     tree_text,
@@ -45,6 +45,20 @@ def _fail(message: str) -> NoReturn:
     from experiments.cli import fail
 
     fail(message)
+
+
+def _write_pddl(problem: Problem, folder: Path, steps: list | None) -> list[Path]:
+    """The PDDL files, each written atomically; without a plan, a plan.pddl left by an
+    earlier problem is removed (it would not belong to this problem.pddl)."""
+    from experiments.results import write_atomic
+
+    paths = []
+    for name, text in pddl_files(problem, steps).items():
+        write_atomic(folder / name, text)
+        paths.append(folder / name)
+    if steps is None:
+        (folder / "plan.pddl").unlink(missing_ok=True)
+    return paths
 
 
 def _problem(example: str | None, operators: Path | None, initial: Path | None, goal: str | None,
@@ -86,7 +100,7 @@ def plan(
         problem = _problem(example, operators, initial, goal, types, difficulties)
         result = plan_job(problem)
         if pddl is not None:
-            written = export_pddl(problem, pddl, result.steps if result.found else None)
+            written = _write_pddl(problem, pddl, result.steps if result.found else None)
             typer.echo(f"wrote {', '.join(str(p) for p in written)}", err=True)
     except PlannerInputError as exc:
         _fail(str(exc))

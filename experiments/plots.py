@@ -14,6 +14,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
 
+from experiments.results import save_figure  # noqa: E402
+
 if TYPE_CHECKING:
     from experiments.episode import Episode
 
@@ -72,9 +74,10 @@ def plot_episode(episode: Episode, path: Path) -> None:
     ax.set_ylim(-0.3, h + 0.3)
     ax.set_aspect("equal")
     ax.legend(loc="upper right", fontsize=8)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, bbox_inches="tight")
-    plt.close(fig)
+    try:
+        save_figure(fig, path, bbox_inches="tight")
+    finally:
+        plt.close(fig)
 
 
 def _camera_panel(ax, joh) -> None:

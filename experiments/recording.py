@@ -86,6 +86,7 @@ from experiments.recording_robots import (
     lerp,
     time_columns,
 )
+from experiments.results import publish
 
 COLOURS = {
     **ROBOT_COLOURS,
@@ -337,6 +338,9 @@ class Recorder:
             raise ValueError("every, lab_every, litter_every, piles_every, camera_every and "
                              "batch must be >= 1")
         self.path = Path(path)
+        self._writing = self.path.with_name(f".{self.path.stem}.{uuid.uuid4().hex[:8]}.rrd")
+        """The file Rerun streams to; renamed to `path` when the recording is done, so an
+        earlier recording there is replaced only by a finished one."""
         self.spawn = spawn
         self.every, self.lab_every, self.litter_every = every, lab_every, litter_every
         self.piles_every, self.camera_every, self.batch = piles_every, camera_every, batch
@@ -349,6 +353,7 @@ class Recorder:
         self.networks: list[_NetworkTrack] = []
         self.camera: CameraTrack | None = None
         self.closed = False
+        self._kept = self.path
         self._net_index = TimeIndex()
         self._people_index = TimeIndex()
         self._people = array("d")
@@ -372,9 +377,9 @@ class Recorder:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         if self.spawn:
             rec.spawn(connect=False)
-            rec.set_sinks(rr.GrpcSink(), rr.FileSink(self.path))
+            rec.set_sinks(rr.GrpcSink(), rr.FileSink(self._writing))
         else:
-            rec.save(self.path)
+            rec.save(self._writing)
         for name in ("flo", "joh"):
             robot = getattr(episode, name, None)
             if robot is None:
@@ -400,23 +405,30 @@ class Recorder:
             return
         self._record(episode, tick, force=False)
 
-    def close(self) -> None:
-        """Send what is buffered, flush, and finish the file; idempotent."""
+    def close(self, commit: bool = True) -> Path:
+        """Send what is buffered, flush, and finish the file; idempotent. The finished
+        recording goes to `path` (`commit`), or, for a run that failed, beside it as
+        NAME.partial.rrd (an earlier recording at `path` is kept). Returns where it is."""
         if self.closed:
-            return
+            return self._kept
         self.closed = True
         if self.episode is not None:
             if self in self.episode.observers:
                 self.episode.observers.remove(self)
-            self._flush()
+            if commit:
+                self._flush()
         self.rec.flush()
         self.rec.disconnect()
+        self._kept = self.path if commit else self.path.with_name(f"{self.path.stem}.partial.rrd")
+        if self._writing.exists():
+            publish(self._writing, self._kept)
+        return self._kept
 
     def __enter__(self) -> Recorder:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def __exit__(self, exc_type: type[BaseException] | None, *exc: object) -> None:
+        self.close(commit=exc_type is None or issubclass(exc_type, KeyboardInterrupt))
 
     # ---- layout
     def blueprint(self) -> rrb.Blueprint:

@@ -1,27 +1,68 @@
-"""Writing results: atomically, so an interrupted run never leaves a half-written file."""
+"""Writing results: atomically, so an interrupted run never leaves a half-written file,
+and checked before a run, so a long run is not lost to a folder it cannot write."""
 
 from __future__ import annotations
 
 import json
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import yaml
 
 
-def write_atomic(path: Path, text: str) -> None:
-    """Write `text` to `path` via a temporary file in the same folder and a rename."""
+class OutputError(ValueError):
+    """An output path the user gave cannot be written; the message names the flag."""
+
+
+def _read_umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _read_umask()
+"""The process's umask, read once at import (setting it to read it is not thread-safe,
+and sweeps write from threads)."""
+
+
+def write_atomic_with(path: Path, write: Callable[[str], None]) -> None:
+    """Let `write` fill a temporary file beside `path`, then rename it over `path`. The
+    file gets the permissions a plain write would give it (0666 less the umask), not
+    the temporary file's 0600, so colleagues can read results on a shared machine."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    os.close(fd)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
+        write(tmp)
+        publish(Path(tmp), path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def publish(finished: Path, path: Path) -> None:
+    """Rename a finished file over `path`, with the permissions a plain write gives."""
+    os.chmod(finished, 0o666 & ~_UMASK)
+    os.replace(finished, path)
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write `text` to `path` atomically (`write_atomic_with`)."""
+    write_atomic_with(path, lambda p: Path(p).write_text(text, encoding="utf-8"))
+
+
+def write_bytes_atomic(path: Path, data: bytes) -> None:
+    write_atomic_with(path, lambda p: Path(p).write_bytes(data))
+
+
+def save_figure(fig: Any, path: Path, **savefig: Any) -> Path:
+    """Save a matplotlib figure to `path` atomically, in the format its suffix names."""
+    fmt = path.suffix[1:].lower() or "png"
+    write_atomic_with(path, lambda p: fig.savefig(p, format=fmt, **savefig))
+    return path
 
 
 def write_json(path: Path, data: Any) -> None:
@@ -30,3 +71,33 @@ def write_json(path: Path, data: Any) -> None:
 
 def write_yaml(path: Path, data: Any) -> None:
     write_atomic(path, yaml.safe_dump(data, sort_keys=False))
+
+
+def check_output_folder(flag: str, folder: Path) -> None:
+    """Raise OutputError unless `folder` is, or can be made, a folder this process can
+    write in. Creates nothing: it probes the nearest folder that exists."""
+    if folder.exists() and not folder.is_dir():
+        raise OutputError(f"{flag} {folder}: exists and is not a folder")
+    _check_writable(flag, folder, folder)
+
+
+def check_output_file(flag: str, path: Path) -> None:
+    """Raise OutputError unless `path` can be written (its folder checked as above)."""
+    if path.is_dir():
+        raise OutputError(f"{flag} {path}: is a folder; expected a file name")
+    _check_writable(flag, path, path.parent)
+
+
+def _check_writable(flag: str, given: Path, folder: Path) -> None:
+    probe = folder
+    while not probe.exists() and probe.parent != probe:
+        probe = probe.parent
+    if not probe.is_dir():
+        raise OutputError(f"{flag} {given}: {probe} is a file, not a folder")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".abba-write-check.", dir=probe)
+    except OSError as exc:
+        raise OutputError(f"{flag} {given}: cannot write in {probe}: "
+                          f"{exc.strerror or exc}") from None
+    os.close(fd)
+    os.unlink(tmp)

@@ -6,12 +6,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import yaml
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
 from experiments.episode import Episode, EpisodeConfig
 from experiments.params import parse_params
-from experiments.results import write_atomic, write_json, write_yaml
+from experiments.results import check_output_file, check_output_folder, write_atomic, write_json
 from experiments.scenarios import resolve_scenario
 
 PROGRESS_MIN_SIM_S = 30.0
@@ -21,14 +22,23 @@ PROGRESS_MIN_SIM_S = 30.0
 def run_episode(scenario_name: str, duration_s: float, seed: int, param_flags: list[str],
                 spread_every: int = 5, out: Path | None = None, rerun: Path | None = None,
                 rerun_spawn: bool = False, plot: Path | None = None) -> dict[str, Any]:
-    """Run one episode; write config.yaml, summary.json, events.jsonl into `out` if given."""
+    """Run one episode; write config.yaml, summary.json, events.jsonl into `out` if given.
+
+    Every input and output path is checked before the episode starts (ScenarioError,
+    NetworkError, ParamError, OutputError). The results are written when the episode
+    ends, each file atomically; an interrupted run (Ctrl-C) writes what it did, marked
+    `"complete": false`; a run that fails writes nothing over earlier results (its
+    recording is kept beside them as NAME.partial.rrd)."""
     scenario = resolve_scenario(scenario_name)
     params = parse_params(param_flags)
     episode = Episode(scenario, EpisodeConfig(seed=seed, params=params, spread_every=spread_every))
     if out is not None:
-        if out.exists() and not out.is_dir():
-            raise NotADirectoryError(f"--out {out}: exists and is not a folder")
-        write_yaml(out / "config.yaml", episode.resolved_config(duration_s))
+        check_output_folder("--out", out)
+    if rerun is not None:
+        check_output_file("--rerun", rerun)
+    if plot is not None:
+        check_output_file("--plot", plot)
+    config = yaml.safe_dump(episode.resolved_config(duration_s), sort_keys=False)
     recorder = None
     if rerun is not None:
         from experiments.recording import Recorder
@@ -36,22 +46,35 @@ def run_episode(scenario_name: str, duration_s: float, seed: int, param_flags: l
         # the network changes only at spreading steps: record at that rate
         recorder = Recorder(rerun, spawn=rerun_spawn, every=spread_every)
         recorder.attach(episode)
-    complete = False
     try:
         _run_with_progress(episode, duration_s)
-        complete = True
-    finally:
+    except KeyboardInterrupt:
+        _keep_results(episode, False, config, out, recorder, plot)
+        raise
+    except BaseException:
         if recorder is not None:
-            recorder.close()
-        summary = episode.summary()
-        summary["complete"] = complete
-        if out is not None:      # even an interrupted run keeps what it did
-            write_json(out / "summary.json", summary)
-            write_atomic(out / "events.jsonl", episode.trace.to_jsonl())
-        if plot is not None:
-            from experiments.plots import plot_episode
+            partial = recorder.close(commit=False)
+            print(f"abba: the recording up to the failure is in {partial}", file=sys.stderr)
+        raise
+    return _keep_results(episode, True, config, out, recorder, plot)
 
-            plot_episode(episode, plot)
+
+def _keep_results(episode: Episode, complete: bool, config: str, out: Path | None,
+                  recorder: Any, plot: Path | None) -> dict[str, Any]:
+    """Finish the recording and write the run's files (`config`: config.yaml's text, as
+    the run started); the summary, with `complete`."""
+    if recorder is not None:
+        recorder.close()
+    summary = episode.summary()
+    summary["complete"] = complete
+    if out is not None:
+        write_atomic(out / "config.yaml", config)
+        write_json(out / "summary.json", summary)
+        write_atomic(out / "events.jsonl", episode.trace.to_jsonl())
+    if plot is not None:
+        from experiments.plots import plot_episode
+
+        plot_episode(episode, plot)
     return summary
 
 

@@ -19,12 +19,26 @@ def resolve_scenario(name_or_path: str) -> Scenario:
     """A built-in scenario by name, or a scenario file; raises ScenarioError or OSError."""
     builtin = builtin_scenarios()
     if name_or_path in builtin:
-        return load_scenario(builtin[name_or_path])
+        return load_scenario(builtin[name_or_path], robot_setting_problem)
     path = Path(name_or_path)
     if not path.exists():
         raise FileNotFoundError(f"{name_or_path}: no such scenario file, and not a built-in "
                                 f"scenario ({', '.join(builtin)})")
-    return load_scenario(path)
+    return load_scenario(path, robot_setting_problem)
+
+
+def robot_setting_problem(robot: str, key: str, value: float | bool) -> str | None:
+    """What is wrong with setting `key` of a scenario's `robots.ROBOT.config`, or None
+    (the world's `SettingCheck`: the scenario file names it at its line)."""
+    from robots.flo import FloConfig
+    from robots.joh import JohConfig
+
+    cls = {"flo": FloConfig, "joh": JohConfig}[robot]
+    try:
+        cls.from_mapping({key: value})
+    except (TypeError, ValueError) as exc:
+        return str(exc).removeprefix(f"{key}: ")
+    return None
 
 
 

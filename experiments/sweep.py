@@ -30,7 +30,6 @@ import itertools
 import json
 import math
 import os
-import tempfile
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, fields
@@ -44,7 +43,9 @@ import yaml
 
 from abba import NetworkError
 from abba.spec import Params
+from abba.yamlfile import safe_load
 from experiments import single_threaded_opencv
+from experiments.results import write_atomic_with, write_bytes_atomic
 
 if TYPE_CHECKING:
     from world import Scenario
@@ -153,7 +154,7 @@ def _parse_value(flag: str, name: str, text: str) -> Any:
     --param` keeps it); other parameters are read like a --param value (YAML)."""
     if name not in NUMERIC_PARAMS:
         try:
-            return yaml.safe_load(text)
+            return safe_load(text)
         except yaml.YAMLError:
             raise SweepError(f"--grid {flag!r}: cannot read the value {text!r}") from None
     try:
@@ -485,14 +486,24 @@ class ResultsStore:
         if not self.spec.exists():
             raise SweepError(f"--out {self.out}: has results but no {self.spec.name}, so "
                              "which sweep they belong to is unknown; choose another folder")
-        if yaml.safe_load(self.spec.read_text()) != yaml.safe_load(self._spec_text):
+        try:
+            held = yaml.safe_load(self.spec.read_text(encoding="utf-8"))
+        except (yaml.YAMLError, UnicodeDecodeError):
+            raise SweepError(f"--out {self.out}: {self.spec.name} is damaged (not the YAML a "
+                             "sweep writes); choose another folder") from None
+        if held != yaml.safe_load(self._spec_text):
             raise SweepError(f"--out {self.out}: holds a different sweep (see "
                              f"{self.spec.name}); --resume needs the same scenario, grid, "
                              "seeds, duration, --seed and --spread-every")
         if self.parquet.exists():
             import pyarrow.parquet as pq
 
-            for row in pq.read_table(self.parquet).to_pylist():
+            try:
+                held_rows = pq.read_table(self.parquet).to_pylist()
+            except (pa.ArrowException, OSError) as exc:
+                raise SweepError(f"--out {self.out}: {self.parquet.name} cannot be read "
+                                 f"({exc}); {self.csv.name} may still hold the rows") from None
+            for row in held_rows:
                 self.rows.setdefault(row["episode_id"], row)
             self._dirty = True      # rewrite both tables once: the CSV may lag a kill
 
@@ -547,23 +558,6 @@ def column_order(experiment: Experiment, axes: tuple[Axis, ...]) -> list[str]:
     """The leading columns: identity, parameters, then the figures every run reports, in
     the order the experiment reports them (the summary's order)."""
     return [*META_COLUMNS, *(a.name for a in axes), *experiment.columns()]
-
-
-def write_atomic_with(path: Path, write: Callable[[str], None]) -> None:
-    """Let `write` fill a temporary file beside `path`, then rename it over `path`."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def write_bytes_atomic(path: Path, data: bytes) -> None:
-    write_atomic_with(path, lambda p: Path(p).write_bytes(data))
 
 
 @dataclass

@@ -57,7 +57,15 @@ def sweep(
         help="a built-in sweep instead: maes (Maes' toy problem over gamma, phi, theta)")] = None,
 ) -> None:
     """Sweep network parameters over a grid times seeds; tables on stdout, plots in --out."""
+    from experiments.cli import check_seed
+    from experiments.results import OutputError, check_output_folder
+
+    check_seed(seed)
     experiment, flags, out = _experiment(example, scenario, grid, duration, spread_every, out)
+    try:
+        check_output_folder("--out", out)
+    except OutputError as exc:
+        _fail(str(exc))
     try:
         axes = sw.parse_grid(flags, experiment)
         total = sw.check_size(axes, seeds, yes)
@@ -105,9 +113,10 @@ def _experiment(example: str | None, scenario: str | None, grid: list[str] | Non
         return MaesToy(), list(grid or EXAMPLE_GRID), out or EXAMPLE_OUT
     if out is None:
         _fail("--out: give a folder for the results, e.g. --out runs/sweep-1")
+    from experiments.cli import check_duration
+
     duration = 600.0 if duration is None else duration
-    if duration <= 0:
-        _fail(f"--duration: must be > 0 seconds, not {duration:g}")
+    check_duration(duration)
     if spread_every < 1:
         _fail(f"--spread-every: must be >= 1, not {spread_every}")
     from experiments.scenarios import resolve_scenario

@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from experiments.sweep import Axis, Metric, aggregate, format_value, write_atomic_with
+from experiments.results import write_atomic_with
+from experiments.sweep import Axis, Metric, aggregate, format_value
 
 
 def plot_sweep(table: pa.Table, axes: tuple[Axis, ...], metric: Metric, out: Path) -> list[Path]:

@@ -10,7 +10,8 @@ their walls, people's paths) follow in `world.scenario_checks`.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+import re
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, fields
 from pathlib import Path
 from typing import Any, NoReturn
@@ -42,13 +43,21 @@ __all__ = ["Doc", "ScenarioError", "load_scenario", "load_scenario_text", "parse
            "scenario_from_dict", "scenario_to_dict"]
 
 
+SettingCheck = Callable[[str, str, Any], "str | None"]
+"""(robot, key, value) -> what is wrong with that `robots.ROBOT.config` setting, or None.
+The world knows no robot's settings; a caller that does (`experiments`) passes one so a
+bad setting is reported at its line of the file."""
+
+
 class Doc:
     """Plain YAML values plus the line of every node, so checks can point at the file."""
 
-    def __init__(self, source: str, lines: dict[KeyPath, int] | None = None) -> None:
+    def __init__(self, source: str, lines: dict[KeyPath, int] | None = None,
+                 check_setting: SettingCheck | None = None) -> None:
         self.source = source
         self.from_text = lines is not None
         self.lines = lines or {}
+        self.check_setting = check_setting
 
     def line(self, path: KeyPath) -> int | None:
         """Line of `path`, or of its nearest ancestor that has one (a file that is empty
@@ -151,10 +160,22 @@ def _num(x: float) -> str:
 # -- YAML with line marks --------------------------------------------------------------
 
 
+class _Loader(yaml.SafeLoader):
+    """The safe loader with YAML 1.2's exponent numbers: `1e3` is a float, not the string
+    PyYAML's YAML 1.1 grammar makes of it. (abba's network files read numbers the same
+    way, `abba.yamlfile.Loader`; the world does not import abba.)"""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
+
+
 def _compose(text: str, source: str) -> tuple[Any, dict[KeyPath, int]]:
     """Parse YAML text into plain values and a {key path: 1-based line} table."""
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        root = yaml.compose(text, Loader=_Loader)
         lines: dict[KeyPath, int] = {}
         constructor = yaml.SafeLoader("")
         value = _plain(root, (), lines, constructor, source) if root is not None else None
@@ -197,21 +218,26 @@ def _plain(node: yaml.Node, path: KeyPath, lines: dict[KeyPath, int],
 # -- public entry points ---------------------------------------------------------------
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario file; the name defaults to the file's stem."""
+def load_scenario(path: str | Path, check_setting: SettingCheck | None = None) -> Scenario:
+    """Read and validate a scenario file; the name defaults to the file's stem.
+    `check_setting` also checks the robots' `config` settings (see `SettingCheck`)."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ScenarioError(str(path), None, "", f"cannot read file: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(str(path), None, "", f"not UTF-8 text (byte {exc.object[exc.start]:#04x} "
+                            f"at offset {exc.start})") from None
     data, lines = _compose(text, str(path))
-    return parse_scenario(Doc(str(path), lines), data, default_name=path.stem)
+    return parse_scenario(Doc(str(path), lines, check_setting), data, default_name=path.stem)
 
 
-def load_scenario_text(text: str, source: str = "<string>") -> Scenario:
+def load_scenario_text(text: str, source: str = "<string>",
+                       check_setting: SettingCheck | None = None) -> Scenario:
     """Validate scenario YAML given as text (handy in tests and for `--param` overrides)."""
     data, lines = _compose(text, source)
-    return parse_scenario(Doc(source, lines), data, default_name="unnamed")
+    return parse_scenario(Doc(source, lines, check_setting), data, default_name="unnamed")
 
 
 def scenario_from_dict(mapping: Mapping[str, Any], source: str = "<dict>") -> Scenario:
@@ -330,6 +356,10 @@ def _robots(doc: Doc, value: Any, path: KeyPath) -> Robots:
         # the names are the robot's settings, checked by `robots` (the world knows none)
         config = {str(k): doc.boolean(v, p + ("config", k)) if isinstance(v, bool)
                   else doc.number(v, p + ("config", k)) for k, v in raw.items()}
+        for key in config:      # the value as written (5, not the 5.0 it became)
+            problem = doc.check_setting(name, key, raw[key]) if doc.check_setting else None
+            if problem:
+                doc.fail(p + ("config", key), problem)
         specs[name] = RobotSpec(
             pose=doc.vector(r["pose"], p + ("pose",), 3),  # type: ignore[arg-type]
             radius=doc.number(r.get("radius", DEFAULT_ROBOT_RADIUS[name]), p + ("radius",),

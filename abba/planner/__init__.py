@@ -25,7 +25,7 @@ from .errors import PlannerInputError, PlanSemanticError, PlanSyntaxError
 from .examples import EXAMPLES, load_example
 from .goal_stack import DEFAULT_MAX_STEPS
 from .parser import parse_conditions, parse_difficulties, parse_goal, parse_operators, parse_types
-from .pddl_export import PDDLExport, export_pddl
+from .pddl_export import PDDLExport, export_pddl, pddl_files
 from .plan import EMTEntry, PlanResult, SearchOutcome, Step, Subtask, TaskTree
 from .planner import load_problem, plan, search
 from .task import Condition, Operator, Problem
@@ -35,4 +35,5 @@ __all__ = ["DEFAULT_MAX_STEPS", "EMTEntry", "EXAMPLES", "Condition", "Operator",
            "PlanSemanticError", "PlanSyntaxError", "PlannerInputError", "Problem", "SearchOutcome", "Step",
            "Subtask", "TaskTree", "emt_text", "execution_monitoring_table", "export_pddl", "load_example",
            "load_problem", "parse_conditions", "parse_difficulties", "parse_goal", "parse_operators",
-           "parse_types", "plan", "plan_text", "result_dict", "search", "task_tree", "tree_text"]
+           "parse_types", "pddl_files", "plan", "plan_text", "result_dict", "search", "task_tree",
+           "tree_text"]

@@ -224,17 +224,26 @@ def _atom(names: PDDLNames, pred: str, args: Iterable[str], raw: bool = False) -
     return f"({' '.join([names.predicate(pred, len(args)), *shown])})"
 
 
-def export_pddl(problem: Problem, directory: Path, steps: Sequence[Step] | None = None) -> list[Path]:
-    """Write ``domain.pddl`` and ``problem.pddl`` (and ``plan.pddl`` given steps) into `directory`."""
+def pddl_files(problem: Problem, steps: Sequence[Step] | None = None) -> dict[str, str]:
+    """The texts of ``domain.pddl`` and ``problem.pddl`` (and ``plan.pddl`` given steps)."""
     export = PDDLExport(problem)
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
     files = {"domain.pddl": export.domain_text(), "problem.pddl": export.problem_text()}
     if steps is not None:
         files["plan.pddl"] = export.plan_text(steps)
+    return files
+
+
+def export_pddl(problem: Problem, directory: Path, steps: Sequence[Step] | None = None) -> list[Path]:
+    """Write ``domain.pddl`` and ``problem.pddl`` (and ``plan.pddl`` given steps) into
+    `directory`; without steps, a ``plan.pddl`` left there by an earlier problem is
+    removed, so the folder never pairs a problem with another problem's plan."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
     paths = []
-    for name, text in files.items():
+    for name, text in pddl_files(problem, steps).items():
         path = directory / name
         path.write_text(text, encoding="utf-8")
         paths.append(path)
+    if steps is None:
+        (directory / "plan.pddl").unlink(missing_ok=True)
     return paths

@@ -109,3 +109,142 @@ def test_run_plots_the_lab_and_in_a_handoff_johs_camera(tmp_path, scenario,
     height, width = matplotlib.image.imread(picture).shape[:2]
     lo, hi = width_over_height
     assert lo < width / height < hi
+
+
+def one_line_error(proc: subprocess.CompletedProcess) -> str:
+    """The one stderr line of a user error (exit 2, no traceback, nothing on stdout)."""
+    assert proc.returncode == 2, (proc.returncode, proc.stderr[-2000:])
+    assert proc.stdout == "" and "Traceback" not in proc.stderr
+    assert proc.stderr.count("\n") == 1, proc.stderr
+    return proc.stderr
+
+
+@pytest.mark.parametrize("args,words", [
+    (("run", "--sed", "1"), "No such option: --sed"),
+    (("run", "--seed", "abc"), "'--seed'"),
+    (("frob",), "No such command 'frob'"),
+    (("sweep", "--seeds", "2.5"), "'--seeds'"),
+    (("run", "--seed", "-1"), "--seed: must be >= 0"),
+    (("sweep", "--scenario", "small", "--out", "x", "--seed", "-1"), "--seed: must be >= 0"),
+    (("experiment", "vision", "--seed", "-1"), "--seed: must be >= 0"),
+    (("run", "--duration", "nan"), "--duration: must be a finite number"),
+    (("run", "--duration", "inf"), "--duration: must be a finite number"),
+    (("sweep", "--scenario", "small", "--out", "x", "--duration", "nan"), "--duration"),
+    (("experiment", "vision", "--scenario", "nosuch"), "nosuch: no such scenario file"),
+    (("experiment", "planning", "--scenario", "experiments"), "experiments: cannot read file"),
+    (("run", "--param", "flo.gamma=5", "--param", "flo.gamma=6"), "flo.gamma is given twice"),
+    (("run", "--rerun-spawn"), "--rerun-spawn: needs --rerun"),
+])
+def test_usage_errors_of_every_kind_get_one_line_and_exit_2(args, words):
+    """Click's own errors (unknown flag, a value of the wrong type) included: Typer would
+    print them in a box of several lines; bad values die before any work."""
+    assert words in one_line_error(abba(*args))
+
+
+def test_numbers_with_an_exponent_are_numbers_in_every_file_and_flag(tmp_path):
+    """YAML 1.2 reads 1e3 as a number; PyYAML's YAML 1.1 as the string '1e3', which the
+    checks then refused as 'not a finite number'."""
+    scenario = tmp_path / "wide.yaml"
+    scenario.write_text(SMALL.read_text().replace("size: [4.0, 3.0]", "size: [4e0, 3E+0]"))
+    out = tmp_path / "run"
+    proc = abba("run", "--scenario", str(scenario), "--duration", "1", "--out", str(out),
+                "--param", "flo.gamma=1e3", "--param", "flo.phi=2.5e1")
+    assert proc.returncode == 0, proc.stderr
+    config = yaml.safe_load((out / "config.yaml").read_text())
+    assert config["params"]["flo"] == {"gamma": 1000.0, "phi": 25.0}
+    assert config["scenario"]["size"] == [4.0, 3.0]
+    from abba.yamlfile import safe_load
+
+    assert safe_load("[1e3, -2.5E-1, .5e1, 1_0, '1e3', 1.0e+3, 12]") == \
+        [1000.0, -0.25, 5.0, 10, "1e3", 1000.0, 12]
+
+
+def test_a_robot_setting_in_a_scenario_is_named_at_its_line(tmp_path):
+    path = tmp_path / "cfg.yaml"
+    path.write_text("size: [4, 3]\nrobots:\n  flo:\n    pose: [1, 1, 0]\n"
+                    "    config: {nosuch: 1}\n")
+    line = one_line_error(abba("run", "--scenario", str(path), "--duration", "1"))
+    assert f"{path}:5: robots.flo.config.nosuch: unknown Flo setting 'nosuch'" in line
+    proc = abba("sweep", "--scenario", str(path), "--duration", "1", "--seeds", "1",
+                "--workers", "1", "--grid", "flo.gamma=40", "--out", str(tmp_path / "sw"))
+    assert "unknown Flo setting 'nosuch'" in one_line_error(proc)
+    assert not (tmp_path / "sw").exists()
+
+
+def test_files_that_are_not_utf8_or_name_lists_get_one_line(tmp_path):
+    scenario = tmp_path / "latin1.yaml"
+    scenario.write_bytes(b"size: [4, 3]\nname: caf\xe9\n")
+    assert "not UTF-8 text (byte 0xe9 at offset 22)" in one_line_error(
+        abba("run", "--scenario", str(scenario), "--duration", "1"))
+    network = tmp_path / "net.yaml"
+    network.write_text("conditions: [A, B]\nmodules:\n  - name: M\n    preconditions: [A]\n"
+                       "    fixed: [[A]]\n")
+    assert f"{network}:5: modules[0].fixed[0]: expected a condition name" in \
+        one_line_error(abba("inspect", str(network)))
+    network.write_text("conditions: [A, B]\nmodules:\n  - name: M\n"
+                       "    correlations: {[B]: 0.5}\n")
+    assert "a key must be a name" in one_line_error(abba("inspect", str(network)))
+
+
+def test_output_paths_are_checked_before_the_run(tmp_path):
+    """A picture or recording that cannot be written fails at once, not after the
+    episode (whose summary would be lost with it)."""
+    blocker = tmp_path / "afile"
+    blocker.write_text("x")
+    for flag, value in (("--plot", blocker / "end.png"), ("--rerun", blocker / "r.rrd"),
+                        ("--out", blocker), ("--out", blocker / "sub")):
+        line = one_line_error(abba("run", "--scenario", "small", "--duration", "1",
+                                   flag, str(value)))
+        assert line.startswith(f"abba: error: {flag} {value}: ")
+    folder = tmp_path / "taken.png"
+    folder.mkdir()
+    assert "is a folder" in one_line_error(abba("run", "--scenario", "small", "--duration",
+                                                "1", "--plot", str(folder)))
+
+
+def test_a_run_that_fails_leaves_earlier_results_alone(tmp_path, monkeypatch):
+    """Earlier results in --out, --plot and --rerun survive a run that fails mid-way:
+    nothing is written until the episode ends, and the failed run's recording is kept
+    beside them as NAME.partial.rrd."""
+    from experiments import runner
+
+    out, rrd, png = tmp_path / "out", tmp_path / "run.rrd", tmp_path / "end.png"
+    runner.run_episode("small", 1.0, 1, [], out=out, rerun=rrd, plot=png)
+    before = {p: p.read_bytes() for p in (out / "config.yaml", out / "summary.json",
+                                          out / "events.jsonl", rrd, png)}
+
+    def fail_half_way(episode, duration_s):
+        episode.run(duration_s / 2)
+        raise RuntimeError("a bug in the simulator")
+
+    monkeypatch.setattr(runner, "_run_with_progress", fail_half_way)
+    with pytest.raises(RuntimeError, match="a bug"):
+        runner.run_episode("small", 2.0, 2, [], out=out, rerun=rrd, plot=png)
+    assert {p: p.read_bytes() for p in before} == before
+    partial = tmp_path / "run.partial.rrd"
+    assert partial.stat().st_size > 1000
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["end.png", "out", "run.partial.rrd",
+                                                           "run.rrd"]
+
+
+def test_results_get_the_permissions_a_plain_write_gives(tmp_path):
+    """A temporary file is made 0600; results renamed from one kept that, and colleagues
+    on a shared machine could not read them."""
+    import os
+
+    from experiments.results import write_atomic
+
+    path = tmp_path / "r.txt"
+    write_atomic(path, "x")
+    mask = os.umask(0o022)
+    os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_plan_pddl_removes_a_stale_plan(tmp_path):
+    folder = tmp_path / "pddl"
+    assert abba("plan", "--example", "cleaning", "--pddl", str(folder)).returncode == 0
+    assert (folder / "plan.pddl").exists()
+    proc = abba("plan", "--example", "cleaning", "--goal", "Nope(X)", "--pddl", str(folder))
+    assert proc.returncode == 1
+    assert sorted(p.name for p in folder.iterdir()) == ["domain.pddl", "problem.pddl"]

@@ -243,6 +243,21 @@ def test_a_folder_with_a_sweep_needs_resume_and_the_same_sweep(tmp_path):
     assert result.exit_code == 0 and "ran 0 in" in result.stdout
 
 
+def test_resume_on_a_damaged_folder_names_the_file_and_deletes_nothing(tmp_path):
+    serial_table(lab(1.0), ["flo.gamma=40"], 1, tmp_path)
+    args = ["sweep", "--scenario", "small", "--duration", "1", "--seeds", "1", "--out",
+            str(tmp_path), "--grid", "flo.gamma=40", "--resume", "--workers", "1"]
+    parquet, spec = tmp_path / "results.parquet", tmp_path / "sweep.yaml"
+    parquet.write_bytes(parquet.read_bytes()[:100])
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2 and result.stderr.count("\n") == 1
+    assert "results.parquet cannot be read" in result.stderr and len(parquet.read_bytes()) == 100
+    spec.write_text("scenario: [unclosed\n")
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2 and "sweep.yaml is damaged" in result.stderr
+    assert spec.read_text() == "scenario: [unclosed\n"
+
+
 # ---- summaries
 
 def test_best_points_and_per_value_summary_rank_by_the_metric(tmp_path):
