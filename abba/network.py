@@ -425,7 +425,9 @@ class Network:
     def finish(self, module: str, success: bool = True) -> None:
         """A behaviour reports that it finished (success or failure): it is deactivated and
         not selectable for `refractory_s` of simulated time. Its correlation sample is taken
-        with the confidences of the next step, the first to show what the behaviour did."""
+        with the confidences of the next step, the first to show what the behaviour did.
+        `success` changes nothing here: the spec (section 3, Finishing) treats both alike,
+        and a failure loses correlation through what that sample shows, not by its flag."""
         i = self._module(module)
         if self._active == i:
             if self._record is not None:

@@ -112,13 +112,16 @@ def test_reset_activations_forgets_spreading_but_not_learning():
     net = Network.from_yaml("robots/flo.yaml")
     for _ in range(5):
         net.step({"ObstacleOnLeft": 0.9, "Timer": 0.0})
-    learned = {m: net.correlations_of(m) for m in net.modules}
-    active = net.active
+    net.finish("Follow")
+    for _ in range(3):
+        net.step({})           # nothing ready: the threshold decays, 45 to 45 * 0.9^3
+    assert net.threshold == pytest.approx(net.params.theta * 0.9 ** 3)
     assert net.activation_array().sum() > 0
+    learned = {m: net.correlations_of(m) for m in net.modules}
     net.reset_activations()
     assert not net.activation_array().any()
     assert net.threshold == net.params.theta
-    assert net.active == active
+    assert net.active is None
     assert {m: net.correlations_of(m) for m in net.modules} == learned
 
 
@@ -160,3 +163,31 @@ def test_latched_round_trips_through_the_network_file_form():
     back = Network.from_dict(net.to_dict())
     assert [[str(x) for x in back.module(m).latched] for m in ("M", "N")] == [["a"], []]
     assert "latched" not in net.to_dict()["modules"][1]
+
+
+THREE = {"params": {"theta": 5}, "conditions": ["a", "b", "c", "done"],
+         "modules": [{"name": "X", "preconditions": ["a"]},
+                     {"name": "M", "preconditions": ["b"]},
+                     {"name": "N", "preconditions": ["c"]}]}
+
+
+def test_removing_a_module_declared_before_the_active_one_keeps_it_active():
+    """Modules are renumbered when one goes (navigation removes instance modules at run
+    time): the active index must follow, or N would become active in M's place."""
+    from abba import Network
+    net = Network.from_dict(THREE)
+    assert net.step({"b": 1}).active == "M"
+    net.remove_module("X")
+    assert net.active == "M" and net.modules == ["M", "N"]
+
+
+def test_a_pending_learning_sample_follows_its_module_when_one_before_it_goes():
+    """M finishes, X goes, and the next step's confidences are M's sample: with done at
+    1 after M ran the correlation is Bt = 1 (spec section 2), (2 * 1) / (2 * 1)."""
+    from abba import Network
+    net = Network.from_dict(THREE)
+    assert net.step({"b": 1, "done": 0}).active == "M"
+    net.finish("M")
+    net.remove_module("X")
+    net.step({"done": 1})
+    assert net.correlation("M", "done") == 1.0

@@ -72,9 +72,9 @@ def test_flo_sweeps_and_dumps_a_pile_in_the_small_room():
     episode = Episode(resolve_scenario("small"), EpisodeConfig(seed=1))
     s = episode.run(90.0)["robots"]["flo"]
     # the Timer (40 s of following) expires once: one dump, which leaves one pile
-    assert s["dumps"] >= 1 and s["piles"] >= 1
+    assert s["dumps"] == 1 and s["piles"] >= 1
     assert s["swept_from_walls"] >= 5
     assert s["landmarks"]["Corner"] >= 3          # the room's corners, felt by the whiskers
-    assert s["finished"]["DumpLitter"]["success"] >= 1
+    assert s["finished"]["DumpLitter"]["success"] == 1
     dump = episode.trace.of_kind("dump")[0]
     assert dump["load"] >= 5                       # the brush carried litter to the dump

@@ -41,7 +41,10 @@ def test_handoff_runs_joh_deterministically() -> None:
     for key in ("piles_announced", "announced_while_seen", "piles_located", "piles_vacuumed",
                 "behaviour_switches", "active_time_s", "collisions", "distance_m"):
         assert key in a
-    assert a["frames"] >= 6
+    assert a["frames"] == 30 and a["camera_hz"] == 10      # 3 s at 10 Hz
+    # Flo starts in Joh's view and stays there: 30 of the 30 frames
+    assert a["flo_seen_fraction"] == 1.0
+    assert a["piles_announced"] == a["piles_located"] == a["bumps"] == 0
 
 
 def test_robot_config_key_reaches_the_robots() -> None:

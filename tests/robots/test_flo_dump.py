@@ -64,6 +64,7 @@ def test_an_empty_dump_is_announced_only_if_asked(load: int, announce_empty: boo
     flo.state.pile_odometry = (1.8, 1.6)
     flo.announce_dump_done()
     assert radio.sent_kinds.get("dump_done", 0) == sent
+    assert flo.state.announced == sent          # what the summary's piles_announced counts
     assert flo.state.pile_odometry is None
 
 

@@ -419,3 +419,32 @@ def test_an_announcement_without_flos_true_pose_leaves_no_ledger_entry_behind() 
     joh.hear(Message(10.05, 0, 10.0, "flo", "dump_done", {"dx": -0.4, "dy": 0.0}))
     assert joh.ledger.piles == [] and joh.state.target is not None
     assert joh.state.target_index == -1
+
+
+def test_the_hand_off_counts_of_a_ledger_worked_by_hand() -> None:
+    """Four piles: 0 seen (5 particles, 4 taken), 1 unseen (3 of 3 taken), 2 seen but
+    empty, 3 unseen and empty. A seen pile counts as vacuumed when at least 80 % of it
+    was taken; the counts 'while seen' leave the unseen piles out."""
+    world = _small_world((3.3, 2.5))
+    joh, _ = _joh(world)
+    ledger = joh.ledger
+    ledger.note(world, (1.0, 1.0), True, 1.0, ids=[1, 2, 3, 4, 5])
+    ledger.took(0, [1, 2, 3, 4])
+    ledger.note(world, (2.0, 1.0), False, 2.0, ids=[6, 7, 8])
+    ledger.took(1, [6, 7, 8])
+    ledger.note(world, (2.5, 1.0), True, 3.0, ids=[])
+    ledger.note(world, (3.0, 1.0), False, 4.0, ids=[])
+    s = joh.summary(piles_announced=4)
+    assert s["announced_while_seen"] == 2                 # piles 0 and 2
+    assert s["piles_vacuumed"] == 1                       # pile 0: 4 of 5; 2 is empty
+    assert s["piles_vacuumed_any"] == 2                   # piles 0 and 1
+    assert s["seen_pile_particles"] == 5
+    assert s["seen_pile_particles_taken"] == 4
+    assert s["empty_piles_while_seen"] == 1               # pile 2, not the unseen 3
+
+
+def test_of_two_sightings_as_near_the_announcement_the_later_is_taken() -> None:
+    joh, _ = _joh(_small_world((3.3, 2.5)))
+    joh._sightings.extend([(10.0, (1.0, 1.5, 0.0), (1.0, 0.0, 0.0)),
+                           (10.5, (1.0, 1.5, 0.0), (1.2, 0.0, 0.0))])
+    assert joh._sighting_at(10.25)[0] == 10.5             # both 0.25 s away

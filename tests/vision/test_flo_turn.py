@@ -93,3 +93,68 @@ def test_hypotheses_must_come_in_rounds():
     assert TrackerParams(heading_hypotheses_deg=((5, -5),)).heading_hypotheses_deg == ((5, -5),)
     with pytest.raises(ValueError, match="rounds of offsets"):
         TrackerParams(heading_hypotheses_deg=((8.0, "16"),))
+
+
+def _tracking_still_flo() -> tuple[FloTracker, np.ndarray, tuple[float, float, float]]:
+    """A tracker that has followed a still Flo 2 m off for five frames; its last image
+    and predicted pose."""
+    renderer = Renderer(CAM, (12.0, 12.0), np.random.default_rng(3))
+    tracker = FloTracker(CAM, TrackerParams())
+    flo = (8.0, 6.1, math.radians(60.0))
+    scene = Scene(solids=[flo_prism(flo)], flo_pose=flo, size=(12.0, 12.0))
+    for _ in range(5):
+        image = renderer.render(scene, (6.0, 6.0, 0.0)).image
+        est = tracker.update(image, CARPET)
+    assert est is not None
+    return tracker, image, (est.x, est.y, est.heading)
+
+
+def _scripted_match(tracker, monkeypatch, scores_at):
+    """Replace the tracker's template match by one that finds every template where it
+    was asked to look, with `scores_at(offset_deg)` (10 scores) at each turn of the
+    predicted heading; returns the turns (deg) tried, in order."""
+    tried: list[int] = []
+    base = {}
+
+    def match(image, pixels, pose, search=None):
+        if "heading" not in base:
+            base["heading"] = pose[2]
+        offset = round(math.degrees(pose[2] - base["heading"]))
+        tried.append(offset)
+        return np.array(pixels, dtype=float), np.asarray(scores_at(offset), dtype=float)
+
+    monkeypatch.setattr(tracker, "_match", match)
+    return tried
+
+
+def test_a_turn_gaining_on_average_but_not_lengthwise_is_refused(monkeypatch):
+    """+8 deg scores 0.05 more on average, but all of it on the long sides' middles:
+    the corners and short sides (`_LENGTHWISE`), which a turn changes most, lose. Such
+    a turn is noise on the long sides, not Flo's heading: the prediction stands."""
+    from vision.flo_tracker import _LENGTHWISE
+
+    tracker, image, pose = _tracking_still_flo()
+    lengthwise = np.zeros(10, dtype=bool)
+    lengthwise[np.asarray(_LENGTHWISE)] = True
+    assert lengthwise.sum() == 6
+
+    def scores_at(offset):
+        if offset == 8:   # 6 x -0.05 + 4 x +0.2: a mean gain of 0.05 > 0.03
+            return np.where(lengthwise, 0.45, 0.70)
+        return np.full(10, 0.5)
+
+    _scripted_match(tracker, monkeypatch, scores_at)
+    assert tracker._heading_hypotheses(image, pose) is None
+
+
+def test_the_second_round_goes_on_the_way_the_first_won(monkeypatch):
+    """+8 beats the prediction and -8: the second round tries +16 only (not -16, which
+    would score best of all but lies the other way), and +16, beating +8, is taken (the
+    filters then move to it, and a final full match follows)."""
+    tracker, image, pose = _tracking_still_flo()
+    gains = {0: 0.5, 8: 0.6, -8: 0.5, 16: 0.7, -16: 0.9}
+    tried = _scripted_match(tracker, monkeypatch, lambda offset: np.full(10, gains[offset]))
+    found = tracker._heading_hypotheses(image, pose)
+    assert tried[:4] == [0, -8, 8, 16] and -16 not in tried
+    assert found is not None
+    assert math.degrees(found[0][2] - pose[2]) == pytest.approx(16.0, abs=3.0)

@@ -134,3 +134,15 @@ def test_a_piles_floor_extent_does_not_depend_on_the_cameras_heading(freespace):
         sizes.append(main.size_m)
     assert max(sizes) <= 1.05 * min(sizes)
     assert 0.08 < min(sizes) < 0.2
+
+
+def test_a_regions_pixel_is_its_half_resolution_centroid_at_full_resolution(freespace):
+    """Half-resolution pixel u covers full-resolution pixels 2u and 2u + 1, so its centre
+    is at 2u + 0.5: two pixels u = 100, 101 on row v = 90 have their centroid at
+    (100.5, 90), full resolution (201.5, 180.5)."""
+    operator = _operator(freespace)
+    found = operator._locate((1.0, 1.0, 0.0), np.array([7]), np.array([7, 7]),
+                             np.array([100.0, 101.0]), np.array([90.0, 90.0]))
+    assert len(found) == 1 and found[0].pixel == (201.5, 180.5)
+    floor = CAM.pixels_to_plane((1.0, 1.0, 0.0), np.array([[201.5, 180.5]]))[0]
+    assert found[0].world == pytest.approx(tuple(floor))

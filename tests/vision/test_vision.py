@@ -82,7 +82,8 @@ def test_the_horizon_mask_makes_no_step_in_the_litter_response(freespace):
     """On bare carpet the response (negative LoG of the normalised grid) beside the
     horizon mask is as in the rest of the grid: the masked cells read as carpet (1).
     Read as 0 they made a step there: a mean response of 1.1-1.4 beside the mask, and
-    17-29 of its 39 cells at a litter candidate's peak (`min_response`), here 0-2."""
+    17-29 of its 39 cells at a litter candidate's peak (`min_response`), here 0-2. Left
+    as they come (not set at all) they make the opposite step, about -9.5."""
     renderer = Renderer(CAM, (6.0, 6.0), np.random.default_rng(6))
     operator = InterestOperator(CAM, freespace.grid)
     for pose in ((2.0, 3.0, 0.3), (1.0, 1.0, 0.8), (4.0, 2.0, 2.5)):
@@ -94,8 +95,22 @@ def test_the_horizon_mask_makes_no_step_in_the_litter_response(freespace):
             beside[1:] |= seg.masked[:-1]
             beside &= ~seg.masked
             assert beside.sum() >= 20
-            assert resp[beside].mean() < 0.3
+            assert abs(resp[beside].mean()) < 0.3
             assert (resp[beside] >= operator.params.min_response).sum() <= 2
+
+def test_brightness_follows_the_lighting_with_a_bright_wall_across_the_view(freespace):
+    """The brightness estimate is the median over the windows that look like carpet, so
+    a bright wall filling part of the view neither drags it up (the plain median would
+    read 0.88 here) nor, at half the light, stops it following the lighting."""
+    renderer = Renderer(CAM, (6.0, 6.0), np.random.default_rng(1))
+    wall = Prism(np.array([[2.6, 1.0], [2.7, 1.0], [2.7, 5.0], [2.6, 5.0]]), 2.0, 0.9)
+    scene = Scene(solids=[wall], size=(6.0, 6.0))
+    bright, dim = (freespace.segment(renderer.render(scene, (2.0, 3.0, 0.0),
+                                                     light=light).image).brightness
+                   for light in (1.0, 0.5))
+    assert dim == pytest.approx(0.5 * bright, rel=0.03)
+    assert bright == pytest.approx(freespace.reference, rel=0.08)
+
 
 def test_flo_pattern_is_not_taken_for_litter(freespace):
     renderer = Renderer(CAM, (6.0, 6.0), np.random.default_rng(4))
