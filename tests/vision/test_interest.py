@@ -146,3 +146,29 @@ def test_a_regions_pixel_is_its_half_resolution_centroid_at_full_resolution(free
     assert len(found) == 1 and found[0].pixel == (201.5, 180.5)
     floor = CAM.pixels_to_plane((1.0, 1.0, 0.0), np.array([[201.5, 180.5]]))[0]
     assert found[0].world == pytest.approx(tuple(floor))
+
+
+def _disc_pile(centre: np.ndarray, diameter: float, spacing: float = 0.02) -> np.ndarray:
+    """Particles on a square grid `spacing` apart filling a disc of `diameter` (m)."""
+    r = diameter / 2
+    steps = np.arange(-r, r + 1e-9, spacing)
+    xy = np.array([(x, y) for x in steps for y in steps if x * x + y * y <= r * r])
+    return centre + xy
+
+
+@pytest.mark.parametrize("distance", [1.0, 1.3])
+def test_the_size_cut_keeps_a_pile_of_0_26_m_and_drops_one_of_0_34_m(freespace, distance):
+    """A pile's floor extent is its diameter within 2 cm (measured with no cut), and
+    `max_size_m` (0.30 m) keeps the 0.26 m pile and drops the 0.34 m one."""
+    renderer = Renderer(CAM, ROOM, np.random.default_rng(6))
+    pose = (3.0, 4.0, 0.0)
+    centre = np.array([3.0 + distance, 4.0])
+    uncut = _operator(freespace, max_size_m=10.0)
+    for diameter, kept in ((0.26, True), (0.34, False)):
+        scene = Scene(litter=_disc_pile(centre, diameter), size=ROOM)
+        seg = freespace.segment(renderer.render(scene, pose).image)
+        measured = [d for d in uncut.detect(seg, freespace.threshold, pose)
+                    if math.dist(d.world, centre) < 0.05]
+        assert len(measured) == 1 and measured[0].size_m == pytest.approx(diameter, abs=0.02)
+        found = _operator(freespace).detect(seg, freespace.threshold, pose)
+        assert any(math.dist(d.world, centre) < 0.05 for d in found) == kept
