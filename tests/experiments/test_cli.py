@@ -248,3 +248,26 @@ def test_plan_pddl_removes_a_stale_plan(tmp_path):
     proc = abba("plan", "--example", "cleaning", "--goal", "Nope(X)", "--pddl", str(folder))
     assert proc.returncode == 1
     assert sorted(p.name for p in folder.iterdir()) == ["domain.pddl", "problem.pddl"]
+
+
+def test_an_interrupted_run_keeps_what_it_did_and_exits_130(tmp_path):
+    """Ctrl-C part-way: config.yaml, summary.json (`"complete": false`, the simulated time
+    reached) and events.jsonl are written, and the recording is finished in place."""
+    import signal
+    import time
+
+    out, rrd = tmp_path / "out", tmp_path / "run.rrd"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "experiments.cli", "run", "--scenario", "lab", "--duration",
+         "3000", "--out", str(out), "--rerun", str(rrd)], cwd=ROOT, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(6.0)                 # started, and some way into the episode
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err[-2000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False and 0 < summary["sim_time_s"] < 3000
+    assert yaml.safe_load((out / "config.yaml").read_text())["duration_s"] == 3000
+    assert (out / "events.jsonl").exists() and rrd.stat().st_size > 1000
+    assert not list(tmp_path.glob("*.partial.rrd")) and not list(tmp_path.glob(".*"))
