@@ -117,7 +117,7 @@ class NavConfig:
     landmark_correction: bool = False
     """Landmark, straight-wall heading and wall-line corrections of odometry
     (navigation.landmarks). `abba experiment odometry`, lab seeds 1-5, 30 minutes at
-    2 % encoder noise: largest error 0.16-0.26 m with them, 0.26-0.70 m without. Off by
+    2 % encoder noise: largest error 0.18-0.29 m with them, 0.26-0.76 m without. Off by
     default because the planning, contingency, shortcut and rendezvous figures were
     measured without it (at 1 % encoder noise odometry alone stays within their needs)."""
     arrive_margin: float = 0.2
