@@ -125,11 +125,14 @@ class LocationMap:
     # ------------------------------------------------------------------ the FDs
     def confidences(self, state: np.ndarray, incumbent: int | None = None,
                     hysteresis: float = 0.0) -> tuple[np.ndarray, int]:
-        """Every location FD's confidence for `state`, and the winning node.
+        """Every location FD's confidence for `state`, and the winning location's nearest
+        node (the node odometry corrections fuse with).
 
         `incumbent` (the location that won last time) has its distance shortened by the
         fraction `hysteresis`, so the winner does not flicker on a border: another
-        location takes over once it is clearly nearer."""
+        location takes over once it is clearly nearer. (The node nearest of all could lie
+        in the other location there; it was returned before, so a landmark correlated
+        with the winner moved the other location's node.)"""
         n = len(self.node_location)
         d = self.som.distances(state)[:n]
         best = np.full(len(self.names), np.inf)
@@ -148,4 +151,7 @@ class LocationMap:
         total = d1 + d2
         conf[first] = d2 / total if total > 0 else 0.5
         conf[second] = d1 / total if total > 0 else 0.5
+        if self.node_location[node] != first:
+            nodes = np.flatnonzero(self.node_location == first)
+            node = int(nodes[np.argmin(d[nodes])])
         return conf, node
