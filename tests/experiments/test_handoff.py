@@ -81,3 +81,21 @@ def test_a_benchmark_sets_joh_camera_rate_and_keeps_the_rest() -> None:
     assert episode.run(2.0)["robots"]["joh"]["frames"] == 10
     with pytest.raises(ValueError, match="no robot 'joh'"):
         with_robot_config(load_scenario_text("size: [4.0, 3.0]\n"), "joh", camera_hz=5.0)
+
+
+def test_piles_announced_counts_the_announcements_not_the_dumps() -> None:
+    """An empty dump is not announced (`announce_empty` off by default), so the summary's
+    piles_announced is Flo's count of announcements, not its count of dumps."""
+    episode = Episode(resolve_scenario("handoff"), EpisodeConfig(seed=3))
+    episode.run(1.0)
+    flo = episode.flo
+    flo.state.dumps.append({"load": 0})
+    flo.state.pile_odometry = (1.8, 1.6)
+    flo.announce_dump_done()
+    s = episode.summary()
+    assert len(flo.state.dumps) == 1 and flo.state.announced == 0
+    assert s["robots"]["joh"]["piles_announced"] == 0
+    flo.state.dumps.append({"load": 6})
+    flo.state.pile_odometry = (1.8, 1.6)
+    flo.announce_dump_done()
+    assert episode.summary()["robots"]["joh"]["piles_announced"] == 1 == flo.state.announced
