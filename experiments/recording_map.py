@@ -33,6 +33,7 @@ import numpy as np
 import rerun as rr
 
 from experiments.recording_robots import closed_strip
+from experiments.results import publish
 
 if TYPE_CHECKING:
     from experiments.navigation_run import NavRun
@@ -59,7 +60,10 @@ class MapRecorder:
         self.rec = rr.RecordingStream("abba-navigation", recording_id=uuid.uuid4())
         self.rec.set_log_tick_enabled(False)
         self.rec.set_log_time_enabled(False)
-        self.rec.save(self.path)
+        self._writing = self.path.with_name(f".{self.path.stem}.{uuid.uuid4().hex[:8]}.rrd")
+        """Rerun streams here; renamed to `path` by `close`, so an earlier map recording
+        there is replaced only by a finished one."""
+        self.rec.save(self._writing)
         self.run = run
         self.every_ticks = max(1, int(round(every_s / run.world.tick_s)))
         self._map_key: tuple | None = None
@@ -137,3 +141,5 @@ class MapRecorder:
         self._log_map()
         self.rec.flush()
         self.rec.disconnect()
+        if self._writing.exists():
+            publish(self._writing, self.path)
