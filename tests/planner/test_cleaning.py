@@ -64,3 +64,27 @@ def test_difficulty_and_achievement_choose_how_joh_reaches_the_door(cleaning):
     _, result = cleaning
     assert "Go-to-label(Joh,Door)" in result.actions
     assert not any(a.startswith("Go-to-label(Joh,North") for a in result.actions)
+
+
+def test_each_steps_lists_are_its_rule_with_its_bindings(cleaning):
+    """The replay above trusts each step's own precondition, add and delete lists; here
+    they are checked against the domain's rule text, each variable (`*x`, `#Type`, also
+    inside a compound name such as `#Wall>Pile`) replaced by the step's binding."""
+    import re
+
+    problem, result = cleaning
+    rules = {op.name: op for op in problem.operators}
+
+    def bound(text: str, values: dict[str, str]) -> str:
+        return re.sub(r"[#*][A-Za-z0-9_-]+", lambda m: values[m.group(0)], text)
+
+    def texts(conds) -> tuple[str, ...]:
+        return tuple(f"{c.predicate}({','.join(c.args)})" if c.args else c.predicate
+                     for c in conds)
+
+    for step in result.steps:
+        rule, values = rules[step.operator], dict(step.bindings)
+        assert step.action == bound(rule.header, values)
+        assert step.preconditions == tuple(bound(c, values) for c in texts(rule.preconditions))
+        assert step.add == tuple(bound(c, values) for c in texts(rule.add_list))
+        assert step.delete == tuple(bound(c, values) for c in texts(rule.delete_list))
