@@ -52,6 +52,27 @@ def test_summary_holds_the_contract_keys_and_the_accounting_adds_up():
     assert s["robots"]["joh"]["distance_m"] == 0.0
 
 
+def test_active_time_is_ten_ms_for_every_behaviour_update_and_switches_match_the_trace():
+    """Counted independently of the controller's books: each CM's behaviour `update`
+    calls (one a tick while it is active, the tick it finishes on included) times 10 ms,
+    and the `cm_active` events of the trace."""
+    episode = Episode(resolve_scenario("small"), EpisodeConfig(seed=3))
+    calls = dict.fromkeys(episode.flo.controller.behaviours, 0)
+    for name, behaviour in episode.flo.controller.behaviours.items():
+        def counted(robot, dt, inner=behaviour.update, name=name):
+            calls[name] += 1
+            return inner(robot, dt)
+        behaviour.update = counted
+    s = episode.run(30.0)["robots"]["flo"]
+    assert sum(calls.values()) > 1000
+    assert s["finished"]["ReverseTurn"]["success"] >= 1     # a finishing tick is in it
+    assert s["active_time_s"] == {m: pytest.approx(0.01 * n) for m, n in calls.items()
+                                  if n or m in s["active_time_s"]}
+    switches = [e for e in episode.trace.events
+                if e["source"] == "flo" and e["kind"] == "cm_active"]
+    assert s["behaviour_switches"] == len(switches) >= 2
+
+
 def test_network_parameters_reach_flo_and_change_the_run():
     episode, s = run(3, flo={"gamma": 20.0})
     assert episode.flo.network.params.gamma == 20.0
