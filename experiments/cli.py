@@ -185,7 +185,10 @@ def main() -> None:
         command = exc.ctx.command_path if getattr(exc, "ctx", None) is not None else "abba"
         typer.echo(f"abba: error: {message} (see {command} --help)", err=True)
         sys.exit(exc.exit_code)
-    except (KeyboardInterrupt, click_errors.Abort):
+    except typer.Abort:
+        typer.echo("Aborted.", err=True)
+        sys.exit(1)
+    except KeyboardInterrupt:
         sys.exit(130)
     sys.exit(status if isinstance(status, int) else 0)
 

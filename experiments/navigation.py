@@ -28,6 +28,8 @@ figures; none reads ground truth to decide anything, only to measure.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -74,22 +76,35 @@ def _recorder(run: NavRun, out: Path | None):
     return MapRecorder(out / "map.rrd", run)
 
 
-def planning(seed: int, scenario: str | None, out: Path | None = None) -> dict[str, Any]:
-    run = NavRun(_scenario(scenario), seed)
+@contextmanager
+def _recording(run: NavRun, out: Path | None) -> Iterator[None]:
+    """Record the run into `out/map.rrd` while the block runs (nothing without `--out`):
+    finished in place at the end or on Ctrl-C, kept as map.partial.rrd if it fails."""
     recorder = _recorder(run, out)
-    run.explore(EXPLORE_S)
-    figures = _map_figures(run)
-    if out is not None:
-        write_map(run, out)
-    names = list(run.flo.navigator.locations.names)
-    trips: list[Trip] = []
-    while len(trips) < 20:
-        goal = names[int(run.rng.integers(len(names)))]
-        if goal == run.flo.navigator.current:
-            continue
-        trips.append(run.navigate(goal, TRIP_S))
+    try:
+        yield
+    except BaseException as exc:
+        if recorder is not None:
+            recorder.close(commit=isinstance(exc, KeyboardInterrupt))
+        raise
     if recorder is not None:
         recorder.close()
+
+
+def planning(seed: int, scenario: str | None, out: Path | None = None) -> dict[str, Any]:
+    run = NavRun(_scenario(scenario), seed)
+    with _recording(run, out):
+        run.explore(EXPLORE_S)
+        figures = _map_figures(run)
+        if out is not None:
+            write_map(run, out)
+        names = list(run.flo.navigator.locations.names)
+        trips: list[Trip] = []
+        while len(trips) < 20:
+            goal = names[int(run.rng.integers(len(names)))]
+            if goal == run.flo.navigator.current:
+                continue
+            trips.append(run.navigate(goal, TRIP_S))
     reached = [t for t in trips if t.reached]
     routed = [t for t in reached if t.shortest_hops]
     near = [t for t in routed if len(t.edges) <= 1.1 * t.shortest_hops]
@@ -271,10 +286,8 @@ def odometry(seed: int, scenario: str | None, out: Path | None = None,
                 nees.append((float(e @ np.linalg.solve(p[:2, :2], e)), e_th * e_th / p[2, 2]))
 
         run.observers.append(measure)
-        recorder = _recorder(run, out) if correct else None
-        run.explore(duration_s)
-        if recorder is not None:
-            recorder.close()
+        with _recording(run, out if correct else None):
+            run.explore(duration_s)
         series[label] = errors
         if correct:
             corrections = len(run.flo.corrector.corrections)

@@ -86,7 +86,7 @@ from experiments.recording_robots import (
     lerp,
     time_columns,
 )
-from experiments.results import publish
+from experiments.results import StreamedFile
 
 COLOURS = {
     **ROBOT_COLOURS,
@@ -338,9 +338,6 @@ class Recorder:
             raise ValueError("every, lab_every, litter_every, piles_every, camera_every and "
                              "batch must be >= 1")
         self.path = Path(path)
-        self._writing = self.path.with_name(f".{self.path.stem}.{uuid.uuid4().hex[:8]}.rrd")
-        """The file Rerun streams to; renamed to `path` when the recording is done, so an
-        earlier recording there is replaced only by a finished one."""
         self.spawn = spawn
         self.every, self.lab_every, self.litter_every = every, lab_every, litter_every
         self.piles_every, self.camera_every, self.batch = piles_every, camera_every, batch
@@ -353,7 +350,7 @@ class Recorder:
         self.networks: list[_NetworkTrack] = []
         self.camera: CameraTrack | None = None
         self.closed = False
-        self._kept = self.path
+        self._file: StreamedFile | None = None
         self._net_index = TimeIndex()
         self._people_index = TimeIndex()
         self._people = array("d")
@@ -374,12 +371,12 @@ class Recorder:
         if self.episode is not None:
             raise RuntimeError("a Recorder records one episode")
         self.episode, rec = episode, self.rec
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file = StreamedFile(self.path)
         if self.spawn:
             rec.spawn(connect=False)
-            rec.set_sinks(rr.GrpcSink(), rr.FileSink(self._writing))
+            rec.set_sinks(rr.GrpcSink(), rr.FileSink(self._file.writing))
         else:
-            rec.save(self._writing)
+            rec.save(self._file.writing)
         for name in ("flo", "joh"):
             robot = getattr(episode, name, None)
             if robot is None:
@@ -410,19 +407,20 @@ class Recorder:
         recording goes to `path` (`commit`), or, for a run that failed, beside it as
         NAME.partial.rrd (an earlier recording at `path` is kept). Returns where it is."""
         if self.closed:
-            return self._kept
+            return self._file.finish(commit) if self._file is not None else self.path
         self.closed = True
-        if self.episode is not None:
-            if self in self.episode.observers:
-                self.episode.observers.remove(self)
-            if commit:
+        try:
+            if self.episode is not None:
+                if self in self.episode.observers:
+                    self.episode.observers.remove(self)
                 self._flush()
-        self.rec.flush()
-        self.rec.disconnect()
-        self._kept = self.path if commit else self.path.with_name(f"{self.path.stem}.partial.rrd")
-        if self._writing.exists():
-            publish(self._writing, self._kept)
-        return self._kept
+        except Exception:
+            if commit:
+                raise             # a failing run's recording keeps what was sent
+        finally:
+            self.rec.flush()
+            self.rec.disconnect()
+        return self._file.finish(commit) if self._file is not None else self.path
 
     def __enter__(self) -> Recorder:
         return self

@@ -33,7 +33,7 @@ import numpy as np
 import rerun as rr
 
 from experiments.recording_robots import closed_strip
-from experiments.results import publish
+from experiments.results import StreamedFile
 
 if TYPE_CHECKING:
     from experiments.navigation_run import NavRun
@@ -60,10 +60,8 @@ class MapRecorder:
         self.rec = rr.RecordingStream("abba-navigation", recording_id=uuid.uuid4())
         self.rec.set_log_tick_enabled(False)
         self.rec.set_log_time_enabled(False)
-        self._writing = self.path.with_name(f".{self.path.stem}.{uuid.uuid4().hex[:8]}.rrd")
-        """Rerun streams here; renamed to `path` by `close`, so an earlier map recording
-        there is replaced only by a finished one."""
-        self.rec.save(self._writing)
+        self._file = StreamedFile(self.path)
+        self.rec.save(self._file.writing)
         self.run = run
         self.every_ticks = max(1, int(round(every_s / run.world.tick_s)))
         self._map_key: tuple | None = None
@@ -132,14 +130,19 @@ class MapRecorder:
                 self.rec.log("events/navigation", rr.TextLog(f"{event['kind']} {event['cm']}"))
         self._events_seen = len(events)
 
-    def close(self) -> None:
-        """Log the map as it ends, then finish the file."""
+    def close(self, commit: bool = True) -> Path:
+        """Log the map as it ends, then finish the file: at `path`, or for a run that
+        failed at NAME.partial.rrd (`StreamedFile`). Returns where it is."""
         if self in self.run.observers:
             self.run.observers.remove(self)
-        self.rec.set_time("sim_time", duration=self.run.t)
-        self._map_key = None
-        self._log_map()
-        self.rec.flush()
-        self.rec.disconnect()
-        if self._writing.exists():
-            publish(self._writing, self.path)
+        try:
+            self.rec.set_time("sim_time", duration=self.run.t)
+            self._map_key = None
+            self._log_map()
+        except Exception:
+            if commit:
+                raise
+        finally:
+            self.rec.flush()
+            self.rec.disconnect()
+        return self._file.finish(commit)

@@ -49,6 +49,34 @@ def publish(finished: Path, path: Path) -> None:
     os.replace(finished, path)
 
 
+class StreamedFile:
+    """A file written by someone else as it goes (a Rerun recording): it is streamed to
+    a hidden temporary file beside `path` (`writing`), and `finish` renames it to
+    `path`, or, for a run that failed, to NAME.partial.SUFFIX, so that an earlier file
+    at `path` is replaced only by a finished one. Temporary files a killed run left for
+    the same `path` are removed when a new one starts."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        for stale in self.path.parent.glob(f".{self.path.stem}.*{self.path.suffix}"):
+            stale.unlink(missing_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.stem}.", suffix=self.path.suffix,
+                                   dir=self.path.parent)
+        os.close(fd)
+        self.writing = Path(tmp)
+        self.kept: Path | None = None
+
+    def finish(self, commit: bool = True) -> Path:
+        """Put the finished file in place (idempotent); returns where it is."""
+        if self.kept is None:
+            self.kept = self.path if commit else \
+                self.path.with_name(f"{self.path.stem}.partial{self.path.suffix}")
+            if self.writing.exists():
+                publish(self.writing, self.kept)
+        return self.kept
+
+
 def write_atomic(path: Path, text: str) -> None:
     """Write `text` to `path` atomically (`write_atomic_with`)."""
     write_atomic_with(path, lambda p: Path(p).write_text(text, encoding="utf-8"))
@@ -89,6 +117,9 @@ def check_output_file(flag: str, path: Path) -> None:
 
 
 def _check_writable(flag: str, given: Path, folder: Path) -> None:
+    for link in (given, *given.parents):
+        if link.is_symlink() and not link.exists():
+            raise OutputError(f"{flag} {given}: {link} is a link to nothing")
     probe = folder
     while not probe.exists() and probe.parent != probe:
         probe = probe.parent

@@ -40,13 +40,13 @@ def run_episode(scenario_name: str, duration_s: float, seed: int, param_flags: l
         check_output_file("--plot", plot)
     config = yaml.safe_dump(episode.resolved_config(duration_s), sort_keys=False)
     recorder = None
-    if rerun is not None:
-        from experiments.recording import Recorder
-
-        # the network changes only at spreading steps: record at that rate
-        recorder = Recorder(rerun, spawn=rerun_spawn, every=spread_every)
-        recorder.attach(episode)
     try:
+        if rerun is not None:
+            from experiments.recording import Recorder
+
+            # the network changes only at spreading steps: record at that rate
+            recorder = Recorder(rerun, spawn=rerun_spawn, every=spread_every)
+            recorder.attach(episode)
         _run_with_progress(episode, duration_s)
     except KeyboardInterrupt:
         _keep_results(episode, False, config, out, recorder, plot)

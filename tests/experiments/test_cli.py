@@ -222,7 +222,13 @@ def test_a_run_that_fails_leaves_earlier_results_alone(tmp_path, monkeypatch):
         runner.run_episode("small", 2.0, 2, [], out=out, rerun=rrd, plot=png)
     assert {p: p.read_bytes() for p in before} == before
     partial = tmp_path / "run.partial.rrd"
-    assert partial.stat().st_size > 1000
+    from rerun.chunk import RrdReader
+
+    ticks = [t for chunk in RrdReader(partial).stream()
+             for batch in [chunk.to_record_batch()] if "tick" in batch.schema.names
+             for t in batch.column("tick").to_pylist() if t is not None]
+    # up to the failure at 1 s (tick 100), what was still buffered included
+    assert 95 <= max(ticks) <= 100, max(ticks)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["end.png", "out", "run.partial.rrd",
                                                            "run.rrd"]
 
