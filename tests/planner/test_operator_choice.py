@@ -19,14 +19,20 @@ def _problem(tmp_path: Path, rules: str, initial: str, goal: str = "G"):
     return load_problem(ops, init, goal)
 
 
+def _two_ways_to_g(tmp_path: Path, rules: str, initial: str):
+    """The problem, the two uses of the rules giving G (in the rules' order) and the
+    initial world model."""
+    problem = _problem(tmp_path, rules, initial)
+    ops = check_problem(problem)
+    first, second = OperatorIndex(ops).uses(ops[0].add[0].pattern, 1, {})
+    return problem, first, second, WorldModel(problem.initial)
+
+
 def test_a_rule_with_no_preconditions_is_fully_achieved(tmp_path):
     rules = ("Half PRECONDITIONS: A B END DELETE-LIST: END ADD-LIST: G END\n"
              "Direct PRECONDITIONS: END DELETE-LIST: END ADD-LIST: G END\n"
              "Make-B PRECONDITIONS: END DELETE-LIST: END ADD-LIST: B END\n")
-    problem = _problem(tmp_path, rules, "A\n")
-    ops = check_problem(problem)
-    half, direct = OperatorIndex(ops).uses(ops[0].add[0].pattern, 1, {})
-    world = WorldModel(problem.initial)
+    problem, half, direct, world = _two_ways_to_g(tmp_path, rules, "A\n")
     assert percentages(half, world, frozenset(), {}) == (0, Fraction(1, 2))
     assert percentages(direct, world, frozenset(), {}) == (0, Fraction(1))
     assert plan(problem).actions == ["Direct"]             # PA 1 beats 1/2
@@ -36,10 +42,7 @@ def test_an_open_precondition_is_met_when_some_condition_matches(tmp_path):
     rules = ("Plain PRECONDITIONS: Ready Other END DELETE-LIST: END ADD-LIST: G END\n"
              "Open(*x) PRECONDITIONS: Holds(*x) Ready END DELETE-LIST: END ADD-LIST: G END\n"
              "Make-Other PRECONDITIONS: END DELETE-LIST: END ADD-LIST: Other END\n")
-    problem = _problem(tmp_path, rules, "Holds(Key)\nReady\n")
-    ops = check_problem(problem)
-    plain, open_ = OperatorIndex(ops).uses(ops[0].add[0].pattern, 1, {})
-    world = WorldModel(problem.initial)
+    problem, plain, open_, world = _two_ways_to_g(tmp_path, rules, "Holds(Key)\nReady\n")
     assert percentages(open_, world, frozenset(), {}) == (0, Fraction(1))
     assert percentages(plain, world, frozenset(), {}) == (0, Fraction(1, 2))
     assert plan(problem).actions == ["Open(Key)"]
