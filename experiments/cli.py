@@ -178,7 +178,10 @@ def main() -> None:
     try:
         status = app(standalone_mode=False)
     except click_errors.NoArgsIsHelpError as exc:
-        exc.show()
+        # Typer's rich help has already been printed when the error was made, leaving
+        # an empty message; plain click's help is the message.
+        if exc.format_message().strip():
+            typer.echo(exc.format_message())
         sys.exit(exc.exit_code)
     except click_errors.ClickException as exc:
         message = " ".join(exc.format_message().split())

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -18,20 +19,32 @@ class OutputError(ValueError):
 
 
 def _read_umask() -> int:
+    try:       # Linux reports it; setting the umask to read it is not thread-safe
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
     mask = os.umask(0)
     os.umask(mask)
     return mask
 
 
 _UMASK = _read_umask()
-"""The process's umask, read once at import (setting it to read it is not thread-safe,
-and sweeps write from threads)."""
+"""The process's umask, read once at import (sweeps write from threads)."""
+
+
+def _through_links(path: Path) -> Path:
+    """The file a write to `path` lands in: a link to a file is written through, as a
+    plain write would, not replaced by a file of its own."""
+    return path.resolve() if path.is_symlink() else path
 
 
 def write_atomic_with(path: Path, write: Callable[[str], None]) -> None:
     """Let `write` fill a temporary file beside `path`, then rename it over `path`. The
     file gets the permissions a plain write would give it (0666 less the umask), not
     the temporary file's 0600, so colleagues can read results on a shared machine."""
+    path = _through_links(Path(path))
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     os.close(fd)
@@ -44,8 +57,14 @@ def write_atomic_with(path: Path, write: Callable[[str], None]) -> None:
 
 
 def publish(finished: Path, path: Path) -> None:
-    """Rename a finished file over `path`, with the permissions a plain write gives."""
-    os.chmod(finished, 0o666 & ~_UMASK)
+    """Rename a finished file over `path`, with the permissions a plain write gives:
+    those of the file it replaces (a result the user made private stays private), or
+    0666 less the umask for a new one."""
+    try:
+        mode = stat.S_IMODE(os.stat(path).st_mode)
+    except FileNotFoundError:
+        mode = 0o666 & ~_UMASK
+    os.chmod(finished, mode)
     os.replace(finished, path)
 
 
@@ -57,7 +76,7 @@ class StreamedFile:
     the same `path` are removed when a new one starts."""
 
     def __init__(self, path: Path) -> None:
-        self.path = Path(path)
+        self.path = _through_links(Path(path))
         self.path.parent.mkdir(parents=True, exist_ok=True)
         for stale in self.path.parent.glob(f".{self.path.stem}.*{self.path.suffix}"):
             stale.unlink(missing_ok=True)

@@ -36,6 +36,13 @@ def test_run_writes_config_summary_and_events(tmp_path):
     assert not list(out.glob(".*"))          # no temporary files left behind
 
 
+def test_abba_alone_prints_the_commands_and_exits_2():
+    proc = abba()
+    assert proc.returncode == 2
+    assert "Commands" in proc.stdout and "run" in proc.stdout and "sweep" in proc.stdout
+    assert proc.stderr == ""                 # no stray blank line beside the help
+
+
 def bad_scenario(tmp_path: Path, old: str, new: str) -> Path:
     text = SMALL.read_text()
     assert old in text
@@ -245,6 +252,34 @@ def test_results_get_the_permissions_a_plain_write_gives(tmp_path):
     mask = os.umask(0o022)
     os.umask(mask)
     assert path.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_a_rewritten_result_keeps_its_mode_and_links_are_written_through(tmp_path):
+    """A plain write keeps a file's mode and writes through a link; so must ours."""
+    from experiments.results import StreamedFile, write_atomic
+
+    private = tmp_path / "private.json"
+    private.write_text("old")
+    private.chmod(0o600)
+    write_atomic(private, "new")
+    assert private.read_text() == "new" and private.stat().st_mode & 0o777 == 0o600
+
+    real = tmp_path / "store" / "summary.json"
+    real.parent.mkdir()
+    real.write_text("old")
+    link = tmp_path / "summary.json"
+    link.symlink_to(real)
+    write_atomic(link, "new")
+    assert link.is_symlink() and real.read_text() == "new"
+
+    recording_target = tmp_path / "store" / "run.rrd"
+    recording_target.write_bytes(b"old")
+    recording_link = tmp_path / "run.rrd"
+    recording_link.symlink_to(recording_target)
+    streamed = StreamedFile(recording_link)
+    streamed.writing.write_bytes(b"new")
+    assert streamed.finish() == recording_target
+    assert recording_link.is_symlink() and recording_target.read_bytes() == b"new"
 
 
 def test_plan_pddl_removes_a_stale_plan(tmp_path):
