@@ -5,7 +5,9 @@
   free / not-free verdict matches the label image. A cell is truly free when under 5 %
   of its window is anything but carpet, truly occupied from 25 %; cells in between
   (a window on an object's edge has no right answer) and masked cells are left out, and
-  `free_space_ambiguous_fraction` says how many that was.
+  `free_space_ambiguous_fraction` says how many that was. `free_space_flo_missed`: the
+  share of the cells at least half on Flo (at all three levels) called free, for
+  safety: Flo's grey body is about as bright as the carpet's darker weave.
 - `litter_recall`: piles (6-24 particles, 2.5 cm spread) placed evenly over the floor
   in view 0.6-2.5 m ahead, in frames at the three lighting levels in turn, found when a
   detection lies within 15 cm of the pile's centre; a pile counts when it is in view,
@@ -106,12 +108,17 @@ def _visible(camera: CameraModel, pose: tuple[float, float, float], labels: np.n
     return inside & (labels[v, u] == LABELS["litter"])
 
 
+def _cell_share(pixels: np.ndarray) -> np.ndarray:
+    """The share of each grid cell's window that `pixels` (a boolean image) covers."""
+    h, w = pixels.shape
+    half = cv2.resize(pixels.astype(np.float32), (w // 2, h // 2),
+                      interpolation=cv2.INTER_AREA)
+    return sliding_window_view(half, (WINDOW, WINDOW))[::STRIDE, ::STRIDE].mean(axis=(2, 3))
+
+
 def _cell_truth(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(truly free, truly occupied) per grid cell from a label image."""
-    other = ((labels != LABELS["floor"]) & (labels != 255)).astype(np.float32)
-    h, w = other.shape
-    half = cv2.resize(other, (w // 2, h // 2), interpolation=cv2.INTER_AREA)
-    frac = sliding_window_view(half, (WINDOW, WINDOW))[::STRIDE, ::STRIDE].mean(axis=(2, 3))
+    frac = _cell_share((labels != LABELS["floor"]) & (labels != 255))
     return frac < 0.05, frac >= 0.25
 
 
@@ -126,8 +133,12 @@ def _scene(builder: SceneBuilder, world: World, flo_pose, extra: list[np.ndarray
     return scene, heaps
 
 
-def free_space(world, builder, renderer, fs, rng) -> tuple[dict[str, float], float]:
+def free_space(world, builder, renderer, fs, rng
+               ) -> tuple[dict[str, float], float, float | None]:
+    """Accuracy per lighting level, the mean ambiguous share, and the share of cells at
+    least half on Flo called free (None if Flo was never that near)."""
     acc, ambiguous = {}, []
+    on_flo = flo_free = 0
     for light in LIGHTS:
         right = total = 0
         for pose in _open_poses(world, rng, FRAMES_PER_LIGHT):
@@ -140,8 +151,12 @@ def free_space(world, builder, renderer, fs, rng) -> tuple[dict[str, float], flo
             right += int(np.count_nonzero(seg.free[valid] == free[valid]))
             total += int(np.count_nonzero(valid))
             ambiguous.append(1.0 - valid.sum() / max((~seg.masked).sum(), 1))
+            flo = (_cell_share(frame.labels == LABELS["flo"]) >= 0.5) & ~seg.masked
+            on_flo += int(np.count_nonzero(flo))
+            flo_free += int(np.count_nonzero(flo & seg.free))
         acc[f"{light:.1f}"] = round(right / total, 4)
-    return acc, round(float(np.mean(ambiguous)), 4)
+    missed = round(flo_free / on_flo, 4) if on_flo else None
+    return acc, round(float(np.mean(ambiguous)), 4), missed
 
 
 def _flo_near(world: World, pose, rng) -> tuple[float, float, float] | None:
@@ -232,7 +247,7 @@ def run(seed: int, scenario: str | None) -> dict[str, Any]:
     fs = FreeSpace.calibrate(camera, cal_rng)
     renderer = Renderer(camera, world.scenario.size, render_rng)
     builder = SceneBuilder(world)
-    accuracy, ambiguous = free_space(world, builder, renderer, fs, draw_rng)
+    accuracy, ambiguous, flo_missed = free_space(world, builder, renderer, fs, draw_rng)
     recall, fp_rate, piles, by_band = litter(world, builder, renderer, fs, camera, draw_rng)
     pos_err, head_err, lost = flo_tracking(camera, flo_rng)
     return {
@@ -240,6 +255,7 @@ def run(seed: int, scenario: str | None) -> dict[str, Any]:
         "scenario": world.scenario.name,
         "free_space_accuracy": accuracy,
         "free_space_ambiguous_fraction": ambiguous,
+        "free_space_flo_missed": flo_missed,
         "free_space_threshold": round(fs.threshold, 3),
         "litter_recall": round(recall, 4),
         "litter_false_positive_rate": round(fp_rate, 4),

@@ -24,10 +24,16 @@ a threshold signified free space (Figure 4a). Here:
 - a window is free when its normalised value is below `threshold` (set at calibration
   from the spread of bare-carpet values) **and** it has the carpet's texture: its
   contrast (std / mean) is at least `texture_min` times the calibrated contrast of that
-  cell. The squared difference alone cannot tell a flat surface of about the carpet's
-  brightness (a wall filling the view, a grey person) from carpet: a flat window
-  differs from a textured template by the template's variance only, which is *less*
-  than two carpet textures differ by.
+  cell, and so is each of its four blocks (its flattest block has at least
+  `block_texture_min` of the flattest block's calibrated contrast there). The squared
+  difference alone cannot tell a flat surface of about the carpet's brightness (a wall
+  filling the view, a grey person, Flo's body) from carpet: a flat window differs from
+  a textured template by the template's variance only, which is *less* than two carpet
+  textures differ by; and the carpet's coarse weave varies its windows' brightness by
+  +-25 %, as much as Flo's body differs from it. The whole window's contrast alone lets
+  through a window mostly on Flo's body with a strip of carpet, whose edge and strip
+  give it contrast; its flat blocks do not pass (of the cells at least three quarters
+  on Flo, 19 % were called free with the window test alone, 4 % with both).
 
 Windows touching the horizon mask are `masked` and count as neither.
 """
@@ -112,15 +118,16 @@ class Segmentation:
 @dataclass(frozen=True)
 class Windows:
     """The grid's windows of one frame, before brightness normalisation: the
-    half-resolution image, the windows' means, squared norms and contrast (std / mean,
-    which the lighting level does not change), all (cells,), and their dot products with
-    the templates (k, cells)."""
+    half-resolution image, the windows' means, squared norms, contrast (std / mean,
+    which the lighting level does not change) and the least contrast of their four
+    blocks, all (cells,), and their dot products with the templates (k, cells)."""
 
     half: np.ndarray
     means: np.ndarray
     sq: np.ndarray
     ratio: np.ndarray
     dots: np.ndarray
+    flattest: np.ndarray
 
 
 BLOCK = WINDOW // 2
@@ -160,7 +167,9 @@ class FreeSpace:
     def __init__(self, camera: CameraModel, templates: np.ndarray, weights: np.ndarray,
                  threshold: float, mask: np.ndarray, contrast: np.ndarray | None = None,
                  reference: float = 1.0, texture_min: float = 0.0,
-                 carpet_spread: np.ndarray | None = None) -> None:
+                 carpet_spread: np.ndarray | None = None,
+                 block_contrast: np.ndarray | None = None,
+                 block_texture_min: float = 0.0) -> None:
         assert STRIDE == BLOCK == WINDOW // 2
         self.camera = camera
         self.grid = make_grid(camera)
@@ -178,6 +187,11 @@ class FreeSpace:
         """Carpet brightness at lighting 1 (fallback when no window looks like carpet)."""
         self.texture_min = float(texture_min)
         """A free window's contrast is at least this share of the cell's carpet contrast."""
+        self.block_contrast = None if block_contrast is None \
+            else block_contrast.ravel().astype(np.float32)
+        """Per cell, the mean contrast of bare carpet's flattest block of the window."""
+        self.block_texture_min = float(block_texture_min)
+        """A free window's flattest block has at least this share of `block_contrast`."""
         self.carpet_spread = carpet_spread
         """The standard deviation of bare carpet's brightness-normalised half-resolution
         pixels, per row (None without calibration): smaller far off, where a pixel
@@ -216,9 +230,10 @@ class FreeSpace:
         k = len(self.templates)
         cells = (r - 1) * (c - 1)
         dots = np.empty((k, cells), np.float32)
-        means, sq, ratio = (np.empty(cells, np.float32) for _ in range(3))
-        kernels.window_stats(planes, bsq, r, c, k, WINDOW * WINDOW, dots, means, sq, ratio)
-        return Windows(half, means, sq, ratio, dots)
+        means, sq, ratio, flattest = (np.empty(cells, np.float32) for _ in range(4))
+        kernels.window_stats(planes, bsq, r, c, k, WINDOW * WINDOW, dots, means, sq, ratio,
+                             flattest)
+        return Windows(half, means, sq, ratio, dots, flattest)
 
     def brightness(self, win: Windows) -> float:
         """The frame's average brightness: the median mean of the unmasked windows whose
@@ -240,10 +255,14 @@ class FreeSpace:
         return (d.min(axis=0) + win.sq * (inv * inv)) * (1.0 / (WINDOW * WINDOW))
 
     def textured(self, win: Windows) -> np.ndarray | None:
-        """Cells (rows, cols) with at least `texture_min` of the carpet's contrast."""
+        """Cells (rows, cols) with at least `texture_min` of the carpet's contrast and,
+        if calibrated, a flattest block with `block_texture_min` of the carpet's."""
         if self.contrast is None:
             return None
-        return (win.ratio >= self.texture_min * self.contrast).reshape(self.masked.shape)
+        ok = win.ratio >= self.texture_min * self.contrast
+        if self.block_contrast is not None:
+            ok &= win.flattest >= self.block_texture_min * self.block_contrast
+        return ok.reshape(self.masked.shape)
 
     def segment(self, image: np.ndarray) -> Segmentation:
         """Free-space cells of one frame."""
@@ -275,7 +294,8 @@ class FreeSpace:
         mean raw value per window; sets the threshold `margin` times the `quantile` of
         the normalised bare-carpet values; fits the same polynomial to the windows'
         contrast and sets `texture_min` to `texture_margin` times the
-        `texture_quantile` of the bare-carpet contrast over that fit.
+        `texture_quantile` of the bare-carpet contrast over that fit; and does the same
+        for the contrast of each window's flattest block (`block_texture_min`).
         """
         from vision.render import Renderer
         from vision.scene import Scene
@@ -311,8 +331,13 @@ class FreeSpace:
         contrast = np.maximum(terms @ coef, 1e-4)
         texture_min = texture_margin * float(np.quantile(ratios[:, keep] / contrast[keep],
                                                          texture_quantile))
+        flattest = np.stack([w.flattest for w in wins])
+        coef, *_ = np.linalg.lstsq(terms[keep], flattest.mean(axis=0)[keep], rcond=None)
+        block_contrast = np.maximum(terms @ coef, 1e-4)
+        block_texture_min = texture_margin * float(np.quantile(
+            flattest[:, keep] / block_contrast[keep], texture_quantile))
         spread = _row_spread(np.stack([w.half / b for w, b in zip(wins, lit, strict=True)]),
                              probe.half_mask)
         return cls(camera, probe.templates, weights, threshold, renderer.mask,
                    contrast.reshape(grid.rows, grid.cols), float(np.median(lit)), texture_min,
-                   spread)
+                   spread, block_contrast.reshape(grid.rows, grid.cols), block_texture_min)

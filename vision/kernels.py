@@ -730,23 +730,31 @@ def image_blocks(half: np.ndarray, block: int, out: np.ndarray) -> None:
 @kernel
 def window_stats(planes: np.ndarray, bsq: np.ndarray, rows: int, cols: int, k: int,
                  n_pix: int, dots: np.ndarray, means: np.ndarray, sq: np.ndarray,
-                 ratio: np.ndarray) -> None:
+                 ratio: np.ndarray, flattest: np.ndarray) -> None:
     """The free-space windows from their blocks: `planes` (rows * cols, 4 k + 1) is each
     block's product with the templates' four quarters and a row of ones (its sum),
     `bsq` (rows * cols) its squared norm. A window is the 2 x 2 blocks from (r, c):
     `dots` (k, cells) its product with each template (quarter 0 from the top left
     block, 1 top right, 2 bottom left, 3 bottom right), `sq` its squared norm, `means`
-    its mean and `ratio` its contrast std / mean, cells = (rows - 1) (cols - 1), all in
-    float32 and summed in the order numpy summed the shifted planes."""
+    its mean, `ratio` its contrast std / mean and `flattest` the least contrast of its
+    four blocks, cells = (rows - 1) (cols - 1), all in float32 and summed in the order
+    numpy summed the shifted planes."""
     cw = cols - 1
     cells = (rows - 1) * cw
     if (planes.shape[0] != rows * cols or planes.shape[1] != 4 * k + 1
             or bsq.shape[0] != rows * cols or dots.shape[0] != k or dots.shape[1] != cells
-            or means.shape[0] != cells or sq.shape[0] != cells or ratio.shape[0] != cells):
+            or means.shape[0] != cells or sq.shape[0] != cells or ratio.shape[0] != cells
+            or flattest.shape[0] != cells):
         raise ValueError("window_stats: the arrays' shapes disagree")
     inv_n = np.float32(1.0 / n_pix)
+    inv_b = np.float32(4.0 / n_pix)
     tiny = np.float32(1e-6)
     zero = np.float32(0.0)
+    s = 4 * k
+    block_ratio = np.empty(rows * cols, np.float32)
+    for b in range(rows * cols):
+        bm = planes[b, s] * inv_b
+        block_ratio[b] = np.sqrt(max(bsq[b] * inv_b - bm * bm, zero)) / max(bm, tiny)
     for r in range(rows - 1):
         for c in range(cw):
             i = r * cw + c
@@ -755,7 +763,6 @@ def window_stats(planes: np.ndarray, bsq: np.ndarray, rows: int, cols: int, k: i
             for t in range(k):
                 dots[t, i] = ((planes[tl, t] + planes[tr, k + t]) + planes[bl, 2 * k + t]) \
                     + planes[br, 3 * k + t]
-            s = 4 * k
             total = ((planes[tl, s] + planes[tr, s]) + planes[bl, s]) + planes[br, s]
             q = ((bsq[tl] + bsq[tr]) + bsq[bl]) + bsq[br]
             m = total * inv_n
@@ -763,6 +770,8 @@ def window_stats(planes: np.ndarray, bsq: np.ndarray, rows: int, cols: int, k: i
             means[i] = m
             std = np.sqrt(max(q * inv_n - m * m, zero))
             ratio[i] = std / max(m, tiny)
+            flattest[i] = min(min(block_ratio[tl], block_ratio[tr]),
+                              min(block_ratio[bl], block_ratio[br]))
 
 
 @kernel
@@ -821,5 +830,5 @@ def warm_up() -> None:
                    np.zeros(9, np.uint8), 3, 3, 1.5, 1.5, 10.0, 30, np.empty(2))
     image_blocks(np.zeros((8, 8), f32), 4, np.empty((4, 16), f32))
     window_stats(np.zeros((4, 9), f32), np.zeros(4, f32), 2, 2, 2, 64, np.empty((2, 1), f32),
-                 np.empty(1, f32), np.empty(1, f32), np.empty(1, f32))
+                 np.empty(1, f32), np.empty(1, f32), np.empty(1, f32), np.empty(1, f32))
     _WARM = True

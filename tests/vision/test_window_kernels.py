@@ -32,7 +32,13 @@ def _numpy_windows(fs: FreeSpace, image: np.ndarray):
     means = sums.ravel() * (1.0 / n)
     std = np.sqrt(np.maximum(sq * (1.0 / n) - means * means, 0.0))
     ratio = std / np.maximum(means, 1e-6)
-    return half, means, sq, ratio, dots.reshape(k, -1)
+    bn = BLOCK * BLOCK
+    block_means = s * np.float32(1.0 / bn)
+    block_ratio = np.sqrt(np.maximum(bsq * np.float32(1.0 / bn) - block_means ** 2, 0.0)) \
+        / np.maximum(block_means, 1e-6)
+    flattest = np.minimum(np.minimum(block_ratio[:-1, :-1], block_ratio[:-1, 1:]),
+                          np.minimum(block_ratio[1:, :-1], block_ratio[1:, 1:])).ravel()
+    return half, means, sq, ratio, dots.reshape(k, -1), flattest
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -46,12 +52,12 @@ def test_windows_equal_the_numpy_forms_to_the_bit(seed):
     image[:20] = 0.0                      # flat windows: contrast 0, no division by 0
     got = fs.windows(image)
     want = _numpy_windows(fs, image)
-    for name, a, b in zip(("half", "means", "sq", "ratio", "dots"),
-                          (got.half, got.means, got.sq, got.ratio, got.dots), want,
-                          strict=True):
+    for name, a, b in zip(("half", "means", "sq", "ratio", "dots", "flattest"),
+                          (got.half, got.means, got.sq, got.ratio, got.dots, got.flattest),
+                          want, strict=True):
         assert a.dtype == b.dtype == np.float32, name
         np.testing.assert_array_equal(a, b, err_msg=name)
-    assert (got.ratio[:39] == 0.0).all()
+    assert (got.ratio[:39] == 0.0).all() and (got.flattest[:39] == 0.0).all()
 
 
 def test_blocks_are_the_reshaped_image():
