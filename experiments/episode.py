@@ -212,10 +212,6 @@ class Episode:
             "dumps": len(flo.state.dumps),
             "longest_stall_s": round(self.stalls["flo"].longest_s, 2),
             "landmarks": dict(flo.landmarks.counts),
-            "correlations": {m: {c: round(v, 4) for c, v in flo.network.correlations_of(m).items()
-                                 if v != 0.0} for m in flo.network.modules},
-            "network_params": {k: getattr(flo.network.params, k)
-                               for k in ("pi", "theta", "phi", "gamma", "delta")},
         }
 
     def resolved_config(self, duration_s: float) -> dict[str, Any]:

@@ -121,10 +121,17 @@ class NetworkController(Generic[Robot]):
 
 def behaviour_summary(controller: NetworkController, drive: Any) -> dict[str, Any]:
     """The summary figures every robot with a network shares (DESIGN.md, `abba run`)."""
+    network = controller.network
     return {
         "behaviour_switches": controller.switches,
         "active_time_s": {m: round(s, 4) for m, s in controller.active_time_s.items()},
         "finished": controller.finished,
         "collisions": drive.collisions,
         "distance_m": round(drive.distance_m, 4),
+        # the correlations learned by the episode's end (non-zero ones), which decide
+        # the derived links: a designed chain can fade below the link threshold
+        "correlations": {m: {c: round(v, 4) for c, v in network.correlations_of(m).items()
+                             if v != 0.0} for m in network.modules},
+        "network_params": {k: getattr(network.params, k)
+                           for k in ("pi", "theta", "phi", "gamma", "delta")},
     }

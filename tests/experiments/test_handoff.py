@@ -99,3 +99,16 @@ def test_piles_announced_counts_the_announcements_not_the_dumps() -> None:
     flo.state.pile_odometry = (1.8, 1.6)
     flo.announce_dump_done()
     assert episode.summary()["robots"]["joh"]["piles_announced"] == 1 == flo.state.announced
+
+
+def test_joh_summary_reports_its_parameters_and_learned_correlations() -> None:
+    """As Flo's does: a researcher sees which of the designed chain's links the run kept."""
+    episode = Episode(resolve_scenario("handoff"), EpisodeConfig(seed=2, params={"joh": {"gamma": 55.0}}))
+    joh = episode.run(4.0)["robots"]["joh"]
+    assert joh["network_params"] == {"pi": 20.0, "theta": 15.0, "phi": 20.0, "gamma": 55.0,
+                                     "delta": 50.0}
+    assert joh["correlations"]["Vacuum"] == {"Clean": 0.9}          # fixed: never learned
+    net = episode.joh.network
+    assert joh["correlations"] == {m: {c: round(v, 4) for c, v in net.correlations_of(m).items()
+                                       if v != 0.0} for m in net.modules}
+    assert set(joh["correlations"]) == set(net.modules)
