@@ -101,6 +101,10 @@ class JohConfig:
     (litter is not an obstacle; a book, litter-coloured but bigger, is)."""
     contact_block_m: float = 0.2
     """Cells this close to where a bump met something count as not free."""
+    contact_memory_s: float = 60.0
+    """What a bump met with no pile to go to (a book, below the view, met while
+    wandering) is remembered this long, or until a pile is reported; without it Joh
+    drove into the same book every 6 s for a minute."""
     track_near_m: float = 0.9
     track_far_m: float = 2.1
     """TrackFlo keeps Flo between these distances (m, from Joh's centre), turning on the
@@ -231,7 +235,10 @@ class JohState:
     obstacle: tuple[float, float] | None = None
     """Where the bump met the wall or furniture the pile lies against (odometry frame)."""
     contacts: list[tuple[float, float]] = field(default_factory=list)
-    """Where bumps met something on the way to the current pile (odometry frame)."""
+    """Where bumps met something on the way to the current pile or, with none, in the
+    last `contact_memory_s` (odometry frame)."""
+    contact_times: list[float] = field(default_factory=list)
+    """When each of `contacts` was met."""
 
 
 def pile_from_announcement(camera_pose: Pose3, flo: tuple[float, float, float],
@@ -389,6 +396,18 @@ class Joh:
         b = bearing + turned                 # the goal's bearing from the frame's heading
         return min(self.state.open_dirs, key=lambda d: abs(d - b)) - turned
 
+    def _forget_old_contacts(self) -> None:
+        """Drop what bumps met more than `contact_memory_s` ago while Joh had no pile
+        to go to (the way to a pile keeps its own until the pile is done)."""
+        s = self.state
+        if s.target is not None or not s.contacts:
+            return
+        since = self.t - self.config.contact_memory_s
+        kept = [i for i, t in enumerate(s.contact_times) if t >= since]
+        if len(kept) < len(s.contacts):
+            s.contacts = [s.contacts[i] for i in kept]
+            s.contact_times = [s.contact_times[i] for i in kept]
+
     def _open_corridors(self, pose: Pose3) -> None:
         """The corridors free in this frame and clear of what bumped Joh on the way (from
         close up, below the view, it would not be seen), as directions from the camera's
@@ -516,6 +535,7 @@ class Joh:
             fx, fy = pose[0] + math.cos(pose[2]) * f.x - math.sin(pose[2]) * f.y, \
                 pose[1] + math.sin(pose[2]) * f.x + math.cos(pose[2]) * f.y
             state.flo_odometry = (fx, fy)
+        self._forget_old_contacts()
         self._free_space(percept)
         self._open_corridors(pose)
         self._litter(percept)
@@ -694,7 +714,7 @@ class Joh:
         s.looks_back = 0
         s.near, s.litter, s.on_pile, s.against = False, None, False, False
         s.obstacle = None
-        s.contacts = []
+        s.contacts, s.contact_times = [], []
 
     def drop_target(self, why: str) -> None:
         """Give the pile up (done, not found, or a book)."""

@@ -60,7 +60,8 @@ class BackOff(Behaviour["Joh"]):
     """The reflex on Bumped: reverse `backoff_m`, then turn away from the side that was
     hit. A bump while servoing with the "litter" just ahead (within `reject_within_m`)
     means it was an obstacle (a book): it is remembered as such and the pile is given
-    up; a bump farther from it (Flo, a person on the way) leaves the pile the target.
+    up; a bump farther from it (Flo, a person on the way) leaves the pile the target,
+    and it, like a bump with no pile to go to, is remembered for steering round.
     The first bump at the pile is taken for a wall or furniture the pile lies against:
     Joh reverses `against_backoff_m` (to the vacuum's clearance) and vacuums from there
     (Vacuum rocks instead of circling); a second one means a book. A bump where Flo
@@ -94,12 +95,14 @@ class BackOff(Behaviour["Joh"]):
             else:
                 s.rejected.append(s.litter)
                 robot.drop_target("bumped")
-        elif s.target is not None:
-            # on the way: remember what Joh met, so steering goes round it next time
+        else:
+            # on the way (to a pile, or wandering): remember what Joh met, so steering
+            # goes round it next time
             x, y, th = robot.odometry_pose()
             reach = robot.body.drive.radius
             s.contacts.append((x + reach * math.cos(th + s.bump_bearing),
                                y + reach * math.sin(th + s.bump_bearing)))
+            s.contact_times.append(robot.t)
 
     def update(self, robot: Joh, dt: float) -> Status:
         c, drive = robot.config, robot.body.drive

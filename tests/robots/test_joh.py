@@ -473,3 +473,32 @@ def test_of_two_sightings_as_near_the_announcement_the_later_is_taken() -> None:
     joh._sightings.extend([(10.0, (1.0, 1.5, 0.0), (1.0, 0.0, 0.0)),
                            (10.5, (1.0, 1.5, 0.0), (1.2, 0.0, 0.0))])
     assert joh._sighting_at(10.25)[0] == 10.5             # both 0.25 s away
+
+
+def test_a_bump_while_wandering_is_remembered_for_a_minute() -> None:
+    """With no pile to go to, what a bump met (a book below the view) is remembered as a
+    contact for `contact_memory_s` and then forgotten; a pile's contacts stay while it
+    is the target; a new target starts afresh."""
+    from robots.joh_behaviours import BackOff
+    world = _small_world((3.3, 2.5))
+    joh, _ = _joh(world)
+    s = joh.state
+    x, y, _ = joh.odometry_pose()                       # (1.0, 1.5), facing east
+    joh.t, s.bump_bearing = 5.0, 0.5
+    joh.controller.previous = "Wander"
+    BackOff().initialise(joh)
+    assert s.contacts == [pytest.approx((x + 0.2 * math.cos(0.5), y + 0.2 * math.sin(0.5)))]
+    assert s.contact_times == [5.0]
+    joh.t = 64.9
+    joh._forget_old_contacts()
+    assert len(s.contacts) == 1                         # 59.9 s old: still there
+    joh.t = 65.1
+    joh._forget_old_contacts()
+    assert s.contacts == [] and s.contact_times == []
+    joh.set_target((2.0, 1.5), -1)
+    BackOff().initialise(joh)                           # met on the way to the pile
+    joh.t = 500.0
+    joh._forget_old_contacts()
+    assert len(s.contacts) == 1                         # kept while the pile is the target
+    joh.set_target((2.5, 1.0), -1)
+    assert s.contacts == [] and s.contact_times == []
