@@ -3,6 +3,7 @@ and checked before a run, so a long run is not lost to a folder it cannot write.
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import stat
@@ -37,7 +38,12 @@ _UMASK = _read_umask()
 def _through_links(path: Path) -> Path:
     """The file a write to `path` lands in: a link to a file is written through, as a
     plain write would, not replaced by a file of its own."""
-    return path.resolve() if path.is_symlink() else path
+    if not path.is_symlink():
+        return path
+    try:
+        return path.resolve()
+    except RuntimeError:          # Python 3.11's resolve() reports a loop this way
+        raise OSError(errno.ELOOP, "links in a loop", str(path)) from None
 
 
 def write_atomic_with(path: Path, write: Callable[[str], None]) -> None:
@@ -58,10 +64,11 @@ def write_atomic_with(path: Path, write: Callable[[str], None]) -> None:
 
 def publish(finished: Path, path: Path) -> None:
     """Rename a finished file over `path`, with the permissions a plain write gives:
-    those of the file it replaces (a result the user made private stays private), or
-    0666 less the umask for a new one."""
+    those of the file it replaces (a result the user made private stays private; no
+    set-id bits, and its owner can always read and rewrite it), or 0666 less the umask
+    for a new one."""
     try:
-        mode = stat.S_IMODE(os.stat(path).st_mode)
+        mode = (stat.S_IMODE(os.stat(path).st_mode) & 0o777) | 0o600
     except FileNotFoundError:
         mode = 0o666 & ~_UMASK
     os.chmod(finished, mode)
@@ -73,7 +80,8 @@ class StreamedFile:
     a hidden temporary file beside `path` (`writing`), and `finish` renames it to
     `path`, or, for a run that failed, to NAME.partial.SUFFIX, so that an earlier file
     at `path` is replaced only by a finished one. Temporary files a killed run left for
-    the same `path` are removed when a new one starts."""
+    the same `path` are removed when a new one starts. A `path` that is a link to a
+    file is written through: the temporary and partial files lie beside its target."""
 
     def __init__(self, path: Path) -> None:
         self.path = _through_links(Path(path))
@@ -129,16 +137,23 @@ def check_output_folder(flag: str, folder: Path) -> None:
 
 
 def check_output_file(flag: str, path: Path) -> None:
-    """Raise OutputError unless `path` can be written (its folder checked as above)."""
+    """Raise OutputError unless `path` can be written (its folder checked as above; for
+    a link to a file, the folder of its target, where the write goes)."""
     if path.is_dir():
         raise OutputError(f"{flag} {path}: is a folder; expected a file name")
-    _check_writable(flag, path, path.parent)
+    _check_links(flag, path)
+    _check_writable(flag, path, _through_links(path).parent)
+
+
+def _check_links(flag: str, given: Path) -> None:
+    for link in (given, *given.parents):
+        if link.is_symlink() and not link.exists():
+            raise OutputError(f"{flag} {given}: {link} is a link to nothing (or to "
+                              "itself)")
 
 
 def _check_writable(flag: str, given: Path, folder: Path) -> None:
-    for link in (given, *given.parents):
-        if link.is_symlink() and not link.exists():
-            raise OutputError(f"{flag} {given}: {link} is a link to nothing")
+    _check_links(flag, given)
     probe = folder
     while not probe.exists() and probe.parent != probe:
         probe = probe.parent

@@ -29,11 +29,13 @@ a threshold signified free space (Figure 4a). Here:
   difference alone cannot tell a flat surface of about the carpet's brightness (a wall
   filling the view, a grey person, Flo's body) from carpet: a flat window differs from
   a textured template by the template's variance only, which is *less* than two carpet
-  textures differ by; and the carpet's coarse weave varies its windows' brightness by
-  +-25 %, as much as Flo's body differs from it. The whole window's contrast alone lets
-  through a window mostly on Flo's body with a strip of carpet, whose edge and strip
-  give it contrast; its flat blocks do not pass (of the cells at least three quarters
-  on Flo, 19 % were called free with the window test alone, 4 % with both).
+  textures differ by; and Flo's body (0.71 of the carpet's brightness) is only a little
+  darker than the carpet's darkest windows (its coarse weave puts bare-carpet windows
+  at 0.77-1.26 of their cell's mean). The whole window's contrast alone lets through a
+  window mostly on Flo's body with a strip of carpet, whose edge and strip give it
+  contrast; its flat blocks do not pass (of the cells at least three quarters on Flo in
+  the frames of `abba experiment vision --seed 1`, 19 % were called free with the
+  window test alone, 4 % with both).
 
 Windows touching the horizon mask are `masked` and count as neither.
 """

@@ -281,6 +281,15 @@ def test_a_rewritten_result_keeps_its_mode_and_links_are_written_through(tmp_pat
     assert streamed.finish() == recording_target
     assert recording_link.is_symlink() and recording_target.read_bytes() == b"new"
 
+    private.chmod(0o4700)                    # no set-id bits carried over
+    write_atomic(private, "again")
+    assert private.stat().st_mode & 0o7777 == 0o700
+    loop = tmp_path / "loop"
+    loop.symlink_to(tmp_path / "loop2")
+    (tmp_path / "loop2").symlink_to(loop)
+    with pytest.raises(OSError, match="loop"):
+        write_atomic(loop, "x")
+
 
 def test_plan_pddl_removes_a_stale_plan(tmp_path):
     folder = tmp_path / "pddl"

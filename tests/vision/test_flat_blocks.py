@@ -62,10 +62,12 @@ def test_the_block_test_keeps_bare_carpet_free(freespace):
                     rng.uniform(-np.pi, np.pi))
             frame = renderer.render(Scene(size=(12.0, 12.0)), pose, light=light)
             win = freespace.windows(frame.image)
-            flat = (win.flattest < freespace.block_texture_min * freespace.block_contrast)
-            keep = ~freespace.masked.ravel()
+            window_ok = win.ratio >= freespace.texture_min * freespace.contrast
+            textured = freespace.textured(win).ravel()
+            keep = ~freespace.masked.ravel() & window_ok   # what the block test decides
             free += int(keep.sum())
-            refused += int((flat & keep).sum())
+            refused += int((keep & ~textured).sum())
+    assert free > 5000
     assert refused / free < 0.002       # calibrated at the 0.001 quantile, less a margin
 
 
