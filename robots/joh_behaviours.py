@@ -418,11 +418,8 @@ class Vacuum(Behaviour["Joh"]):
     """On the pile: vacuum while driving a small circle, so the nozzle covers the whole
     heap; backed off from the wall or furniture the pile lies against, turn parallel to
     it and slide to and fro along it (the vacuum is centred under Joh: turning on the
-    spot moves the nozzle nowhere). Then look back: turn back to the heading Joh came on
-    to the pile and back `look_back_m` off along the way it came (Joh sees nothing
-    behind it, but it drove over that floor; backed straight from where the circle left
-    it, it met furniture in 3 of 5 `handoff` seeds), turn to the pile and look; litter
-    left there (within `pile_match_m` of the pile) is servoed on
+    spot moves the nozzle nowhere). Then look back: back `look_back_m` off, turn to the
+    pile and look; litter left there (within `pile_match_m` of the pile) is servoed on
     again (FAILURE, no longer OnPile), at most `looks_back` times a pile; else the pile
     is done (Clean)."""
 
@@ -430,7 +427,6 @@ class Vacuum(Behaviour["Joh"]):
     _LOOK_FRAMES = 3
     """Frames looked at before deciding nothing is left (whatever the camera's rate)."""
     _BACK_TIMEOUT_S = 8.0
-    _ALIGN_TIMEOUT_S = 6.0
 
     def initialise(self, robot: Joh) -> None:
         s = robot.state
@@ -438,8 +434,6 @@ class Vacuum(Behaviour["Joh"]):
         self.elapsed = 0.0
         self.phase, self.mark, self.phase_s = "vacuum", 0.0, 0.0
         self.first_frame = 0
-        self.arrival = robot.odometry_pose()[2]
-        """The heading Joh came on to the pile with: backing off on it retraces the way in."""
         self.along: float | None = None
         if s.against and s.obstacle is not None:
             x, y, _ = robot.odometry_pose()
@@ -471,20 +465,13 @@ class Vacuum(Behaviour["Joh"]):
             s = robot.state
             if s.against or s.litter is None or s.looks_back >= c.looks_back:
                 return self._clean(robot)
-            self.phase, self.phase_s = "align", 0.0
+            self.phase, self.mark, self.phase_s = "back", robot.odometry_distance, 0.0
         return Status.RUNNING
 
     def _look_back(self, robot: Joh, dt: float) -> Status:
         s, c, drive = robot.state, robot.config, robot.body.drive
         assert s.litter is not None
         self.phase_s += dt
-        if self.phase == "align":
-            error = wrap(robot.odometry_pose()[2] - self.arrival)
-            if abs(error) < 0.05 or self.phase_s > self._ALIGN_TIMEOUT_S:
-                self.phase, self.mark, self.phase_s = "back", robot.odometry_distance, 0.0
-            else:
-                drive.command_unicycle(0.0, clip(-2.0 * error, 0.8))
-                return Status.RUNNING
         if self.phase == "back":
             # the vacuum stays on: backing off, Joh drives over what the circle missed
             if robot.odometry_distance - self.mark >= c.look_back_m \

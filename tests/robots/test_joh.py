@@ -199,31 +199,6 @@ def test_joh_servos_onto_and_vacuums_a_pile_ahead() -> None:
     assert 0.6 < math.hypot(x - 2.3, y - 1.5) < 1.0
 
 
-DESK_SOUTH_WEST = "furniture:\n  - {name: desk, center: [1.6, 0.8], size: [0.4, 0.3]}"
-
-
-def test_vacuum_backs_off_along_the_way_it_came() -> None:
-    """Joh comes on to the pile heading east; its vacuum circle (7 s at 1 rad/s) leaves
-    it heading about 41 deg off that. It turns back to east before backing 0.8 m off,
-    so it ends west of the pile on the line it came along, and a desk just south-west
-    of the pile, where backing straight from the circle would go, is not touched."""
-    world = _small_world((2.3, 1.5), extra=DESK_SOUTH_WEST)
-    joh, _ = _joh(world)
-    joh.set_target((2.3, 1.5), -1)
-    phases = set()
-    for _ in range(int(30.0 / world.tick_s)):
-        joh.before_physics()
-        world.step()
-        joh.after_physics(world.time_s)
-        if joh.network.active == "Vacuum":
-            phases.add(joh.controller.behaviours["Vacuum"].phase)
-    assert {"vacuum", "align", "back"} <= phases
-    x, y, _ = joh.body.drive.true_pose
-    assert 0.6 < 2.3 - x < 1.0 and abs(y - 1.5) < 0.1
-    assert joh.body.drive.collisions == 0
-    assert world.accounting()["collected"] == 16
-
-
 def test_vacuum_looks_back_and_goes_for_what_the_circle_left() -> None:
     """A pile with three particles 0.175 m to its right, beyond the nozzle's reach from
     the circle (which turns left) and from the way back: the look back sees them, Joh
