@@ -70,8 +70,14 @@ class Episode:
         networks = {"flo", "joh"} if joh_active else {"flo"}
         unknown = set(config.params) - networks
         if unknown:
-            raise ValueError(f"no network for robot {sorted(unknown)[0]!r} (robots with "
-                             f"networks: {', '.join(sorted(networks))})")
+            from experiments.params import ParamError
+
+            robot = sorted(unknown)[0]
+            parked = " (the scenario parks Joh; `robots.joh.active: true` runs it)" \
+                if robot == "joh" else ""
+            raise ParamError(f"--param {robot}.*: no network for robot {robot!r} in "
+                             f"{scenario.name}{parked}; robots with networks: "
+                             f"{', '.join(sorted(networks))}")
         # the first three streams are those of Flo-only episodes, so they stay the same
         world_seed, flo_seed, joh_seed, radio_seed, vision_seed = \
             np.random.SeedSequence(config.seed).spawn(5)

@@ -8,7 +8,9 @@ import yaml
 
 from abba.yamlfile import safe_load
 
-ROBOTS_WITH_NETWORKS = ("flo",)
+ROBOTS_WITH_NETWORKS = ("flo", "joh")
+"""Robots that can run a network (Joh only where the scenario makes it active; the episode
+refuses a parked Joh's parameters)."""
 
 
 class ParamError(ValueError):

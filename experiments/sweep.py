@@ -240,12 +240,17 @@ class LabEpisodes:
     need no scenario files."""
     duration_s: float
     spread_every: int = 5
-    robots: tuple[str, ...] = ("flo",)
     metrics: Mapping[str, tuple[str, str, str]] = field(default_factory=lambda: {
         "collected": ("litter.collected_fraction", "max", "litter collected fraction"),
         "swept": ("robots.flo.swept_fraction", "max", "Flo's swept fraction"),
     })
     default_metric: str = "collected"
+
+    @property
+    def robots(self) -> tuple[str, ...]:
+        """The robots whose networks run: Flo, and Joh where the scenario makes it active."""
+        joh = self.scenario.robots.joh
+        return ("flo", "joh") if joh is not None and joh.active else ("flo",)
 
     def check(self, robot: str, key: str, value: Any) -> str | None:
         from robots.networks import NETWORK_FILES, load_network

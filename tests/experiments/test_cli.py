@@ -43,6 +43,15 @@ def test_abba_alone_prints_the_commands_and_exits_2():
     assert proc.stderr == ""                 # no stray blank line beside the help
 
 
+def test_param_sets_johs_network_where_joh_is_active():
+    proc = abba("run", "--scenario", "handoff", "--duration", "2", "--param", "joh.phi=15",
+                "--param", "flo.gamma=60", "--json")
+    assert proc.returncode == 0, proc.stderr
+    robots = json.loads(proc.stdout)["robots"]
+    assert robots["joh"]["network_params"]["phi"] == 15
+    assert robots["flo"]["network_params"]["gamma"] == 60
+
+
 def bad_scenario(tmp_path: Path, old: str, new: str) -> Path:
     text = SMALL.read_text()
     assert old in text
@@ -141,6 +150,9 @@ def one_line_error(proc: subprocess.CompletedProcess) -> str:
     (("experiment", "planning", "--scenario", "experiments"), "experiments: cannot read file"),
     (("run", "--param", "flo.gamma=5", "--param", "flo.gamma=6"), "flo.gamma is given twice"),
     (("run", "--rerun-spawn"), "--rerun-spawn: needs --rerun"),
+    (("run", "--scenario", "lab", "--param", "joh.phi=15"), "the scenario parks Joh"),
+    (("sweep", "--scenario", "lab", "--grid", "joh.gamma=1,2", "--out", "x"),
+     "no network for robot 'joh'"),
 ])
 def test_usage_errors_of_every_kind_get_one_line_and_exit_2(args, words):
     """Click's own errors (unknown flag, a value of the wrong type) included: Typer would

@@ -316,3 +316,13 @@ def test_maes_example_on_the_command_line_prints_the_claim_and_writes_plots(tmp_
     assert len(pngs) == 3 * 3           # one heatmap and two single-parameter plots per metric
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in pngs)
     assert (out / "heatmap__reached_both__maes.gamma__maes.phi.png").exists()
+
+
+def test_a_sweep_of_handoff_may_set_johs_network():
+    assert sw.LabEpisodes("small", resolve_scenario("small"), 1.0).robots == ("flo",)
+    handoff = sw.LabEpisodes("handoff", resolve_scenario("handoff"), 1.0)
+    assert handoff.robots == ("flo", "joh")
+    (axis,) = sw.parse_grid(["joh.gamma=40,90"], handoff)
+    assert axis.robot == "joh" and axis.values == (40, 90)
+    with pytest.raises(sw.SweepError, match="no network for robot 'joh'"):
+        sw.parse_grid(["joh.gamma=40,90"], sw.LabEpisodes("small", resolve_scenario("small"), 1.0))
