@@ -98,6 +98,7 @@ class Episode:
                            flo_params, _robot_config(FloConfig, scenario, "flo"), dt=self.dt,
                            spread_every=config.spread_every, radio=self.radio,
                            litter_truth=self._litter_truth if self.radio else None)
+            self.world.hold_litter(self.flo.body.brush.holds)   # its load is no pile
         if joh_active:
             assert joh_spec is not None
             joh_params = {"dt": self.dt * config.spread_every, **config.params.get("joh", {})}
@@ -216,6 +217,7 @@ class Episode:
             "piles": len(piles),
             "pile_sizes": sorted((p.count for p in piles), reverse=True),
             "dumps": len(flo.state.dumps),
+            "carried": self.world.held_count(),
             "longest_stall_s": round(self.stalls["flo"].longest_s, 2),
             "landmarks": dict(flo.landmarks.counts),
         }

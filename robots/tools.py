@@ -106,6 +106,10 @@ class Brush:
         x0, x1, y0, y1 = self.geometry.region
         return [self.body.local_to_world(p) for p in ((x0, y0), (x1, y0), (x1, y1), (x0, y1))]
 
+    def holds(self, world_positions: np.ndarray) -> np.ndarray:
+        """Which of the litter positions (N, 2, world frame) are inside the scoop (mask)."""
+        return _region_mask(self.body, self.geometry.region, world_positions)
+
     def carried_ids(
         self, world_positions: np.ndarray, ids: Sequence[int] | None = None
     ) -> list[int]:
@@ -113,7 +117,7 @@ class Brush:
 
         Returns indices into `world_positions`, or the matching entries of `ids`.
         """
-        return _select(_region_mask(self.body, self.geometry.region, world_positions), ids)
+        return _select(self.holds(world_positions), ids)
 
     def load(self, space: pymunk.Space) -> int:
         """Number of litter particles (CAT_LITTER shapes) whose centre is in the scoop."""

@@ -86,6 +86,7 @@ class World:
                                    place_litter(scenario, self.room, placement_rng),
                                    scenario.physics.litter_self_collisions)
         self.doors.update(0, 0.0, self.events)  # doors open at t = 0 open now
+        self._holders: list[Callable[[np.ndarray], np.ndarray]] = []
 
     # -- time ----------------------------------------------------------------------------
 
@@ -212,12 +213,29 @@ class World:
 
     # -- metrics -------------------------------------------------------------------------
 
+    def hold_litter(self, holder: Callable[[np.ndarray], np.ndarray]) -> None:
+        """Register a robot's tool that holds litter: `holder(positions)` flags the
+        particles (n, 2) it holds now. A load being carried is neither a pile nor left
+        anywhere yet (`piles`, `count_far_from_walls`); it is still on the floor."""
+        self._holders.append(holder)
+
+    def _held(self, pos: np.ndarray) -> np.ndarray:
+        held = np.zeros(len(pos), dtype=bool)
+        for holder in self._holders:
+            held |= holder(pos)
+        return held
+
     def piles(self) -> list[Pile]:
-        """Piles among the particles in the room now (see `world.metrics`)."""
+        """Piles among the particles in the room now, not counting those a robot holds
+        (see `world.metrics`)."""
         ids, pos = self.litter.state()
-        inside = self.room.inside_room(pos)
-        ids, pos = ids[inside], pos[inside]
+        keep = self.room.inside_room(pos) & ~self._held(pos)
+        ids, pos = ids[keep], pos[keep]
         return find_piles(ids, pos, self.distance_to_obstacles(pos), self.scenario.piles)
+
+    def held_count(self) -> int:
+        """How many particles robots hold now (a load in Flo's scoop)."""
+        return int(np.count_nonzero(self._held(self.litter.state()[1])))
 
     def accounting(self) -> dict[str, int]:
         """`{initial, collected, in_piles, on_floor, lost}`; the first is the sum of the rest.
@@ -238,8 +256,9 @@ class World:
 
     def count_far_from_walls(self, ids: Iterable[int], distance: float = 0.5) -> int:
         """How many of `ids` are in the room now at least `distance` from every wall
-        (collected particles do not count)."""
+        (collected particles and those a robot holds do not count)."""
         all_ids, pos = self.litter.state()
         wanted = np.isin(all_ids, np.asarray(list(ids), dtype=np.int64))
         p = pos[wanted]
+        p = p[~self._held(p)]
         return int(np.count_nonzero(self.inside_room(p) & (self.distance_to_walls(p) >= distance)))

@@ -85,3 +85,19 @@ def test_near_wall_ids_and_how_many_moved_off_the_walls():
     assert w.count_far_from_walls([0, 1, 3], distance=1.1) == 0
     w.collect([0])
     assert w.count_far_from_walls([0, 1, 3]) == 0
+
+
+def test_litter_a_robot_holds_is_no_pile_and_not_left_anywhere():
+    """A scoop's load (here: a holder flagging everything within 0.1 m of (1.05, 2.5)) is
+    neither a pile nor counted far from the walls; it stays on the floor in the books."""
+    held_cluster = hex_cluster((1.05, 2.5), 6)
+    other = hex_cluster((3.0, 2.5), 6)
+    w, piles = piles_of(held_cluster, other)
+    assert [p.count for p in piles] == [6, 6]
+    assert w.count_far_from_walls(range(12), 0.5) == 12
+    w.hold_litter(lambda pos: np.hypot(pos[:, 0] - 1.05, pos[:, 1] - 2.5) < 0.1)
+    assert [p.member_ids for p in w.piles()] == [tuple(range(6, 12))]
+    assert w.held_count() == 6
+    assert w.count_far_from_walls(range(12), 0.5) == 6
+    assert w.accounting() == {"initial": 12, "collected": 0, "in_piles": 6, "on_floor": 6,
+                              "lost": 0}
