@@ -17,6 +17,7 @@ import typer
 from abba import Network, NetworkError
 from abba.display import describe, render_text
 from experiments import single_threaded_opencv
+from experiments.signals import exit_status, handle_sigterm
 from world import ScenarioError
 
 try:  # Typer 0.2x carries its own copy of click, whose exceptions its commands raise
@@ -175,6 +176,7 @@ _register_subcommands()
 def main() -> None:
     """Run the command line. Click's own usage errors (an unknown flag, a value of the
     wrong type) are reported in one line too, not in Typer's box."""
+    handle_sigterm()
     try:
         status = app(standalone_mode=False)
     except click_errors.NoArgsIsHelpError as exc:
@@ -191,8 +193,10 @@ def main() -> None:
     except typer.Abort:
         typer.echo("Aborted.", err=True)
         sys.exit(1)
-    except KeyboardInterrupt:
-        sys.exit(130)
+    except KeyboardInterrupt as exc:
+        sys.exit(exit_status(exc))
+    if status == 130:                     # interrupted: by Ctrl-C, or by SIGTERM
+        status = exit_status()
     sys.exit(status if isinstance(status, int) else 0)
 
 

@@ -14,6 +14,7 @@ from experiments.episode import Episode, EpisodeConfig
 from experiments.params import parse_params
 from experiments.results import check_output_file, check_output_folder, write_atomic, write_json
 from experiments.scenarios import resolve_scenario
+from experiments.signals import check_terminated
 
 PROGRESS_MIN_SIM_S = 30.0
 """Show a progress bar (stderr) for runs of at least this much simulated time."""
@@ -80,11 +81,15 @@ def _keep_results(episode: Episode, complete: bool, config: str, out: Path | Non
 
 def _run_with_progress(episode: Episode, duration_s: float) -> None:
     if duration_s < PROGRESS_MIN_SIM_S:
-        episode.run(duration_s)
+        episode.run(duration_s, progress=lambda _t: check_terminated())
         return
     console = Console(file=sys.stderr)
     columns = (TextColumn("[progress.description]{task.description}"), BarColumn(),
                TextColumn("{task.completed:.0f}/{task.total:.0f} s"), TimeRemainingColumn())
     with Progress(*columns, console=console, transient=True) as bar:
         task = bar.add_task(f"{episode.scenario.name}", total=duration_s)
-        episode.run(duration_s, progress=lambda t: bar.update(task, completed=t))
+        def advance(t: float) -> None:
+            check_terminated()
+            bar.update(task, completed=t)
+
+        episode.run(duration_s, progress=advance)

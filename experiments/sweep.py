@@ -46,6 +46,7 @@ from abba.spec import Params
 from abba.yamlfile import safe_load
 from experiments import single_threaded_opencv
 from experiments.results import write_atomic_with, write_bytes_atomic
+from experiments.signals import check_terminated
 
 if TYPE_CHECKING:
     from world import Scenario
@@ -605,6 +606,7 @@ def run_sweep(experiment: Experiment, axes: tuple[Axis, ...], seeds: int, sweep_
             for row in backend.imap_unordered(experiment, todo):
                 store.add(row)
                 done += 1
+                check_terminated()          # SIGTERM: stop here, as Ctrl-C does
                 if progress is not None:
                     progress(done, len(tasks))
     finally:

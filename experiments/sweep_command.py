@@ -16,6 +16,7 @@ from typing import Annotated, Any, NoReturn
 import typer
 
 from experiments import sweep as sw
+from experiments.signals import exit_status
 
 EXAMPLES = ("maes",)
 EXAMPLE_OUT = Path("runs/sweep-maes")
@@ -80,10 +81,10 @@ def sweep(
         _fail(str(exc))
     try:
         result = _run(experiment, axes, seeds, seed, out, backend, store)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         typer.echo(f"abba: interrupted: {len(store.rows)} of {total} episodes are saved in "
                    f"{out}; run the same command with --resume to finish", err=True)
-        raise typer.Exit(130) from None
+        raise typer.Exit(exit_status(exc)) from None
     except sw.EpisodeFailed as exc:
         typer.echo(f"abba: error: {exc}; {len(store.rows)} finished episodes are saved in "
                    f"{out}", err=True)

@@ -312,9 +312,11 @@ def test_plan_pddl_removes_a_stale_plan(tmp_path):
     assert sorted(p.name for p in folder.iterdir()) == ["domain.pddl", "problem.pddl"]
 
 
-def test_an_interrupted_run_keeps_what_it_did_and_exits_130(tmp_path):
-    """Ctrl-C part-way: config.yaml, summary.json (`"complete": false`, the simulated time
-    reached) and events.jsonl are written, and the recording is finished in place."""
+@pytest.mark.parametrize("signame,status", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_an_interrupted_run_keeps_what_it_did_and_exits_130(tmp_path, signame, status):
+    """Ctrl-C (or SIGTERM: `kill`, a batch system's time limit) part-way: config.yaml,
+    summary.json (`"complete": false`, the simulated time reached) and events.jsonl are
+    written, and the recording is finished in place; exit 130 (143 for SIGTERM)."""
     import signal
     import time
 
@@ -325,9 +327,9 @@ def test_an_interrupted_run_keeps_what_it_did_and_exits_130(tmp_path):
         stderr=subprocess.PIPE, text=True, start_new_session=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(6.0)                 # started, and some way into the episode
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(getattr(signal, signame))
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err[-2000:]
+    assert proc.returncode == status, err[-2000:]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["complete"] is False and 0 < summary["sim_time_s"] < 3000
     assert yaml.safe_load((out / "config.yaml").read_text())["duration_s"] == 3000
