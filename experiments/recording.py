@@ -413,6 +413,8 @@ class Recorder:
             if self.episode is not None:
                 if self in self.episode.observers:
                     self.episode.observers.remove(self)
+                world = self.episode.world
+                self._log_piles(world, world.time_s, world.tick)   # as the summary has them
                 self._flush()
         except Exception:
             if commit:

@@ -312,6 +312,18 @@ def test_piles_logged_after_a_dump(tmp_path):
     np.testing.assert_allclose(centres[after[-1]], [p.center for p in piles], atol=1e-5)
 
 
+def test_the_final_piles_are_logged_when_the_recording_closes(tmp_path):
+    """Flo dumps at 52.73 s; its load leaves the scoop (and becomes a pile) over the next
+    1.2 s, so the look 1 s after the dump sees 6 particles of the 19. A run ending at
+    53.95 s still ends its recording with the piles the summary counts."""
+    episode, _ = record(tmp_path / "end.rrd", duration=53.95)
+    piles = episode.world.piles()
+    assert piles
+    labels = temporal(load(tmp_path / "end.rrd")["/lab/piles"], "Points2D:labels")
+    last = max(labels)
+    assert last == episode.world.tick and labels[last] == [str(p.count) for p in piles]
+
+
 # ---- Joh's camera (handoff: Joh active, with a camera)
 
 CAMERA_S = 5.0
