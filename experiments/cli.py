@@ -148,7 +148,15 @@ def render_summary(summary: dict[str, Any]) -> str:
             line += (f"; swept {r['swept_from_walls']}/{r['near_wall_initial']} from the walls, "
                      f"{r['piles']} piles from {r['dumps']} dumps, longest stall "
                      f"{r['longest_stall_s']:.1f} s")
+            if r.get("carried"):
+                line += f", carrying {r['carried']}"
         lines.append(line)
+        if "piles_announced" in r:
+            lines.append(f"  hand-off: {r['piles_announced']} piles announced, "
+                         f"{r['announced_while_seen']} while Joh saw Flo, "
+                         f"{r['piles_located']} located, {r['piles_vacuumed']} of those seen "
+                         f"vacuumed; {r['bumps']} bumps, Flo in view "
+                         f"{100 * r['flo_seen_fraction']:.0f} % of the frames")
         if r.get("active_time_s"):
             lines.append("  active: " + ", ".join(f"{m} {s:.0f} s"
                                                   for m, s in r["active_time_s"].items()))

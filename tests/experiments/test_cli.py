@@ -335,3 +335,23 @@ def test_an_interrupted_run_keeps_what_it_did_and_exits_130(tmp_path, signame, s
     assert yaml.safe_load((out / "config.yaml").read_text())["duration_s"] == 3000
     assert (out / "events.jsonl").exists() and rrd.stat().st_size > 1000
     assert not list(tmp_path.glob("*.partial.rrd")) and not list(tmp_path.glob(".*"))
+
+
+def test_the_plain_summary_of_a_handoff_run_gives_the_hand_off_counts():
+    from experiments.cli import render_summary
+
+    robot = {"behaviour_switches": 3, "collisions": 1, "distance_m": 2.25,
+             "active_time_s": {"TrackFlo": 40.0}}
+    summary = {"scenario": "handoff", "seed": 1, "sim_time_s": 60.0, "wall_time_s": 2.0,
+               "real_time_factor": 30.0,
+               "litter": {"initial": 10, "collected": 4, "in_piles": 2, "on_floor": 4, "lost": 0},
+               "robots": {
+                   "flo": {**robot, "swept_from_walls": 5, "near_wall_initial": 8, "piles": 1,
+                           "dumps": 2, "longest_stall_s": 1.5, "carried": 3},
+                   "joh": {**robot, "piles_announced": 2, "announced_while_seen": 2,
+                           "piles_located": 2, "piles_vacuumed": 1, "bumps": 4,
+                           "flo_seen_fraction": 0.755}}}
+    text = render_summary(summary)
+    assert "swept 5/8 from the walls, 1 piles from 2 dumps, longest stall 1.5 s, carrying 3" in text
+    assert ("hand-off: 2 piles announced, 2 while Joh saw Flo, 2 located, 1 of those seen "
+            "vacuumed; 4 bumps, Flo in view 76 % of the frames") in text
