@@ -332,6 +332,61 @@ class Dock:
         return self.finished
 
 
+class FloSightedDock(Dock):
+    """Joh's dock, with Flo as a shared landmark: Joh labelled its spot while it saw Flo
+    at Flo's own spot, `flo_at_label` in Joh's odometry frame then. Joh docks on
+    odometry as `Dock` does; there, once Flo has docked too (`flo_dock`; at most
+    `wait_s`), it turns to where Flo should be, and a sighting within `look_s` moves the
+    point by the shift in where Flo appears (Joh's odometry drift since labelling, as far
+    as Flo's own dock puts it back: 0.01-0.23 m) and Joh docks again. Not seen (Flo
+    beyond the tracker's 3 m: drift put Joh farther from it), Joh closes in on it up to
+    `approach_m`, looking; still not seen, it docks back on odometry."""
+
+    def __init__(self, joh: Any, label: str, flo_at_label: tuple[float, float],
+                 flo_dock: Dock, wait_s: float = 20.0, look_s: float = 4.0,
+                 approach_m: float = 0.8, max_shift_m: float = 1.5) -> None:
+        super().__init__(joh, label)
+        self.flo_at_label, self.flo_dock = flo_at_label, flo_dock
+        self.wait_s, self.look_s, self.max_shift = wait_s, look_s, max_shift_m
+        self.approach_m, self.mark = approach_m, 0.0
+        self.phase, self.since = "odometry", 0.0
+        self.shift: tuple[float, float] | None = None
+
+    def __call__(self, run: Any) -> None:
+        if self.phase in ("odometry", "sighted"):
+            super().__call__(run)
+            if self.finished and self.phase == "odometry":
+                self.finished, self.phase, self.since = False, "wait", run.t
+            return
+        joh, drive = self.robot, self.robot.body.drive
+        if self.phase == "wait":
+            drive.stop()
+            if self.flo_dock.done() or run.t - self.since > self.wait_s:
+                self.phase, self.since = "look", run.t
+            return
+        state = joh.joh.state
+        if state.flo_seen_t > self.since + 0.3 and state.flo_odometry is not None:
+            dx = state.flo_odometry[0] - self.flo_at_label[0]
+            dy = state.flo_odometry[1] - self.flo_at_label[1]
+            if math.hypot(dx, dy) <= self.max_shift:
+                self.shift = (dx, dy)
+                self.point = (self.point[0] + dx, self.point[1] + dy)
+            self.phase = "sighted"
+            return
+        if self.phase == "look" and run.t - self.since > self.look_s:
+            self.phase, self.mark = "approach", drive.distance_m
+        if self.phase == "approach":
+            if drive.distance_m - self.mark >= self.approach_m:
+                self.phase = "sighted"                  # not seen: back to the odometry point
+                return
+            self.avoider.steer(joh, self.flo_at_label, 0.1)
+            return
+        x, y, th = drive.odometry_pose
+        bearing = math.remainder(math.atan2(self.flo_at_label[1] - y, self.flo_at_label[0] - x)
+                                 - th, 2 * math.pi)
+        drive.command_unicycle(0.0, max(-0.8, min(0.8, 2.0 * bearing)))
+
+
 def rendezvous(seed: int, scenario: str | None, out: Path | None = None) -> dict[str, Any]:
     """Flo and Joh explore; the first time Joh sees Flo it asks Flo (radio) to label its
     current location, and labels its own; after more exploring, a rendezvous request
@@ -353,6 +408,7 @@ def rendezvous(seed: int, scenario: str | None, out: Path | None = None) -> dict
             joh.navigator.label_current(label)
             where["joh"] = joh.true_xy()
             where["t"] = (r.t, 0.0)
+            where["flo_seen_by_joh"] = joh.joh.state.flo_odometry
             radio.send(r.t, "joh", "label", label=label)
             r.trace.record(r.t, "joh", "labelled", label=label, location=joh.navigator.labels[label])
 
@@ -384,9 +440,11 @@ def rendezvous(seed: int, scenario: str | None, out: Path | None = None) -> dict
     at_location = {"flo": flo.body.drive.true_pose[:2], "joh": joh.true_xy()}
     time_to_locations = run.t - t0
     # the last half metre: each drives to where it stood when labelled (its own odometry)
-    docks = {"flo": Dock(flo, label), "joh": Dock(joh, label)}
+    flo_dock = Dock(flo, label)
+    docks = {"flo": flo_dock,
+             "joh": FloSightedDock(joh, label, where["flo_seen_by_joh"], flo_dock)}
     run.observers.extend(docks.values())
-    run.run(30.0, until=lambda: all(d.done() for d in docks.values()))
+    run.run(60.0, until=lambda: all(d.done() for d in docks.values()))
     final = {"flo": flo.body.drive.true_pose[:2], "joh": joh.true_xy()}
     for robot in (flo, joh):
         robot.body.drive.stop()
@@ -398,4 +456,7 @@ def rendezvous(seed: int, scenario: str | None, out: Path | None = None) -> dict
             "time_to_locations_s": round(time_to_locations, 1),
             "labelled_at_s": round(where["t"][0], 1), "apart_before_m": round(apart, 2),
             "time_to_rendezvous_s": round(run.t - t0, 1),
+            "flo_docked": flo_dock.done(),
+            "joh_dock_shift_m": None if docks["joh"].shift is None
+            else round(math.hypot(*docks["joh"].shift), 3),
             "locations": {"flo": len(flo.navigator.locations), "joh": len(joh.navigator.locations)}}

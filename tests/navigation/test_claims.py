@@ -50,3 +50,12 @@ def test_odometry_with_landmark_correction_stays_within_a_third_of_a_metre():
     # the corrector's covariance fits its error: NEES near 2 (position) and 1 (heading)
     assert 0.5 <= figures["position_nees_mean"] <= 5.0        # measured: 2.76
     assert 0.2 <= figures["heading_nees_mean"] <= 2.0         # measured: 0.64
+
+
+def test_rendezvous_joh_docks_on_where_flo_appears_when_its_odometry_drifted():
+    """Seed 3: Joh's odometry drifts 0.75 m on a 240 s route, so its odometry dock ends
+    0.87 m from its spot and Flo is beyond the tracker's reach from there; closing in on
+    Flo, Joh sees it and moves its point by the shift in where Flo appears."""
+    figures = navigation.rendezvous(3, None)
+    assert 0.6 < figures["joh_dock_shift_m"] < 0.9          # measured: 0.739
+    assert max(figures["final_distance_m"].values()) <= 0.5  # measured: 0.112 / 0.138
