@@ -102,6 +102,7 @@ def run(
     as_json: Annotated[bool, typer.Option("--json", help="print the summary as one JSON object")] = False,
 ) -> None:
     """Run one cleaning episode and print its summary."""
+    handle_sigterm()             # SIGTERM as Ctrl-C: the episode keeps what it did
     from experiments.runner import run_episode
 
     check_duration(duration)
@@ -184,7 +185,6 @@ _register_subcommands()
 def main() -> None:
     """Run the command line. Click's own usage errors (an unknown flag, a value of the
     wrong type) are reported in one line too, not in Typer's box."""
-    handle_sigterm()
     try:
         status = app(standalone_mode=False)
     except click_errors.NoArgsIsHelpError as exc:

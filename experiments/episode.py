@@ -73,8 +73,8 @@ class Episode:
             from experiments.params import ParamError
 
             robot = sorted(unknown)[0]
-            parked = " (the scenario parks Joh; `robots.joh.active: true` runs it)" \
-                if robot == "joh" else ""
+            parked = "" if robot != "joh" else " (the scenario has no Joh)" if joh_spec is None \
+                else " (the scenario parks Joh; `robots.joh.active: true` runs it)"
             raise ParamError(f"--param {robot}.*: no network for robot {robot!r} in "
                              f"{scenario.name}{parked}; robots with networks: "
                              f"{', '.join(sorted(networks))}")

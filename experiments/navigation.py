@@ -373,10 +373,11 @@ class FloSightedDock(Dock):
                 self.point = (self.point[0] + dx, self.point[1] + dy)
             self.phase = "sighted"
             return
+        travelled = joh.joh.odometry_distance             # Joh's own count, not the truth
         if self.phase == "look" and run.t - self.since > self.look_s:
-            self.phase, self.mark = "approach", drive.distance_m
+            self.phase, self.mark, self.since = "approach", travelled, run.t
         if self.phase == "approach":
-            if drive.distance_m - self.mark >= self.approach_m:
+            if travelled - self.mark >= self.approach_m or run.t - self.since > 15.0:
                 self.phase = "sighted"                  # not seen: back to the odometry point
                 return
             self.avoider.steer(joh, self.flo_at_label, 0.1)

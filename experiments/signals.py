@@ -38,6 +38,11 @@ def check_terminated() -> None:
         raise Terminated()
 
 
+def sigterm_received() -> bool:
+    """Whether SIGTERM has arrived (a sweep's workers, signalled with it, may die first)."""
+    return _requested
+
+
 def exit_status(interrupt: KeyboardInterrupt | None = None) -> int:
     """The status of an interrupted process: 130 for Ctrl-C, 143 for SIGTERM (Typer turns
     every KeyboardInterrupt into exit 130, so the signal itself is what tells them apart)."""

@@ -46,7 +46,7 @@ from abba.spec import Params
 from abba.yamlfile import safe_load
 from experiments import single_threaded_opencv
 from experiments.results import write_atomic_with, write_bytes_atomic
-from experiments.signals import check_terminated
+from experiments.signals import Terminated, check_terminated, sigterm_received
 
 if TYPE_CHECKING:
     from world import Scenario
@@ -609,6 +609,10 @@ def run_sweep(experiment: Experiment, axes: tuple[Axis, ...], seeds: int, sweep_
                 check_terminated()          # SIGTERM: stop here, as Ctrl-C does
                 if progress is not None:
                     progress(done, len(tasks))
+    except Exception:
+        if sigterm_received():              # the workers got it too and died first
+            raise Terminated() from None
+        raise
     finally:
         store.flush()
     return SweepRun(store.table(), len(tasks), len(todo), len(tasks) - len(todo),

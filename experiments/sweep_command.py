@@ -16,7 +16,7 @@ from typing import Annotated, Any, NoReturn
 import typer
 
 from experiments import sweep as sw
-from experiments.signals import exit_status
+from experiments.signals import exit_status, handle_sigterm
 
 EXAMPLES = ("maes",)
 EXAMPLE_OUT = Path("runs/sweep-maes")
@@ -58,6 +58,7 @@ def sweep(
         help="a built-in sweep instead: maes (Maes' toy problem over gamma, phi, theta)")] = None,
 ) -> None:
     """Sweep network parameters over a grid times seeds; tables on stdout, plots in --out."""
+    handle_sigterm()             # SIGTERM as Ctrl-C: finished episodes are kept
     from experiments.cli import check_seed
     from experiments.results import OutputError, check_output_folder
 

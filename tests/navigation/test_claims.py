@@ -57,5 +57,6 @@ def test_rendezvous_joh_docks_on_where_flo_appears_when_its_odometry_drifted():
     0.87 m from its spot and Flo is beyond the tracker's reach from there; closing in on
     Flo, Joh sees it and moves its point by the shift in where Flo appears."""
     figures = navigation.rendezvous(3, None)
+    assert not figures["flo_docked"]          # Flo's dock never ends here: Joh looks after 20 s
     assert 0.6 < figures["joh_dock_shift_m"] < 0.9          # measured: 0.739
     assert max(figures["final_distance_m"].values()) <= 0.5  # measured: 0.112 / 0.138

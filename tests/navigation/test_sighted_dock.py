@@ -21,7 +21,8 @@ class StandIn:
         self.body = SimpleNamespace(drive=drive)
         self.navigator = SimpleNamespace(label_points={"L": (1.0, 1.0)})
         self.controller = SimpleNamespace(paused=False)
-        self.joh = SimpleNamespace(state=SimpleNamespace(flo_seen_t=-1.0, flo_odometry=None))
+        self.joh = SimpleNamespace(state=SimpleNamespace(flo_seen_t=-1.0, flo_odometry=None),
+                                   odometry_distance=0.0)
 
 
 def _dock(joh: StandIn, flo_done: bool = True) -> FloSightedDock:
@@ -61,7 +62,7 @@ def test_not_seen_it_closes_in_on_flo_then_docks_back_on_odometry():
     run.t = 4.5                                 # look_s (4 s) with no sighting
     dock(run)
     assert dock.phase == "approach" and joh.commands[-1] == ("steer", (3.0, 1.0), 0.1)
-    joh.body.drive.distance_m = 0.8             # approach_m driven, still nothing
+    joh.joh.odometry_distance = 0.8             # approach_m driven (by odometry), still nothing
     dock(run)
     assert dock.phase == "sighted" and dock.shift is None and dock.point == (1.0, 1.0)
 
@@ -90,3 +91,32 @@ def test_it_waits_for_flo_at_most_wait_s():
     dock(run)
     assert dock.phase == "look"
     assert isinstance(dock, Dock)
+
+
+def test_a_sighting_from_before_the_look_is_not_used():
+    """Joh's last sighting may be hundreds of seconds old (seed 3: 778 s, the look at
+    986 s); only one after the look began moves the point."""
+    joh = StandIn()
+    joh.joh.state.flo_seen_t, joh.joh.state.flo_odometry = 5.0, (3.4, 0.7)   # stale
+    dock = _dock(joh)
+    run = SimpleNamespace(t=100.0)
+    dock(run)
+    dock(run)
+    assert dock.phase == "look"
+    run.t = 101.0
+    dock(run)
+    assert dock.phase == "look" and dock.shift is None
+
+
+def test_the_approach_gives_up_after_15_s_when_blocked():
+    joh = StandIn()
+    dock = _dock(joh)
+    run = SimpleNamespace(t=0.0)
+    dock(run)
+    dock(run)
+    run.t = 4.5
+    dock(run)
+    assert dock.phase == "approach"
+    run.t = 19.6                                # no progress by odometry for 15 s
+    dock(run)
+    assert dock.phase == "sighted" and dock.shift is None

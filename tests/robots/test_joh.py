@@ -477,3 +477,17 @@ def test_a_bump_while_wandering_is_remembered_for_a_minute() -> None:
     assert len(s.contacts) == 1                         # kept while the pile is the target
     joh.set_target((2.5, 1.0), -1)
     assert s.contacts == [] and s.contact_times == []
+
+
+def test_each_frame_forgets_contacts_older_than_contact_memory_s() -> None:
+    from robots.joh_behaviours import BackOff
+    world = _small_world((3.3, 2.5))
+    joh, _ = _joh(world)
+    joh.t, joh.state.bump_bearing = 5.0, 0.0
+    joh.controller.previous = "Wander"
+    BackOff().initialise(joh)
+    joh.look()
+    assert len(joh.state.contacts) == 1
+    joh.t = 65.5
+    joh.look()                                          # a frame 60.5 s later
+    assert joh.state.contacts == []
