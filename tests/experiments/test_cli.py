@@ -352,6 +352,6 @@ def test_the_plain_summary_of_a_handoff_run_gives_the_hand_off_counts():
                            "piles_located": 2, "piles_vacuumed": 1, "bumps": 4,
                            "flo_seen_fraction": 0.755}}}
     text = render_summary(summary)
-    assert "swept 5/8 from the walls, 1 piles from 2 dumps, longest stall 1.5 s, carrying 3" in text
+    assert "swept 5/8 from the walls, 1 pile from 2 dumps, longest stall 1.5 s, carrying 3" in text
     assert ("hand-off: 2 piles announced, 2 while Joh saw Flo, 2 located, 1 of those seen "
             "vacuumed; 4 bumps, Flo in view 76 % of the frames") in text
