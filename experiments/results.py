@@ -133,6 +133,7 @@ def check_output_folder(flag: str, folder: Path) -> None:
     write in. Creates nothing: it probes the nearest folder that exists."""
     if folder.exists() and not folder.is_dir():
         raise OutputError(f"{flag} {folder}: exists and is not a folder")
+    _check_links(flag, folder)
     _check_writable(flag, folder, folder)
 
 
@@ -153,7 +154,6 @@ def _check_links(flag: str, given: Path) -> None:
 
 
 def _check_writable(flag: str, given: Path, folder: Path) -> None:
-    _check_links(flag, given)
     probe = folder
     while not probe.exists() and probe.parent != probe:
         probe = probe.parent

@@ -33,6 +33,16 @@ def _dock(joh: StandIn, flo_done: bool = True) -> FloSightedDock:
     return dock
 
 
+def _looking(joh: StandIn, t: float = 0.0) -> tuple[FloSightedDock, SimpleNamespace]:
+    """A dock at its odometry point with Flo docked, now looking for Flo (at time `t`)."""
+    dock = _dock(joh)
+    run = SimpleNamespace(t=t)
+    dock(run)                                   # at the odometry point: wait for Flo
+    dock(run)                                   # Flo has docked: look
+    assert dock.phase == "look"
+    return dock, run
+
+
 def test_a_sighting_moves_the_point_by_the_shift_in_where_flo_appears():
     joh = StandIn()
     dock = _dock(joh)
@@ -54,11 +64,7 @@ def test_a_sighting_moves_the_point_by_the_shift_in_where_flo_appears():
 
 def test_not_seen_it_closes_in_on_flo_then_docks_back_on_odometry():
     joh = StandIn()
-    dock = _dock(joh)
-    run = SimpleNamespace(t=0.0)
-    dock(run)
-    dock(run)
-    assert dock.phase == "look"
+    dock, run = _looking(joh)
     run.t = 4.5                                 # look_s (4 s) with no sighting
     dock(run)
     assert dock.phase == "approach" and joh.commands[-1] == ("steer", (3.0, 1.0), 0.1)
@@ -69,10 +75,7 @@ def test_not_seen_it_closes_in_on_flo_then_docks_back_on_odometry():
 
 def test_a_shift_beyond_max_shift_is_not_believed():
     joh = StandIn()
-    dock = _dock(joh)
-    run = SimpleNamespace(t=0.0)
-    dock(run)
-    dock(run)
+    dock, run = _looking(joh)
     joh.joh.state.flo_seen_t, joh.joh.state.flo_odometry = 1.0, (5.0, 1.0)   # 2 m off
     run.t = 1.0
     dock(run)
@@ -98,11 +101,7 @@ def test_a_sighting_from_before_the_look_is_not_used():
     986 s); only one after the look began moves the point."""
     joh = StandIn()
     joh.joh.state.flo_seen_t, joh.joh.state.flo_odometry = 5.0, (3.4, 0.7)   # stale
-    dock = _dock(joh)
-    run = SimpleNamespace(t=100.0)
-    dock(run)
-    dock(run)
-    assert dock.phase == "look"
+    dock, run = _looking(joh, 100.0)
     run.t = 101.0
     dock(run)
     assert dock.phase == "look" and dock.shift is None
@@ -110,10 +109,7 @@ def test_a_sighting_from_before_the_look_is_not_used():
 
 def test_the_approach_gives_up_after_15_s_when_blocked():
     joh = StandIn()
-    dock = _dock(joh)
-    run = SimpleNamespace(t=0.0)
-    dock(run)
-    dock(run)
+    dock, run = _looking(joh)
     run.t = 4.5
     dock(run)
     assert dock.phase == "approach"
