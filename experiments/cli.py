@@ -18,6 +18,7 @@ from abba import Network, NetworkError
 from abba.display import describe, render_text
 from experiments import single_threaded_opencv
 from experiments.signals import exit_status, handle_sigterm
+from experiments.text import counted
 from world import ScenarioError
 
 try:  # Typer 0.2x carries its own copy of click, whose exceptions its commands raise
@@ -135,10 +136,6 @@ def user_errors() -> tuple[type[Exception], ...]:
             IsADirectoryError, NotADirectoryError, PermissionError)
 
 
-def _count(n: int, noun: str) -> str:
-    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
-
-
 def render_summary(summary: dict[str, Any]) -> str:
     """The summary as a few readable lines."""
     lit = summary["litter"]
@@ -151,13 +148,13 @@ def render_summary(summary: dict[str, Any]) -> str:
                 f"collisions, {r['distance_m']:.1f} m")
         if "swept_from_walls" in r:
             line += (f"; swept {r['swept_from_walls']}/{r['near_wall_initial']} from the walls, "
-                     f"{_count(r['piles'], 'pile')} from {_count(r['dumps'], 'dump')}, longest stall "
+                     f"{counted(r['piles'], 'pile')} from {counted(r['dumps'], 'dump')}, longest stall "
                      f"{r['longest_stall_s']:.1f} s")
             if r.get("carried"):
                 line += f", carrying {r['carried']}"
         lines.append(line)
         if "piles_announced" in r:
-            lines.append(f"  hand-off: {_count(r['piles_announced'], 'pile')} announced, "
+            lines.append(f"  hand-off: {counted(r['piles_announced'], 'pile')} announced, "
                          f"{r['announced_while_seen']} while Joh saw Flo, "
                          f"{r['piles_located']} located, {r['piles_vacuumed']} of those seen "
                          f"vacuumed; {r['bumps']} bumps, Flo in view "

@@ -15,6 +15,7 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
 
 from experiments.results import save_figure  # noqa: E402
+from experiments.text import counted  # noqa: E402
 
 if TYPE_CHECKING:
     from experiments.episode import Episode
@@ -64,12 +65,7 @@ def plot_episode(episode: Episode, path: Path) -> None:
         ax.add_patch(Circle((x, y), radius, color=colour, alpha=0.9))
         ax.plot([x, x + radius * np.cos(th)], [y, y + radius * np.sin(th)], color="white", lw=2)
         ax.annotate(name, (x, y), xytext=(8, -12), textcoords="offset points", color=colour)
-    s = episode.summary()
-    flo = s["robots"].get("flo", {})
-    title = (f"{s['scenario']}, seed {s['seed']}, {s['sim_time_s']:.0f} s: "
-             f"{flo.get('swept_from_walls', 0)}/{flo.get('near_wall_initial', 0)} swept from the "
-             f"walls, {flo.get('piles', 0)} piles")
-    ax.set_title(title)
+    ax.set_title(lab_title(episode.summary()))
     ax.set_xlim(-0.3, w + 0.3)
     ax.set_ylim(-0.3, h + 0.3)
     ax.set_aspect("equal")
@@ -78,6 +74,14 @@ def plot_episode(episode: Episode, path: Path) -> None:
         save_figure(fig, path, bbox_inches="tight")
     finally:
         plt.close(fig)
+
+
+def lab_title(summary: dict) -> str:
+    """The lab panel's title: scenario, seed, time, Flo's sweeping and its piles."""
+    flo = summary["robots"].get("flo", {})
+    return (f"{summary['scenario']}, seed {summary['seed']}, {summary['sim_time_s']:.0f} s: "
+            f"{flo.get('swept_from_walls', 0)}/{flo.get('near_wall_initial', 0)} swept from the "
+            f"walls, {counted(flo.get('piles', 0), 'pile')}")
 
 
 def _camera_panel(ax, joh) -> None:
