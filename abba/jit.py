@@ -2,8 +2,9 @@
 numba can write a cache, uncached where it cannot (a read-only install and home; the
 module would otherwise fail to import), and on x86-64 for the baseline instruction set
 unless `NUMBA_CPU_NAME` says otherwise: host AVX code slowed the rest of a simulation
-process by 10-15 % on the benchmark machine (README, "Speed"). The target must be set
-before numba's import and applies to all numba code the process compiles after it.
+process by 10-15 % on the benchmark machine (docs/vision.md, "Speed"). The target must
+be set before numba's import and applies to all numba code the process compiles
+after it.
 `abba/` imports nothing from the other packages, so this is its own copy of the rule
 `vision.jit` follows.
 """

@@ -8,7 +8,8 @@ For each of Joh's frames in which Flo lies within `--bearing` rad of the view's 
 relative to the camera, and prints by range band: the frames, those tracked, the share
 of tracked frames with the heading more than 5 and 10 deg off and the position more
 than 5 cm off, and the median errors; then the same over all frames with Flo within 0.8
-rad, and how many of those were more than 20 deg off. (README, "The tracker in use".)
+rad, and how many of those were more than 20 deg off. (docs/vision.md, "The tracker in
+use".)
 """
 
 from __future__ import annotations

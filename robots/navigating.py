@@ -50,8 +50,9 @@ class NavConfig:
     later by what the map's cycles reinforce (spec section 6 lets spreading run at a
     rate of its own). `lab` seeds 1-5, with / without this and `settle_on_pull`: 75 of 95
     / 73 of 98 planning routes near-shortest by links, contingency truly past the box in
-    5 / 3 seeds (README, Navigation). While it holds, the network's step count stands
-    still, and refractory periods, counted in steps, with it."""
+    5 / 3 seeds (docs/navigation.md, "How planning got from 83 % to 93 %"). While it
+    holds, the network's step count stands still, and refractory periods, counted in
+    steps, with it."""
     replan_on_arrival: bool = True
     """Each arrival on the way plans afresh, as a new goal does: activations back to zero
     (Network.reset_activations) and Navigating false for `plan_settle_s` while the robot

@@ -301,7 +301,7 @@ class FloTracker:
         Why: when Flo turns faster than the filters predict, the templates are imaged at
         a heading that lags, and 2 m off a few degrees change how a corner looks, so
         the corners match weakly, are not used, and the lag stays. The figures before
-        and after are in the README ("The tracker in use")."""
+        and after are in docs/vision.md ("The tracker in use")."""
         p, bank = self.params, self.bank
         assert bank is not None
         pixels = self._project(pose, self.model)

@@ -12,8 +12,8 @@ On x86-64 the kernels are compiled for the baseline instruction set (SSE2;
 AVX-512: on the Xeon the benchmarks run on, the vectorised template correlation built
 for the host slowed the rest of the process (pymunk, OpenCV, numpy) by 10-15 %, as
 wide vector instructions lower the core's clock, while the kernels themselves ran no
-faster (README, "Speed"). The setting must come before numba's import; it applies to
-every numba function the process compiles after it.
+faster (docs/vision.md, "Speed"). The setting must come before numba's import; it
+applies to every numba function the process compiles after it.
 """
 
 from __future__ import annotations
