@@ -29,7 +29,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import cv2
 import numpy as np
 import pymunk
 
@@ -43,11 +42,12 @@ from robots.radio import Message, Radio
 from robots.settings import settings_from_mapping
 from vision import CameraModel, Percept, Renderer, SceneBuilder, Vision
 from vision.camera import relative
+from vision.jit import kernel
 from world.lighting import light_level
 from world.physics import ALL_CATEGORIES, CAT_LITTER, CAT_ROBOT, shape_filter
 
 Pose3 = tuple[float, float, float]
-_OPEN = np.ones((2, 2), np.uint8)
+_NO_POINTS = np.zeros((0, 2))
 _CLEAR_HEADINGS = np.linspace(-1.5, 1.5, 31).tolist()
 """The headings (rad, from Joh's) `Joh.steer_clear` may choose from."""
 
@@ -55,14 +55,75 @@ _CLEAR_HEADINGS = np.linspace(-1.5, 1.5, 31).tolist()
 def open_cells(occupied: np.ndarray) -> np.ndarray:
     """The opening of a grid of occupied cells (uint8, 1 occupied) by a 2 x 2 square: the
     cells of every 2 x 2 block of the grid that is all occupied, so lone cells and lines
-    one cell wide go and larger obstacles stay where they are. Each block's lower-right
-    corner is found by an erosion and grown back over its block by a dilation anchored
-    the other way: OpenCV's `morphologyEx(MORPH_OPEN)` with an even square does not
-    mirror the anchor for the dilation, which moves what it keeps a cell down and
-    right."""
-    corners = cv2.erode(occupied, _OPEN, anchor=(1, 1), borderType=cv2.BORDER_CONSTANT,
-                        borderValue=0)
-    return cv2.dilate(corners, _OPEN, anchor=(0, 0))
+    one cell wide go and larger obstacles stay where they are (`_opening`)."""
+    return _opening(np.asarray(occupied) != 0).astype(np.uint8)
+
+
+@kernel
+def _opening(occupied: np.ndarray) -> np.ndarray:
+    """`open_cells` on a boolean grid, compiled: each block's lower-right corner marked
+    where the block is all occupied (an erosion), then every cell of a marked block kept
+    (a dilation the other way). OpenCV's `morphologyEx(MORPH_OPEN)` with an even square
+    does not mirror the anchor for the dilation, which moves what it keeps a cell down
+    and right."""
+    rows, cols = occupied.shape
+    o = occupied
+    full = np.zeros((rows + 1, cols + 1), np.bool_)   # full[i, j]: block (i-1..i, j-1..j)
+    for i in range(1, rows):
+        for j in range(1, cols):
+            full[i, j] = o[i - 1, j - 1] & o[i - 1, j] & o[i, j - 1] & o[i, j]
+    out = np.empty((rows, cols), np.bool_)
+    for i in range(rows):
+        for j in range(cols):
+            out[i, j] = full[i, j] | full[i + 1, j] | full[i, j + 1] | full[i + 1, j + 1]
+    return out
+
+
+@kernel
+def _free_cells(free: np.ndarray, masked: np.ndarray, cell_x: np.ndarray,
+                cell_y: np.ndarray, litter: np.ndarray, litter_r2: float,
+                contacts: np.ndarray, contact_r2: float, flo: np.ndarray, flo_r2: float,
+                members: np.ndarray, starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """`Joh._free_space`'s cells, compiled: the free-space grid's cells (flat) free after
+    the opening of the occupied ones (neither free nor masked), then free within
+    sqrt(`litter_r2`) of a point of `litter` (k, 2), not free within sqrt(`contact_r2`)
+    of one of `contacts`, free within sqrt(`flo_r2`) of `flo` (0 or 1 points; all in the
+    camera frame, as the cells' floor points `cell_x`, `cell_y`); and, in `counts`, how
+    many cells of each set (set s: `members[starts[s]:starts[s + 1]]`) are free. The
+    squared distances are numpy's (dx * dx + dy * dy, the least over the points), so
+    the cells are those of the numpy form."""
+    out = ~_opening(~(free | masked)).ravel()
+    _near(out, cell_x, cell_y, litter, litter_r2, True)
+    _near(out, cell_x, cell_y, contacts, contact_r2, False)
+    _near(out, cell_x, cell_y, flo, flo_r2, True)
+    for s in range(len(starts) - 1):
+        total = 0
+        for k in range(starts[s], starts[s + 1]):
+            total += out[members[k]]
+        counts[s] = total
+    return out
+
+
+@kernel
+def _near(cells: np.ndarray, cell_x: np.ndarray, cell_y: np.ndarray, points: np.ndarray,
+          r2: float, value: bool) -> None:
+    """Set `cells` to `value` where the nearest of `points` (k, 2) is within sqrt(`r2`)
+    of the cell's floor point (none: nothing changes)."""
+    if points.shape[0] == 0:
+        return
+    for c in range(cells.shape[0]):
+        best = np.inf
+        for k in range(points.shape[0]):
+            dx, dy = cell_x[c] - points[k, 0], cell_y[c] - points[k, 1]
+            d2 = dx * dx + dy * dy
+            if d2 < best or d2 != d2:      # numpy's least: a NaN wins
+                best = d2
+        # numpy's comparisons, NaN included: `cells |= d2 <= r2`, `cells &= d2 > r2`
+        if value:
+            if best <= r2:
+                cells[c] = True
+        elif not best > r2:
+            cells[c] = False
 
 
 @dataclass(frozen=True)
@@ -341,8 +402,15 @@ class Joh:
         self.renderer = Renderer(self.camera, tuple(world.scenario.size), vision_rng)
         self.scenes = SceneBuilder(world)
         self._ahead = self._ahead_cells()
-        self._strips = np.array(self._ahead, dtype=float)
-        self._strip_cells = self._strips.sum(axis=1)
+        self._strip_cells = [float(np.count_nonzero(m)) for m in self._ahead]
+        # the cells of each corridor, then of the strip and its halves, as one list
+        sets = [*self._corridors, *self._ahead]
+        self._set_members = np.concatenate([np.flatnonzero(m) for m in sets]).astype(np.int64)
+        self._set_starts = np.cumsum([0, *(np.count_nonzero(m) for m in sets)]).astype(np.int64)
+        masked = self.vision.freespace.masked
+        _free_cells(~masked, masked, self._cell_x, self._cell_y, _NO_POINTS, 0.0, _NO_POINTS,
+                    0.0, _NO_POINTS, 0.0, self._set_members, self._set_starts,
+                    np.empty(len(sets), np.int64))   # compiled (or loaded) now, not mid-episode
         self._ticks = 0
         self.last_image: np.ndarray | None = None
         self.network = load_network(network_file or NETWORK_FILES["joh"], network_params)
@@ -362,6 +430,7 @@ class Joh:
         strip = ok & (x >= c.ahead_near_m) & (x <= c.ahead_far_m) \
             & (np.abs(y) <= c.ahead_half_width_m) & ~self.vision.freespace.masked.ravel()
         self._cell_floor = np.column_stack([x, y])
+        self._cell_x, self._cell_y = np.ascontiguousarray(x), np.ascontiguousarray(y)
         # corridors Joh's width wide along directions across the view, for steering
         usable = ok & ~self.vision.freespace.masked.ravel()
         self._dirs = np.linspace(-c.steer_max_rad, c.steer_max_rad, c.steer_directions)
@@ -370,7 +439,7 @@ class Joh:
         across = -x[None, :] * sn + y[None, :] * cs
         corridors = usable[None, :] & (along >= c.ahead_near_m) & (along <= c.ahead_far_m) \
             & (np.abs(across) <= c.ahead_half_width_m)
-        self._corridors = corridors.astype(np.float32)
+        self._corridors = corridors
         self._corridor_cells = np.maximum(corridors.sum(axis=1), 1).astype(np.float32)
         return strip, strip & (y > 0), strip & (y <= 0)
 
@@ -553,34 +622,27 @@ class Joh:
 
     def _free_space(self, percept: Percept) -> None:
         """The way ahead from the free-space grid (litter and Flo count as free)."""
-        seg = percept.segmentation
+        seg, state, c = percept.segmentation, self.state, self.config
         # a lone litter particle spoils a window or two; an obstacle many: an opening of
-        # the occupied cells keeps only the latter
-        occupied = open_cells((~seg.free & ~seg.masked).astype(np.uint8))
-        free = (occupied == 0).ravel()
-        small = [d.local for d in percept.litter if d.size_m < self.config.litter_small_m]
-        if small:
-            pts = np.array(small)
-            d2 = self._cell_distance2(pts)
-            free |= d2 <= self.config.litter_ignore_m ** 2
-        if self.state.contacts:
-            # what bumped Joh stays an obstacle, however litter-like it looks
-            pose = self.state.frame_pose
-            local = relative(pose, np.array(self.state.contacts))
-            d2 = self._cell_distance2(local)
-            free &= d2 > self.config.contact_block_m ** 2
-        state = self.state
-        if percept.flo is not None:
-            f = percept.flo
-            cells = self._cell_floor
-            free |= (cells[:, 0] - f.x) ** 2 + (cells[:, 1] - f.y) ** 2 \
-                <= self.config.flo_ignore_m ** 2
-        state.free_cells = free
-        state.corridor_free = (self._corridors @ free.astype(np.float32)) / self._corridor_cells
-        # the strip's free share and its halves' as one product (an empty one reads free)
-        shares = (self._strips @ free.astype(float)) / np.maximum(self._strip_cells, 1.0)
-        state.free_ahead, state.free_left, state.free_right = \
-            np.where(self._strip_cells > 0, shares, 1.0).tolist()
+        # the occupied cells keeps only the latter (all in one compiled call, `_free_cells`)
+        small = [d.local for d in percept.litter if d.size_m < c.litter_small_m]
+        litter = np.array(small) if small else _NO_POINTS
+        # what bumped Joh stays an obstacle, however litter-like it looks
+        contacts = relative(state.frame_pose, np.array(state.contacts)) if state.contacts \
+            else _NO_POINTS
+        f = percept.flo
+        flo = np.array([[f.x, f.y]]) if f is not None else _NO_POINTS
+        counts = np.empty(len(self._set_starts) - 1, np.int64)
+        state.free_cells = _free_cells(seg.free, seg.masked, self._cell_x, self._cell_y,
+                                       litter, c.litter_ignore_m ** 2, contacts,
+                                       c.contact_block_m ** 2, flo, c.flo_ignore_m ** 2,
+                                       self._set_members, self._set_starts, counts)
+        n = len(self._dirs)
+        state.corridor_free = counts[:n].astype(np.float32) / self._corridor_cells
+        # the strip's free share and its halves' (an empty one reads free)
+        state.free_ahead, state.free_left, state.free_right = [
+            n_free / cells if cells > 0 else 1.0
+            for n_free, cells in zip(counts[n:].tolist(), self._strip_cells, strict=True)]
 
     def free_ahead_within(self, reach_m: float) -> float:
         """The free share of the last frame's strip ahead (`JohState.free_ahead`) over
@@ -592,14 +654,6 @@ class Joh:
         cells = self._ahead[0] & (self._cell_floor[:, 0] <= reach_m)
         n = int(np.count_nonzero(cells))
         return 1.0 if n == 0 else int(np.count_nonzero(s.free_cells[cells])) / n
-
-    def _cell_distance2(self, pts: np.ndarray) -> np.ndarray:
-        """Squared distance (cells,) from each grid cell's floor point to the nearest of
-        `pts` (k, 2), x and y apart (a trailing axis of 2 makes numpy's broadcast slow)."""
-        cells = self._cell_floor
-        dx = cells[:, 0:1] - pts[None, :, 0]
-        dy = cells[:, 1:2] - pts[None, :, 1]
-        return (dx * dx + dy * dy).min(axis=1)
 
     def _litter(self, percept: Percept) -> None:
         """Keep the litter being servoed on up to date: the detection nearest to it within

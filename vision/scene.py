@@ -38,22 +38,27 @@ LITTER_RADIUS = 0.012
 class Prism:
     """A vertical prism: its convex footprint (k, 2) in world metres, its height and albedo.
     `kind` says what it is for ground truth: "obstacle", "book" or "flo". `vertices`
-    (2k, 3), the base ring then the top ring, is worked out once at construction."""
+    (2k, 3), the base ring then the top ring, is worked out once at construction unless
+    given (`flo_prism` moves Flo's, worked out once)."""
 
     footprint: np.ndarray
     height: float
     albedo: float
     kind: str = "obstacle"
-    vertices: np.ndarray = field(init=False, repr=False)
-    centre: np.ndarray = field(init=False, repr=False)
+    vertices: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
-        k = len(self.footprint)
-        v = np.empty((2 * k, 3))
-        v[:k, :2] = v[k:, :2] = self.footprint
-        v[:k, 2], v[k:, 2] = 0.0, self.height
-        object.__setattr__(self, "vertices", v)
-        object.__setattr__(self, "centre", self.footprint.mean(axis=0))
+        if self.vertices is None:
+            k = len(self.footprint)
+            v = np.empty((2 * k, 3))
+            v[:k, :2] = v[k:, :2] = self.footprint
+            v[:k, 2], v[k:, 2] = 0.0, self.height
+            object.__setattr__(self, "vertices", v)
+
+    @property
+    def centre(self) -> np.ndarray:
+        """The mean of the footprint's corners."""
+        return self.footprint.mean(axis=0)
 
 
 @dataclass
@@ -80,8 +85,17 @@ def disc(centre: tuple[float, float], radius: float, sides: int = 8) -> np.ndarr
     return np.column_stack([centre[0] + r * np.cos(a), centre[1] + r * np.sin(a)])
 
 
+_FLO_OCTAGON = _UNIT_OCTAGON * FLO_RADIUS
+_FLO_VERTICES = np.column_stack([np.vstack([_FLO_OCTAGON, _FLO_OCTAGON]),
+                                 np.repeat([0.0, FLO_HEIGHT], len(_FLO_OCTAGON))])
+"""Flo's prism about the origin (its `disc` footprint, `FLO_HEIGHT` tall), moved to Flo's
+pose by one sum a frame: the sums `disc` and `Prism` work out, for less."""
+
+
 def flo_prism(pose: tuple[float, float, float]) -> Prism:
-    return Prism(disc((pose[0], pose[1]), FLO_RADIUS), FLO_HEIGHT, FLO_BODY, "flo")
+    """Flo's body at `pose` as a prism; its footprint is the vertices' base ring."""
+    vertices = _FLO_VERTICES + np.array([pose[0], pose[1], 0.0])
+    return Prism(vertices[:len(_FLO_OCTAGON), :2], FLO_HEIGHT, FLO_BODY, "flo", vertices)
 
 
 def is_book(name: str) -> bool:

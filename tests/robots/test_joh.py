@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
+import cv2
 import numpy as np
 import pytest
 
@@ -12,6 +14,11 @@ from robots.drive import DriveNoise
 from robots.joh import VACUUMED_SHARE, Joh, PileLedger, open_cells, pile_from_announcement
 from robots.networks import NETWORK_FILES, load_network
 from robots.radio import Message, Radio, RadioParams
+from vision import Percept
+from vision.camera import relative
+from vision.flo_tracker import FloEstimate
+from vision.freespace import Segmentation
+from vision.interest import Detection
 from world import World, load_scenario_text
 
 
@@ -491,3 +498,62 @@ def test_each_frame_forgets_contacts_older_than_contact_memory_s() -> None:
     joh.t = 65.5
     joh.look()                                          # a frame 60.5 s later
     assert joh.state.contacts == []
+
+
+def _numpy_free_space(joh: Joh, percept: Percept) -> tuple[np.ndarray, np.ndarray, list]:
+    """`Joh._free_space` as the numpy and OpenCV calls it replaced: the free cells, the
+    corridors' free shares and the strip's (ahead, left, right)."""
+    seg, c = percept.segmentation, joh.config
+    corners = cv2.erode((~seg.free & ~seg.masked).astype(np.uint8), np.ones((2, 2), np.uint8),
+                        anchor=(1, 1), borderType=cv2.BORDER_CONSTANT, borderValue=0)
+    free = (cv2.dilate(corners, np.ones((2, 2), np.uint8), anchor=(0, 0)) == 0).ravel()
+    cells = joh._cell_floor
+
+    def distance2(pts: np.ndarray) -> np.ndarray:
+        dx = cells[:, 0:1] - pts[None, :, 0]
+        dy = cells[:, 1:2] - pts[None, :, 1]
+        return (dx * dx + dy * dy).min(axis=1)
+
+    small = [d.local for d in percept.litter if d.size_m < c.litter_small_m]
+    if small:
+        free |= distance2(np.array(small)) <= c.litter_ignore_m ** 2
+    if joh.state.contacts:
+        local = relative(joh.state.frame_pose, np.array(joh.state.contacts))
+        free &= distance2(local) > c.contact_block_m ** 2
+    if percept.flo is not None:
+        f = percept.flo
+        free |= (cells[:, 0] - f.x) ** 2 + (cells[:, 1] - f.y) ** 2 <= c.flo_ignore_m ** 2
+    corridors = joh._corridors.astype(np.float32)
+    corridor_free = (corridors @ free.astype(np.float32)) / joh._corridor_cells
+    strips = np.array(joh._ahead, dtype=float)
+    strip_cells = strips.sum(axis=1)
+    shares = (strips @ free.astype(float)) / np.maximum(strip_cells, 1.0)
+    return free, corridor_free, np.where(strip_cells > 0, shares, 1.0).tolist()
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_free_space_cells_equal_the_numpy_form_to_the_bit(seed: int) -> None:
+    """Random grids with litter (some small, one at NaN), contacts and Flo, or none."""
+    world = _small_world((3.3, 2.5))
+    joh, _ = _joh(world)
+    rng = np.random.default_rng(seed)
+    masked = joh.vision.freespace.masked
+    free = (rng.random(masked.shape) < rng.uniform(0.3, 0.95)) & ~masked
+    litter = [Detection((0.0, 0.0), (0.0, 0.0), (float(x), float(y)), 5, float(size))
+              for x, y, size in zip(rng.uniform(0.3, 3.0, 4), rng.uniform(-1.5, 1.5, 4),
+                                    rng.uniform(0.05, 0.3, 4), strict=True)][:seed % 5]
+    if seed % 3 == 0 and litter:
+        litter[0] = dataclasses.replace(litter[0], local=(math.nan, 0.5), size_m=0.1)
+    flo = FloEstimate(float(rng.uniform(0.5, 3.0)), float(rng.uniform(-1.0, 1.0)), 0.0, 10,
+                      0.5) if seed % 4 else None
+    joh.state.frame_pose = (1.0, 1.5, 0.3)
+    joh.state.contacts = [tuple(p) for p in rng.uniform((1.5, 0.5), (3.5, 2.5), (seed % 3, 2))]
+    percept = Percept(Segmentation(np.zeros((2, 2)), 1.0, np.zeros(masked.shape),
+                                   np.zeros(masked.shape), free, masked), litter, flo)
+    joh._free_space(percept)
+    want_free, want_corridors, want_strip = _numpy_free_space(joh, percept)
+    s = joh.state
+    np.testing.assert_array_equal(s.free_cells, want_free)
+    assert s.corridor_free.dtype == want_corridors.dtype
+    np.testing.assert_array_equal(s.corridor_free, want_corridors)
+    assert [s.free_ahead, s.free_left, s.free_right] == want_strip
