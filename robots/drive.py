@@ -281,9 +281,14 @@ class DifferentialDrive:
     # --- readings -----------------------------------------------------------------
     @property
     def true_pose(self) -> Pose:
-        """Ground-truth pose from the physics body (heading not wrapped)."""
-        x, y = self.body.position
-        return Pose(x, y, self.body.angle)
+        """Ground-truth pose from the physics body (heading not wrapped); read through the
+        Chipmunk body where there is one (read by others every tick: Joh's ledger)."""
+        cp = self._cp
+        if cp is None:
+            x, y = self.body.position
+            return Pose(x, y, self.body.angle)
+        p = _get_position(cp)
+        return Pose(p.x, p.y, _get_angle(cp))
 
     @property
     def odometry_pose(self) -> Pose:

@@ -39,6 +39,7 @@ from robots.drive import DriveNoise
 from robots.joh_behaviours import joh_behaviours
 from robots.networks import NETWORK_FILES, load_network
 from robots.radio import Message, Radio
+from robots.raycast import RayCaster
 from robots.settings import settings_from_mapping
 from vision import CameraModel, Percept, Renderer, SceneBuilder, Vision
 from vision.camera import relative
@@ -401,6 +402,8 @@ class Joh:
         self.vision = Vision(self.camera, vision_rng, frame_dt=self.frame_every * dt)
         self.renderer = Renderer(self.camera, tuple(world.scenario.size), vision_rng)
         self.scenes = SceneBuilder(world)
+        self._litter_box = RayCaster(pymunk.ShapeFilter(mask=CAT_LITTER))
+        """Box queries for the litter about the vacuum (`_vacuum`)."""
         self._ahead = self._ahead_cells()
         self._strip_cells = [float(np.count_nonzero(m)) for m in self._ahead]
         # the cells of each corridor, then of the strip and its halves, as one list
@@ -785,12 +788,18 @@ class Joh:
         vac = self.body.vacuum
         if not vac.active:
             return
-        # the clearance check costs a distance query: only when litter is under Joh
-        pos = self.world.litter_positions()
-        if not len(pos):
-            return
+        # the clearance check costs a distance query: only when litter is under Joh; and
+        # reading every particle's position costs more than a box query for those that
+        # can be (a particle within reach has its centre, so its box, in the square about
+        # the vacuum), tested as numpy tested them all
         x, y = vac.body.position
-        if not (((pos[:, 0] - x) ** 2 + (pos[:, 1] - y) ** 2) <= vac.radius ** 2).any():
+        r2 = vac.radius ** 2
+        for shape in self._litter_box.shapes_in_square(self.space, x, y, vac.radius):
+            px, py = shape.body.position
+            dx, dy = px - x, py - y
+            if dx * dx + dy * dy <= r2:
+                break
+        else:
             return
         ids = vac.collect(self.world.litter_positions(), self.world.distance_to_obstacles,
                           self.world.litter_ids())

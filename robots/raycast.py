@@ -122,6 +122,21 @@ class RayCaster:
             return True
         return False
 
+    def shapes_in_square(self, space: pymunk.Space, x: float, y: float,
+                         half: float) -> list[pymunk.Shape]:
+        """The shapes passing the filter whose bounding boxes overlap the world-axis
+        square of half side `half` (and a hair more, as `any_in_box`) about (x, y): all
+        whose centre can lie within `half` of it, for circles about their body."""
+        h = half + 1e-9
+        if not self._fast:
+            return space.bb_query(pymunk.BB(x - h, y - h, x + h, y + h), self.shape_filter)
+        hits = self._hits
+        _bb_query(space._space, (x - h, y - h, x + h, y + h), self._cfilter, self._bb_func,
+                  self._handle)
+        found = list(hits)
+        hits.clear()
+        return found
+
     def cast_from(
         self,
         space: pymunk.Space,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pymunk
 import pytest
 
 from robots.drive import DifferentialDrive
@@ -171,3 +172,25 @@ def test_seldom_whiskers_behind_a_box_query_read_the_same(fast):
     assert front_hits > 50 and clear > 200
     with pytest.raises(ValueError, match="last"):
         WhiskerArray(flo_whiskers(), 9, seldom=(FLO_LEFT_FRONT,))
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_the_square_query_finds_every_particle_within_reach(fast):
+    """`RayCaster.shapes_in_square` finds every litter particle whose centre lies within
+    `half` of the point (numpy's test), those on the square's edge included, and the
+    fast and public paths find the same."""
+    from robots.raycast import RayCaster
+    from world.physics import CAT_LITTER
+
+    space = make_space(sleeping=False)
+    rng = np.random.default_rng(3)
+    shapes = [add_litter(space, tuple(p)) for p in rng.uniform(-0.5, 0.5, (300, 2))]
+    shapes += [add_litter(space, p) for p in ((0.12, 0.0), (0.0, -0.12), (0.3, 0.3))]
+    caster = RayCaster(pymunk.ShapeFilter(mask=CAT_LITTER), fast=fast)
+    pos = np.array([tuple(s.body.position) for s in shapes])
+    for x, y in [(0.0, 0.0), *rng.uniform(-0.4, 0.4, (50, 2)).tolist()]:
+        found = caster.shapes_in_square(space, x, y, 0.12)
+        within = ((pos[:, 0] - x) ** 2 + (pos[:, 1] - y) ** 2) <= 0.12 ** 2
+        assert {shapes[i] for i in np.flatnonzero(within)} <= set(found)
+        assert set(found) == set(RayCaster(caster.shape_filter, fast=not fast)
+                                 .shapes_in_square(space, x, y, 0.12))
