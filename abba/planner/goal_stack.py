@@ -164,10 +164,12 @@ class GoalStackSearch:
 
     def run(self) -> SearchOutcome:
         """Step B until the stack empties (a plan), the alternatives run out, or the limit."""
-        while self.effort < self.max_steps:
+        while True:
             if self.stack is None:
                 return SearchOutcome("found", tuple(self.plan), self.effort, f"plan of {len(self.plan)} "
                                      f"actions found in {self.effort} goal-stack steps")
+            if self.effort >= self.max_steps:
+                break
             self.effort += 1
             key = (self.world.key, self.stack.key)
             if key in self.visited:

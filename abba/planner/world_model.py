@@ -1,11 +1,14 @@
 """The planning world model (seed 2.2.3) and applying ADD/DELETE lists to it (seed 2.3.2).
 
-The model is the set of ground conditions now true, kept in insertion order (the
-"first found" of seed 2.3.1 and 2.3.6 is this order), indexed by predicate and by each
-argument so that matching a pattern with one exact argument reads one small bucket
+The model is the set of ground conditions now true, kept in the order they became true
+(the "first found" of seed 2.3.1 and 2.3.6 is this order), indexed by predicate and by
+each argument so that matching a pattern with one exact argument reads one small bucket
 instead of the whole model. Every change is written to a trail so that backtracking
-(seed 2.3.4) can undo it, and a 128-bit Zobrist key (the XOR of one random number per
-condition, updated per change) names the current set for repeated-state detection.
+(seed 2.3.4) can undo it, order included: a deleted condition that backtracking brings
+back takes its old place, not the last, so the same world state always gives the same
+first match, whatever the search tried before. A 128-bit Zobrist key (the XOR of one
+random number per condition, updated per change) names the current set for
+repeated-state detection.
 """
 
 from __future__ import annotations
@@ -28,7 +31,10 @@ class WorldModel:
         self._codes: dict[str, int] = {}
         self._rng = random.Random(seed)
         self.key = 0
-        self.trail: list[tuple[bool, str, str, tuple[str, ...]]] = []
+        self._order: dict[str, int] = {}
+        """Each true condition's place in the order they became true."""
+        self._next = 0
+        self.trail: list[tuple[bool, str, str, tuple[str, ...], int]] = []
         for cond in conditions:
             self.add(condition_text(cond.predicate, cond.args), cond.predicate, cond.args)
         self.trail.clear()
@@ -40,7 +46,8 @@ class WorldModel:
         return len(self.facts)
 
     def __iter__(self):
-        return iter(self.facts)
+        """The true conditions in the order they became true."""
+        return iter(sorted(self.facts, key=self._order.__getitem__))
 
     def _code(self, text: str) -> int:
         code = self._codes.get(text)
@@ -49,17 +56,30 @@ class WorldModel:
         return code
 
     def add(self, text: str, predicate: str, args: tuple[str, ...]) -> bool:
-        """Make a condition true; False if it already was."""
+        """Make a condition true, last in the order; False if it already was."""
         if text in self.facts:
             return False
-        self.facts[text] = (predicate, args)
-        arity = len(args)
-        self._by_pred.setdefault((predicate, arity), {})[text] = None
-        for i, a in enumerate(args):
-            self._by_arg.setdefault((predicate, arity, i, a), {})[text] = None
-        self.key ^= self._code(text)
-        self.trail.append((True, text, predicate, args))
+        self._insert(text, predicate, args, self._next, None)
+        self._next += 1
+        self.trail.append((True, text, predicate, args, 0))
         return True
+
+    def _insert(self, text: str, predicate: str, args: tuple[str, ...], place: int,
+                late: list[dict[str, None]] | None) -> None:
+        """Put a condition in the model and its buckets at `place` in the order; with
+        `late`, add to it the buckets where that is not last (they need sorting)."""
+        self.facts[text] = (predicate, args)
+        order = self._order
+        order[text] = place
+        arity = len(args)
+        buckets = [self._by_pred.setdefault((predicate, arity), {})]
+        buckets += [self._by_arg.setdefault((predicate, arity, i, a), {})
+                    for i, a in enumerate(args)]
+        for bucket in buckets:
+            if late is not None and bucket and order[next(reversed(bucket))] > place:
+                late.append(bucket)
+            bucket[text] = None
+        self.key ^= self._code(text)
 
     def delete(self, text: str) -> bool:
         """Make a condition false; False if it already was."""
@@ -72,7 +92,7 @@ class WorldModel:
         for i, a in enumerate(args):
             del self._by_arg[(predicate, arity, i, a)][text]
         self.key ^= self._code(text)
-        self.trail.append((False, text, predicate, args))
+        self.trail.append((False, text, predicate, args, self._order.pop(text)))
         return True
 
     def candidates(self, predicate: str, arity: int, exact: tuple[tuple[int, str], ...]
@@ -101,11 +121,17 @@ class WorldModel:
 
     def undo(self, mark: int) -> None:
         """Undo every change made since `mark` (seed 2.3.4: backtracking)."""
-        trail = self.trail
+        trail, late = self.trail, []
         while len(trail) > mark:
-            added, text, predicate, args = trail.pop()
+            added, text, predicate, args, place = trail.pop()
             if added:
                 self.delete(text)
             else:
-                self.add(text, predicate, args)
+                self._insert(text, predicate, args, place, late)
+                continue
             trail.pop()
+        order = self._order
+        for bucket in {id(b): b for b in late}.values():
+            ordered = sorted(bucket, key=order.__getitem__)
+            bucket.clear()
+            bucket.update(dict.fromkeys(ordered))

@@ -462,3 +462,50 @@ def test_export_pddl_never_leaves_another_problems_plan(tmp_path: Path) -> None:
     written = export_pddl(problem, folder, ())
     assert [p.name for p in written] == ["domain.pddl", "problem.pddl", "plan.pddl"]
     assert (folder / "plan.pddl").read_text() == ""
+
+
+def test_undo_puts_a_condition_back_in_its_place_in_the_order() -> None:
+    """Backtracking restores the order the conditions became true in, not only the set:
+    Key(A) deleted and brought back is first again, in the model and in the buckets
+    that matching reads ("first found", seed 2.3.1), while one deleted and added again
+    by an action (not undone) goes last."""
+    world = WorldModel([Condition("Init"), Condition("Key", ("A",)), Condition("Key", ("B",)),
+                        Condition("Key", ("C",))])
+    mark = world.mark()
+    world.delete("Key(A)")
+    world.delete("Key(C)")
+    world.add("Key(D)", "Key", ("D",))
+    world.undo(mark)
+    assert list(world) == ["Init", "Key(A)", "Key(B)", "Key(C)"]
+    assert world.candidates("Key", 1, ()) == [("A",), ("B",), ("C",)]
+    world.delete("Key(A)")
+    world.add("Key(A)", "Key", ("A",))
+    assert list(world) == ["Init", "Key(B)", "Key(C)", "Key(A)"]
+    assert world.candidates("Key", 1, ()) == [("B",), ("C",), ("A",)]
+
+
+def test_a_backtrack_does_not_change_which_binding_is_found_first(tmp_path: Path) -> None:
+    """First is tried first (its met precondition Init is difficult) and applies Drop,
+    which deletes Key(A), before Never fails it; backtracking undoes Drop. Second(*x)
+    then binds the first Key in the initial file's order, A, as it does when First is
+    not there at all: the same world state gives the same first match."""
+    rules = (_rule("First", pre="Init Gone Never", add="G") + _rule("Second(*x)", pre="Key(*x)",
+                                                                      add="G")
+             + _rule("Drop", delete="Key(A)", add="Gone"))
+    result = plan(_problem(tmp_path, rules, "Init\nKey(A)\nKey(B)\n", "G", difficult="Init\n"))
+    assert result.actions == ["Second(A)"]
+    (tmp_path / "alone").mkdir()
+    alone = plan(_problem(tmp_path / "alone", _rule("Second(*x)", pre="Key(*x)", add="G"),
+                          "Init\nKey(A)\nKey(B)\n", "G"))
+    assert alone.actions == ["Second(A)"]
+
+
+def test_a_plan_found_on_the_last_allowed_step_is_found() -> None:
+    """`max_steps` bounds the goal-stack steps taken: Cranfield's plan takes 255, so 255
+    allowed steps find it and 254 do not; a goal already true takes one step (its check)."""
+    found = search(load_example("cranfield"), max_steps=255)
+    assert (found.status, found.effort, len(found.steps)) == ("found", 255, 119)
+    short = search(load_example("cranfield"), max_steps=254)
+    assert (short.status, short.effort) == ("limit", 254)
+    assert search(load_example("cranfield", goal="Handempty"), max_steps=1).status == "found"
+    assert search(load_example("cranfield", goal="Handempty"), max_steps=0).status == "limit"
