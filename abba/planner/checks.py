@@ -7,8 +7,7 @@ file it is about:
 - a ``#Type`` parameter whose type no object has (seed 2.2.4);
 - a ``-`` in an ADD-LIST (there is nothing to add);
 - a parameter that nothing binds: one in the ADD-LIST or DELETE-LIST that is neither in
-  the header nor in a precondition (nor, for a DELETE-LIST, in the ADD-LIST: the goal
-  binds those), or a header parameter used in no condition at all;
+  the header nor in a precondition, or a header parameter used in no condition at all;
 - a parameter or ``-`` in the initial environmental conditions (they are ground).
 """
 
@@ -50,7 +49,7 @@ def _check_operator(op: CompiledOperator, problem: Problem) -> None:
                                            "(only a DELETE-LIST may say 'anything')")
     header = {a.index for a in op.header if a.__class__ is not str}  # type: ignore[union-attr]
     pre, add, dele = _slots(op.pre), _slots(op.add), _slots(op.delete)
-    for lst, known, what in ((add, header | pre, "ADD-LIST"), (dele, header | pre | add, "DELETE-LIST")):
+    for lst, known, what in ((add, header | pre, "ADD-LIST"), (dele, header | pre, "DELETE-LIST")):
         for i in sorted(lst - known):
             hint = " (use '-' to delete every match)" if what == "DELETE-LIST" else ""
             raise PlanSemanticError(where, f"operator {name}: {what} parameter {op.params[i].name} is "
