@@ -595,7 +595,10 @@ class Joh:
         litter = vision.interest.detect(seg, vision.freespace.threshold, pose) \
             if self._looking_for_litter() else []
         vision.tracker.ego_motion(float(d[0]), float(d[1]), dth)
-        percept = Percept(seg, litter, vision.tracker.update(image, seg.brightness))
+        flo = vision.tracker.update(image, seg.brightness)
+        if flo is not None and litter:      # a piece of Flo's pattern is not litter
+            litter = vision.interest.off_flo(litter, (flo.x, flo.y))
+        percept = Percept(seg, litter, flo)
         state.percept, state.frame_pose, self.last_image = percept, pose, image
         self.counts["frames"] += 1
         if percept.flo is not None:

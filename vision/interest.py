@@ -19,6 +19,11 @@ kept when:
 - its extent on the floor is right for litter (`max_size_m`): Flo's pattern, furniture,
   people and walls are rejected as too big (books are not: the bump sensor catches them).
 
+Beyond about 1.75 m the pattern's dark pieces blur above `pattern_dark` and a white
+piece can come out alone, a little under `max_size_m` (in 3 of 17 random frames of Flo
+at 2 m): `off_flo` drops the detections that lie on the top of Flo as the tracker sees
+it in the same frame.
+
 Its position is the centroid of its litter-coloured pixels, taken from image to floor
 coordinates through the camera's floor homography (and lens model).
 """
@@ -34,6 +39,7 @@ import numpy as np
 from vision.camera import CameraModel
 from vision.freespace import Grid, Segmentation
 from vision.jit import kernel
+from vision.scene import FLO_HEIGHT, FLO_RADIUS
 
 _CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
 _SQUARE = np.ones((3, 3), np.uint8)
@@ -72,6 +78,8 @@ class InterestParams:
     max_cells: int = 40
     clip: float = 4.0
     pattern_dark: float = 0.3
+    flo_margin_m: float = 0.03
+    """`off_flo`: beyond Flo's radius, what the tracker's error may add."""
 
 
 class InterestOperator:
@@ -94,6 +102,23 @@ class InterestOperator:
         if carpet_spread is not None:
             self.litter_level = np.minimum(p.litter_min, 1.0 + p.litter_sigmas * np.asarray(
                 carpet_spread, dtype=np.float32))[:, None].astype(np.float32)
+
+    def off_flo(self, detections: list[Detection], flo: tuple[float, float] | None
+                ) -> list[Detection]:
+        """The `detections` not on Flo's top, Flo's centre at `flo` (x forward, y left,
+        m, relative to the camera; None: not seen). A detection's floor point lies on
+        the ray through its centroid; where that ray crosses the height of Flo's top,
+        (H - h) / H of the way from the camera (H its height, h Flo's), it must be more
+        than Flo's radius and `flo_margin_m` from Flo's centre. Litter on the floor
+        beside or in front of Flo is kept; what this also drops, beyond Flo, lies in a
+        ring of about 4 cm about the floor Flo hides."""
+        if flo is None or not detections:
+            return detections
+        k = (self.camera.height - FLO_HEIGHT) / self.camera.height
+        reach = FLO_RADIUS + self.params.flo_margin_m
+        fx, fy = flo
+        return [d for d in detections
+                if math.hypot(k * d.local[0] - fx, k * d.local[1] - fy) > reach]
 
     def response(self, seg: Segmentation, threshold: float) -> np.ndarray:
         """Negative Laplacian of Gaussian of the grid, values clipped at `clip` times the

@@ -48,4 +48,6 @@ class Vision:
             if ego is not None:
                 self.tracker.ego_motion(*ego)
             flo = self.tracker.update(image, seg.brightness)
+            if flo is not None:     # a piece of Flo's pattern is not litter
+                litter = self.interest.off_flo(litter, (flo.x, flo.y))
         return Percept(seg, litter, flo)

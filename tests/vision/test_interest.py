@@ -11,10 +11,11 @@ import pytest
 
 from vision import interest
 from vision.camera import CameraModel
+from vision.flo_tracker import FloTracker
 from vision.freespace import FreeSpace
 from vision.interest import InterestOperator, InterestParams
 from vision.render import Renderer
-from vision.scene import WALL, Prism, Scene
+from vision.scene import FLO_HEIGHT, WALL, Prism, Scene, flo_prism
 
 CAM = CameraModel()
 ROOM = (8.0, 8.0)
@@ -172,3 +173,43 @@ def test_the_size_cut_keeps_a_pile_of_0_26_m_and_drops_one_of_0_34_m(freespace, 
         assert len(measured) == 1 and measured[0].size_m == pytest.approx(diameter, abs=0.02)
         found = _operator(freespace).detect(seg, freespace.threshold, pose)
         assert any(math.dist(d.world, centre) < 0.05 for d in found) == kept
+
+
+def test_a_piece_of_flos_pattern_far_off_is_dropped_by_flos_track(freespace):
+    """Flo 1.95 m ahead: a white piece of its pattern passes the size cut (0.29 m on
+    the floor, 0.63 m beyond Flo, where the ray through it meets the floor); the ray
+    meets the height of Flo's top within a few cm of the tracked centre, so `off_flo`
+    drops it, while a pile on the floor 0.5 m to Flo's side stays."""
+    pose, flo = (2.0, 4.0, 0.0), (3.95, 3.98, 0.45)
+    pile = _disc_pile(np.array([3.95, 4.5]), 0.14)
+    frame = Renderer(CAM, ROOM, np.random.default_rng(61)).render(
+        Scene(solids=[flo_prism(flo)], litter=pile, flo_pose=flo, size=ROOM), pose)
+    seg = freespace.segment(frame.image)
+    op = _operator(freespace)
+    found = op.detect(seg, freespace.threshold, pose)
+    on_flo = [d for d in found if math.dist(d.world, (4.58, 3.97)) < 0.05]
+    assert len(on_flo) == 1 and on_flo[0].size_m == pytest.approx(0.286, abs=0.01)
+    k = (CAM.height - FLO_HEIGHT) / CAM.height
+    top = (k * on_flo[0].local[0], k * on_flo[0].local[1])
+    assert math.dist(top, (1.95, -0.02)) < 0.05          # on Flo's top, not beyond it
+    est = FloTracker(CAM).update(frame.image, seg.brightness)
+    assert est is not None and math.dist((est.x, est.y), (1.95, -0.02)) < 0.05
+    kept = op.off_flo(found, (est.x, est.y))
+    assert [d for d in kept if math.dist(d.world, (4.58, 3.97)) < 0.05] == []
+    assert sum(math.dist(d.world, (3.95, 4.5)) < 0.05 for d in kept) == 1
+    assert len(kept) == len(found) - 1
+    assert op.off_flo(found, None) == found
+
+
+def test_off_flo_keeps_litter_just_beyond_the_ring_about_flo(freespace):
+    """`off_flo` by hand: Flo 2 m ahead; a floor point whose ray meets Flo's top 0.20 m
+    from its centre is dropped (radius 0.18 + margin 0.03), one at 0.22 m kept."""
+    k = (CAM.height - FLO_HEIGHT) / CAM.height
+
+    def at(top_x: float) -> interest.Detection:
+        local = (top_x / k, 0.0)
+        return interest.Detection((0.0, 0.0), local, local, 4, 0.05)
+
+    op = _operator(freespace)
+    near, far = at(2.20), at(2.22)
+    assert op.off_flo([near, far], (2.0, 0.0)) == [far]
