@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 import pytest
-from filterpy.kalman import KalmanFilter
 
 from vision import marker
 from vision.camera import CameraModel
@@ -18,6 +17,8 @@ from vision.kalman_bank import KalmanBank, constant_velocity
 from vision.pattern_fit import fit_in_image, leave_one_out, rigid_fit
 from vision.render import LABELS, Renderer
 from vision.scene import CARPET, FLO_HEIGHT, Prism, Scene, flo_prism
+
+from .filterpy_reference import reference_filters
 
 CAM = CameraModel()
 
@@ -167,15 +168,8 @@ def test_kalman_bank_equals_filterpy():
     dt, accel = 0.1, 150.0
     start = rng.uniform(50, 200, (3, 2))
     bank = KalmanBank(start, dt, accel)
-    refs = []
     f, q = constant_velocity(dt, accel)
-    for u, v in start:
-        kf = KalmanFilter(dim_x=4, dim_z=2)
-        kf.x = np.array([[u], [v], [0.0], [0.0]])
-        kf.F, kf.Q = f, q
-        kf.H = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0]])
-        kf.P = np.diag([4.0, 4.0, 25.0, 25.0])
-        refs.append(kf)
+    refs = reference_filters(start, f, q)
     for _ in range(20):
         bank.predict()
         z = bank.positions + rng.normal(0, 1.0, (3, 2))

@@ -15,7 +15,6 @@ from collections.abc import Callable
 
 import numpy as np
 import pytest
-from filterpy.kalman import KalmanFilter
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -26,6 +25,8 @@ from vision.freespace import FreeSpace, Segmentation
 from vision.kalman_bank import KalmanBank, constant_velocity
 from vision.pattern_fit import PlaneProjector, finite_or_zero, rigid_fit
 from vision.scene import FLO_HEIGHT
+
+from .filterpy_reference import reference_filters
 
 CAM = CameraModel()
 Pose = tuple[float, float, float]
@@ -118,14 +119,7 @@ def test_a_scalar_noise_updates_every_filter_as_filterpy_does():
     start = rng.uniform(50.0, 250.0, (4, 2))
     bank = KalmanBank(start, 0.1, 150.0)
     f, q = constant_velocity(0.1, 150.0)
-    refs = []
-    for u, v in start:
-        kf = KalmanFilter(dim_x=4, dim_z=2)
-        kf.x = np.array([[u], [v], [0.0], [0.0]])
-        kf.F, kf.Q, kf.R = f, q, 2.5 * np.eye(2)
-        kf.H = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0]])
-        kf.P = np.diag([4.0, 4.0, 25.0, 25.0])
-        refs.append(kf)
+    refs = reference_filters(start, f, q, 2.5 * np.eye(2))
     for _ in range(5):
         bank.predict()
         z = bank.positions + rng.normal(0.0, 2.0, (4, 2))
